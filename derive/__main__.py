@@ -1,0 +1,39 @@
+"""``python -m derive``: regenerate ``generated/`` (``make derive``), or check that it is up to date."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from derive.codegen import REPO, compare_or_update_directory, render_package
+from derive.model import planar_2r
+
+# The models whose code is shipped in generated/. Other models (planar_3r, ...) are generated on demand.
+SHIPPED = (planar_2r,)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit code."""
+    parser = argparse.ArgumentParser(prog="python -m derive", description=__doc__)
+    parser.add_argument("--out", type=Path, default=REPO / "generated", help="output directory (default: generated/)")
+    parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 with a diff if stale")
+    args = parser.parse_args(argv)
+    start = time.perf_counter()
+    files = render_package([make() for make in SHIPPED])
+    diff = compare_or_update_directory(files, args.out, update=not args.check)
+    elapsed = time.perf_counter() - start
+    if args.check:
+        if diff:
+            sys.stdout.write(diff)
+            print(f"\n{args.out} is stale: run make derive", file=sys.stderr)
+            return 1
+        print(f"{args.out} is up to date ({len(files)} files, {elapsed:.2f} s)")
+        return 0
+    print(f"wrote {len(files)} files to {args.out} in {elapsed:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,219 @@
+"""The one code-generation driver: renders every output file of a model from ``derive/templates``.
+
+``render_model(arm)`` returns ``{relative path: text}`` for the NumPy module, the CasADi module, the C source and
+header, and the LaTeX export. ``write_tree`` writes such a set into a directory whole or not at all, and
+``compare_or_update_directory`` is shared by ``make derive`` (update) and the staleness test (compare).
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import sympy as sp
+
+from derive.functions import FunctionSpec, function_specs
+from derive.model import ArmModel
+from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
+
+TEMPLATES = Path(__file__).parent / "templates"
+REPO = Path(__file__).resolve().parent.parent
+# The formatter applied to generated Python; its version is pinned in pyproject.toml because it changes the text.
+FORMATTER = [sys.executable, "-m", "ruff", "format", "--quiet", "--no-cache", "--line-length", "120"]
+
+
+def environment() -> jinja2.Environment:
+    """The Jinja2 environment: a missing variable is an error, never an empty string."""
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+        autoescape=False,
+    )
+    env.filters["tuple_repr"] = lambda items: repr(tuple(items))
+    return env
+
+
+@dataclass(frozen=True)
+class Printed:
+    """One function printed for one backend."""
+
+    spec: FunctionSpec
+    unpack: tuple[tuple[str, tuple[tuple[str, int], ...]], ...]  # (input name, ((symbol, index), ...))
+    temps: tuple[tuple[str, str], ...]
+    outputs: tuple[tuple[int, tuple[int, ...], str], ...]  # (flat index, multi-index, code)
+
+
+def _multi_index(flat: int, shape: tuple[int, ...]) -> tuple[int, ...]:
+    out = []
+    for s in reversed(shape):
+        out.append(flat % s)
+        flat //= s
+    return tuple(reversed(out))
+
+
+def _cse(spec: FunctionSpec) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
+    taken = set().union(*(a.symbols for a in spec.inputs))
+    names = (s for s in sp.numbered_symbols("x", real=True) if s not in taken)
+    replacements, reduced = sp.cse(list(spec.exprs), symbols=names, order="canonical")
+    return replacements, reduced
+
+
+def print_function(spec: FunctionSpec, printer: Any) -> Printed:
+    """CSE the function's outputs and print temporaries and outputs with ``printer``."""
+    replacements, reduced = _cse(spec)
+    used: set[sp.Basic] = set()
+    for _, e in replacements:
+        used |= e.free_symbols
+    for e in reduced:
+        used |= sp.sympify(e).free_symbols
+    unpack = tuple(
+        (arg.name, tuple((str(s), i) for i, s in enumerate(arg.symbols) if s in used)) for arg in spec.inputs
+    )
+    temps = tuple((str(lhs), printer.doprint(rhs)) for lhs, rhs in replacements)
+    outputs = tuple(
+        (i, _multi_index(i, spec.shape), printer.doprint(sp.sympify(e))) for i, e in enumerate(reduced)
+    )
+    return Printed(spec, unpack, temps, outputs)
+
+
+def _docstring_paragraph(text: str) -> str:
+    """First paragraph of a derivation docstring, on one line."""
+    return " ".join(text.split("\n\n")[0].split())
+
+
+def render_model(arm: ArmModel) -> dict[str, str]:
+    """Every generated file of ``arm``: ``{path relative to the output directory: text}``.
+
+    Python files are returned unformatted; ``write_tree`` formats them.
+    """
+    # Deferred import: the LaTeX export needs the derivation modules but nothing else here does.
+    from derive.latex import latex_context
+
+    env = environment()
+    specs = function_specs(arm)
+    defaults = [v for _, v in arm.defaults]
+    common: dict[str, Any] = {
+        "arm": arm,
+        "model": arm.name,
+        "params": [(str(p), doc, value) for p, (_, doc), value in zip(arm.params, arm.param_docs, defaults)],
+        "n": arm.n,
+        "param_names": tuple(str(p) for p in arm.params),
+        "paragraph": _docstring_paragraph,
+    }
+
+    def render(template: str, **extra: Any) -> str:
+        return env.get_template(template).render(template=template, **common, **extra)
+
+    files = {
+        f"{arm.name}_numpy.py": render(
+            "numpy_functions.py.jinja", functions=[print_function(s, NumpyPrinter()) for s in specs]
+        ),
+        f"{arm.name}_casadi.py": render(
+            "casadi_functions.py.jinja", functions=[print_function(s, CasadiPrinter()) for s in specs]
+        ),
+        f"{arm.name}.h": render("functions.h.jinja", functions=[print_function(s, CPrinter()) for s in specs]),
+        f"{arm.name}.c": render("functions.c.jinja", functions=[print_function(s, CPrinter()) for s in specs]),
+    }
+    latex = latex_context(arm)
+    files[f"latex/{arm.name}_equations.tex"] = render("equations.tex.jinja", **latex)
+    files[f"latex/{arm.name}_document.tex"] = render("document.tex.jinja", **latex)
+    return files
+
+
+def render_package(arms: list[ArmModel]) -> dict[str, str]:
+    """The whole ``generated/`` tree: every model's files plus the package ``__init__.py``."""
+    files: dict[str, str] = {}
+    for arm in arms:
+        files.update(render_model(arm))
+    env = environment()
+    files["__init__.py"] = env.get_template("__init__.py.jinja").render(
+        template="__init__.py.jinja", models=[a.name for a in arms]
+    )
+    return files
+
+
+def format_python(directory: Path) -> None:
+    """Format every generated Python file under ``directory`` in place with the pinned formatter."""
+    paths = sorted(str(p) for p in directory.rglob("*.py"))
+    if paths:
+        subprocess.run([*FORMATTER, *paths], check=True)
+
+
+def _materialise(files: Mapping[str, str], directory: Path) -> None:
+    for rel, text in sorted(files.items()):
+        path = directory / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(text.encode("utf-8"))
+    format_python(directory)
+
+
+def write_tree(files: Mapping[str, str], dest: Path) -> None:
+    """Replace ``dest`` by exactly ``files``, whole or not at all.
+
+    The files are written and formatted in a temporary sibling directory, which is then swapped in with two
+    renames; an interruption before the swap leaves ``dest`` as it was.
+    """
+    dest = dest.resolve()
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}-new-", dir=dest.parent))
+    old: Path | None = None
+    try:
+        _materialise(files, tmp)
+        tmp.chmod(0o755)
+        if dest.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{dest.name}-old-", dir=dest.parent))
+            os.rename(dest, old / dest.name)
+        os.rename(tmp, dest)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        if old is not None:
+            shutil.rmtree(old)
+
+
+def diff_trees(expected: Path, actual: Path) -> str:
+    """Unified diff from ``actual`` (on disk) to ``expected`` (freshly rendered); empty when byte-identical."""
+    names = sorted(
+        {str(p.relative_to(expected)) for p in expected.rglob("*") if p.is_file()}
+        | {str(p.relative_to(actual)) for p in actual.rglob("*") if p.is_file() and "__pycache__" not in p.parts}
+    )
+    chunks: list[str] = []
+    for name in names:
+        a, b = actual / name, expected / name
+        a_bytes = a.read_bytes() if a.exists() else b""
+        b_bytes = b.read_bytes() if b.exists() else b""
+        if a_bytes != b_bytes:
+            chunks.extend(
+                difflib.unified_diff(
+                    a_bytes.decode("utf-8", "replace").splitlines(keepends=True),
+                    b_bytes.decode("utf-8", "replace").splitlines(keepends=True),
+                    fromfile=f"generated/{name}" if a.exists() else "/dev/null",
+                    tofile=f"fresh/{name}" if b.exists() else "/dev/null",
+                )
+            )
+    return "".join(chunks)
+
+
+def compare_or_update_directory(files: Mapping[str, str], dest: Path, update: bool) -> str:
+    """Update ``dest`` to ``files`` (``update=True``), or return the diff that updating would make."""
+    if update:
+        write_tree(files, dest)
+        return ""
+    with tempfile.TemporaryDirectory() as tmp:
+        fresh = Path(tmp) / "fresh"
+        _materialise(files, fresh)
+        if not dest.exists():
+            return f"{dest} does not exist; run make derive\n"
+        return diff_trees(fresh, dest)

@@ -1,0 +1,130 @@
+"""Energies, the Lagrangian, and the Euler-Lagrange equations of motion.
+
+Convention: ``tau = M(q) ddq + C(q, dq) dq + G(q)``, with ``C`` built from the Christoffel symbols of ``M`` (so
+``dM/dt - 2C`` is skew-symmetric). Energies in J, torques in N m (revolute) or N (prismatic).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import sympy as sp
+
+from derive.kinematics import base_T_links, com_jacobians, com_positions, com_velocities, simplify_trig
+from derive.model import ArmModel
+
+
+def _simplify_matrix(m: sp.MatrixBase) -> sp.ImmutableMatrix:
+    return sp.ImmutableMatrix(m.shape[0], m.shape[1], [simplify_trig(e) for e in m])
+
+
+@lru_cache(maxsize=None)
+def kinetic_energies(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``K_i = 1/2 m_i |v_ci|^2 + 1/2 omega_i^T (R_i I_i R_i^T) omega_i`` for each link, J."""
+    dq = sp.Matrix(arm.dq)
+    out = []
+    for link, t, jac, v in zip(arm.links, base_T_links(arm), com_jacobians(arm), com_velocities(arm)):
+        omega = jac[3:, :] * dq
+        rot = t[:3, :3]
+        inertia_base = rot * link.inertia * rot.T
+        k = sp.Rational(1, 2) * link.mass * (v.T * v)[0, 0] + sp.Rational(1, 2) * (omega.T * inertia_base * omega)[0, 0]
+        out.append(simplify_trig(k))
+    return tuple(out)
+
+
+@lru_cache(maxsize=None)
+def potential_energies(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``V_i = -m_i g . p_ci`` for each link (``m_i g y_ci`` for gravity along -y), zero at the base origin, J."""
+    return tuple(
+        simplify_trig(-link.mass * (arm.gravity.T * p)[0, 0]) for link, p in zip(arm.links, com_positions(arm))
+    )
+
+
+def kinetic_energy(arm: ArmModel) -> sp.Expr:
+    """Total kinetic energy ``K = sum K_i``, J."""
+    return simplify_trig(sp.Add(*kinetic_energies(arm)))
+
+
+def potential_energy(arm: ArmModel) -> sp.Expr:
+    """Total potential energy ``V = sum V_i``, J."""
+    return simplify_trig(sp.Add(*potential_energies(arm)))
+
+
+def lagrangian(arm: ArmModel) -> sp.Expr:
+    """``L = K - V``, J."""
+    return kinetic_energy(arm) - potential_energy(arm)
+
+
+def time_derivative(expr: sp.Expr, arm: ArmModel) -> sp.Expr:
+    """``d/dt expr(q, dq)`` along a motion: ``sum_j d expr/d q_j dq_j + d expr/d dq_j ddq_j``."""
+    return sp.Add(
+        *[sp.diff(expr, qj) * dqj + sp.diff(expr, dqj) * ddqj for qj, dqj, ddqj in zip(arm.q, arm.dq, arm.ddq)]
+    )
+
+
+@lru_cache(maxsize=None)
+def euler_lagrange_torques(arm: ArmModel) -> sp.ImmutableMatrix:
+    """Joint torques ``tau_i = d/dt dL/d dq_i - dL/d q_i``, shape (n, 1), from the Lagrangian directly."""
+    lag = lagrangian(arm)
+    out = []
+    for qi, dqi in zip(arm.q, arm.dq):
+        out.append(simplify_trig(time_derivative(sp.diff(lag, dqi), arm) - sp.diff(lag, qi)))
+    return sp.ImmutableMatrix(out)
+
+
+@lru_cache(maxsize=None)
+def mass_matrix(arm: ArmModel) -> sp.ImmutableMatrix:
+    """Joint-space inertia ``M(q) = d^2 K / d dq^2``, shape (n, n), symmetric positive definite, kg m^2."""
+    k = kinetic_energy(arm)
+    n = arm.n
+    return sp.ImmutableMatrix(
+        n, n, lambda i, j: simplify_trig(sp.diff(k, arm.dq[i], arm.dq[j]))
+    )
+
+
+@lru_cache(maxsize=None)
+def coriolis_matrix(arm: ArmModel) -> sp.ImmutableMatrix:
+    """Coriolis/centrifugal matrix from the Christoffel symbols of ``M``, shape (n, n).
+
+    ``C_kj = sum_i 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) dq_i``.
+    """
+    m = mass_matrix(arm)
+    n = arm.n
+    q, dq = arm.q, arm.dq
+
+    def entry(k: int, j: int) -> sp.Expr:
+        terms = [
+            sp.Rational(1, 2) * (sp.diff(m[k, j], q[i]) + sp.diff(m[k, i], q[j]) - sp.diff(m[i, j], q[k])) * dq[i]
+            for i in range(n)
+        ]
+        return simplify_trig(sp.Add(*terms))
+
+    return sp.ImmutableMatrix(n, n, entry)
+
+
+@lru_cache(maxsize=None)
+def gravity_vector(arm: ArmModel) -> sp.ImmutableMatrix:
+    """Gravity torques ``G(q) = dV/dq``, shape (n, 1), N m."""
+    v = potential_energy(arm)
+    return sp.ImmutableMatrix([simplify_trig(sp.diff(v, qi)) for qi in arm.q])
+
+
+@lru_cache(maxsize=None)
+def forward_dynamics(arm: ArmModel) -> sp.ImmutableMatrix:
+    """Joint accelerations ``ddq = M^-1 (tau - C dq - G)``, shape (n, 1), rad/s^2.
+
+    Up to three joints the inverse is written with the adjugate over the (simplified) determinant, which
+    stays compact; larger arms use SymPy's symbolic LU solve.
+    """
+    m = mass_matrix(arm)
+    rhs = sp.Matrix(arm.tau) - coriolis_matrix(arm) * sp.Matrix(arm.dq) - gravity_vector(arm)
+    if arm.n <= 3:
+        det = simplify_trig(m.det(method="berkowitz"))
+        adj = _simplify_matrix(m.adjugate())
+        return sp.ImmutableMatrix([sp.Add(*[adj[i, j] * rhs[j] for j in range(arm.n)]) / det for i in range(arm.n)])
+    return sp.ImmutableMatrix(m.LUsolve(rhs))
+
+
+def mass_matrix_determinant(arm: ArmModel) -> sp.Expr:
+    """``det M(q)``, simplified."""
+    return simplify_trig(mass_matrix(arm).det(method="berkowitz"))

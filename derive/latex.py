@@ -1,0 +1,90 @@
+"""LaTeX export of the derivation: readable, abbreviated forms of every equation (``c_1``, ``s_{12}``, ...).
+
+``latex_context(arm)`` gives the template ``equations.tex.jinja`` its equations as LaTeX strings. The
+abbreviations are made by substituting symbols into the SymPy expression (never by editing printed text):
+``cos(q1 + q2)`` becomes the symbol ``c_{12}``, ``sin(q1)`` becomes ``s_{1}``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import sympy as sp
+
+from derive import dynamics, ik, kinematics
+from derive.model import ArmModel
+
+
+def symbol_names(arm: ArmModel) -> dict[sp.Symbol, str]:
+    """LaTeX names: ``q_i -> \\theta_i``, ``dq_i -> \\dot\\theta_i``, ``lc_i -> l_{ci}``, ``I_i -> I_{i}``."""
+    names: dict[sp.Symbol, str] = {}
+    for i, (q, dq, ddq, tau) in enumerate(zip(arm.q, arm.dq, arm.ddq, arm.tau), start=1):
+        names[q] = rf"\theta_{{{i}}}"
+        names[dq] = rf"\dot{{\theta}}_{{{i}}}"
+        names[ddq] = rf"\ddot{{\theta}}_{{{i}}}"
+        names[tau] = rf"\tau_{{{i}}}"
+    for p in arm.params:
+        s = str(p)
+        if s.startswith("lc"):
+            names[p] = rf"l_{{c{s[2:]}}}"
+        elif s[0] in "lmI" and s[1:].isdigit():
+            names[p] = rf"{s[0]}_{{{s[1:]}}}"
+    x, y = ik.ik_target_symbols()
+    names[x], names[y] = "p_{x}", "p_{y}"
+    return names
+
+
+def abbreviations(arm: ArmModel, expr: sp.Expr) -> sp.Expr:
+    """Replace ``cos``/``sin`` of a sum of joint angles (unit coefficients) by ``c_{ij..}``/``s_{ij..}``."""
+    index = {q: str(i) for i, q in enumerate(arm.q, start=1)}
+    subs: dict[sp.Expr, sp.Symbol] = {}
+    for f in sorted(expr.atoms(sp.sin, sp.cos), key=sp.default_sort_key):
+        terms = sp.Add.make_args(f.args[0])
+        if all(t in index for t in terms):
+            label = "".join(sorted((index[t] for t in terms), key=int))
+            subs[f] = sp.Symbol(("c" if isinstance(f, sp.cos) else "s") + "_{" + label + "}")
+    return expr.xreplace(subs)
+
+
+def to_latex(arm: ArmModel, expr: sp.Expr, collect: tuple[sp.Symbol, ...] = ()) -> str:
+    """LaTeX of ``expr`` with the abbreviations, optionally collected in ``collect`` (e.g. the accelerations)."""
+    e = sp.sympify(expr)
+    if collect:
+        e = sp.collect(sp.expand(e), list(collect), func=sp.factor_terms)
+    return sp.latex(abbreviations(arm, e), symbol_names=symbol_names(arm), long_frac_ratio=3)
+
+
+def matrix_latex(arm: ArmModel, m: sp.MatrixBase) -> str:
+    """A matrix as a LaTeX ``bmatrix`` with abbreviated entries."""
+    rows = [" & ".join(to_latex(arm, sp.factor_terms(e)) for e in m.row(i)) for i in range(m.rows)]
+    return "\\begin{bmatrix}\n" + " \\\\\n".join(rows) + "\n\\end{bmatrix}"
+
+
+def latex_context(arm: ArmModel) -> dict[str, Any]:
+    """Equations of ``arm`` for the LaTeX templates: every entry a LaTeX string or a list of them."""
+    names = symbol_names(arm)
+    dh_rows = []
+    for i, row in enumerate(arm.dh, start=1):
+        theta = sp.latex(row.theta, symbol_names=names) + ("^{*}" if row.joint == "revolute" else "")
+        d = sp.latex(row.d, symbol_names=names) + ("^{*}" if row.joint == "prismatic" else "")
+        dh_rows.append((i, sp.latex(row.a, symbol_names=names), sp.latex(row.alpha), d, theta))
+    state = (*arm.ddq, *arm.dq, *(p for p in arm.params if str(p) == "g"))
+    torques = dynamics.euler_lagrange_torques(arm)
+    ctx: dict[str, Any] = {
+        "dh_rows": dh_rows,
+        "link_transforms": [matrix_latex(arm, a) for a in kinematics.link_transforms(arm)],
+        "pose": matrix_latex(arm, kinematics.base_T_links(arm)[-1]),
+        "kinetic": [to_latex(arm, k, tuple(arm.dq)) for k in dynamics.kinetic_energies(arm)],
+        "potential": [to_latex(arm, v) for v in dynamics.potential_energies(arm)],
+        "lagrangian": to_latex(arm, dynamics.lagrangian(arm), tuple(arm.dq)),
+        "mass_matrix": matrix_latex(arm, dynamics.mass_matrix(arm)),
+        "coriolis": matrix_latex(arm, dynamics.coriolis_matrix(arm)),
+        "gravity": matrix_latex(arm, dynamics.gravity_vector(arm)),
+        "torques": [to_latex(arm, t, state) for t in torques],
+        "ik": [],
+    }
+    if arm.closed_form_ik:
+        for elbow, rule in (("up", r"\theta_{2} \le 0"), ("down", r"\theta_{2} \ge 0")):
+            sol = ik.inverse_kinematics_2r(arm, elbow)
+            ctx["ik"].append((elbow, rule, sp.latex(sol[0], symbol_names=names), sp.latex(sol[1], symbol_names=names)))
+    return ctx

@@ -1,0 +1,197 @@
+"""Robot descriptions: a standard D-H table plus each link's inertial parameters, all symbolic.
+
+Conventions used throughout ``derive/``:
+
+* Standard (distal) Denavit-Hartenberg: ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``; frame ``i`` sits at
+  the distal end of link ``i``, its x axis along the link (the paper's Table 1).
+* Each link's centre of mass is given in its own frame ``i`` (metres) and its inertia tensor about the centre of
+  mass, in the axes of frame ``i`` (kg m^2).
+* Gravity is a vector in the base frame (m/s^2); the potential energy is ``V = -sum_i m_i g . p_ci``, zero at the
+  base origin. For the planar arms shipped here ``g = (0, -g, 0)``, so ``V = sum_i m_i g y_ci`` as in the paper.
+* Joint variables are ``q1..qn`` (rad or m), velocities ``dq1..dqn``, accelerations ``ddq1..ddqn``.
+
+Models are frozen and hashable (every matrix is a ``sympy.ImmutableMatrix``) so the derivation functions can
+cache on them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import sympy as sp
+
+JointKind = Literal["revolute", "prismatic"]
+
+
+@dataclass(frozen=True)
+class DHRow:
+    """One row of a standard D-H table; the joint variable appears in ``theta`` (revolute) or ``d`` (prismatic)."""
+
+    a: sp.Expr
+    alpha: sp.Expr
+    d: sp.Expr
+    theta: sp.Expr
+    joint: JointKind = "revolute"
+
+
+@dataclass(frozen=True)
+class LinkInertia:
+    """Inertial parameters of one link.
+
+    mass : Expr, kg
+    com : ImmutableMatrix, shape (3, 1), m, centre of mass in the link's own D-H frame ``i``
+    inertia : ImmutableMatrix, shape (3, 3), kg m^2, about the centre of mass, in frame ``i`` axes
+    """
+
+    mass: sp.Expr
+    com: sp.ImmutableMatrix
+    inertia: sp.ImmutableMatrix
+
+
+@dataclass(frozen=True)
+class ArmModel:
+    """A serial arm: D-H table, links, gravity, and the ordered list of symbolic parameters.
+
+    ``params`` is the argument order of every generated function's ``params`` input; ``defaults`` gives each
+    parameter's value for the shipped default arm (SI units). ``planar`` marks an arm whose joint axes are all
+    parallel to the base z axis, for which the end-effector angle ``phi = sum of the joint angles`` is derived.
+    """
+
+    name: str
+    title: str
+    dh: tuple[DHRow, ...]
+    links: tuple[LinkInertia, ...]
+    gravity: sp.ImmutableMatrix
+    params: tuple[sp.Symbol, ...]
+    defaults: tuple[tuple[str, float], ...]
+    param_docs: tuple[tuple[str, str], ...]
+    planar: bool = True
+    closed_form_ik: bool = False
+    q: tuple[sp.Symbol, ...] = field(init=False)
+    dq: tuple[sp.Symbol, ...] = field(init=False)
+    ddq: tuple[sp.Symbol, ...] = field(init=False)
+    tau: tuple[sp.Symbol, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.dh)
+        if n == 0:
+            raise ValueError("invalid model: the D-H table is empty; it needs at least one joint row")
+        if len(self.links) != n:
+            raise ValueError(f"invalid model: {n} D-H rows but {len(self.links)} links; they must match")
+        if self.gravity.shape != (3, 1):
+            raise ValueError(f"invalid model: gravity must be a 3x1 vector, got shape {self.gravity.shape}")
+        object.__setattr__(self, "q", joint_symbols("q", n))
+        object.__setattr__(self, "dq", joint_symbols("dq", n))
+        object.__setattr__(self, "ddq", joint_symbols("ddq", n))
+        object.__setattr__(self, "tau", joint_symbols("tau", n))
+        for i, (row, link) in enumerate(zip(self.dh, self.links), start=1):
+            carrier = row.theta if row.joint == "revolute" else row.d
+            if self.q[i - 1] not in carrier.free_symbols:
+                raise ValueError(
+                    f"invalid model: row {i} is {row.joint} but q{i} does not appear in its "
+                    f"{'theta' if row.joint == 'revolute' else 'd'} entry ({carrier})"
+                )
+            if link.com.shape != (3, 1) or link.inertia.shape != (3, 3):
+                raise ValueError(f"invalid model: link {i} needs a 3x1 centre of mass and a 3x3 inertia")
+            if link.inertia != link.inertia.T:
+                raise ValueError(f"invalid model: link {i} inertia tensor is not symmetric")
+        names = [str(p) for p in self.params]
+        if len(set(names)) != len(names):
+            raise ValueError(f"invalid model: parameter names repeat: {names}")
+        used = set().union(*(self._expressions_free_symbols()))
+        missing = sorted(str(s) for s in used - set(self.params) - set(self.q))
+        if missing:
+            raise ValueError(f"invalid model: symbols {missing} are used but not listed in params")
+        if [k for k, _ in self.defaults] != names:
+            raise ValueError("invalid model: defaults must list every parameter, in params order")
+
+    def _expressions_free_symbols(self) -> list[set[sp.Basic]]:
+        out: list[set[sp.Basic]] = [set(self.gravity.free_symbols)]
+        for row, link in zip(self.dh, self.links):
+            for e in (row.a, row.alpha, row.d, row.theta, link.mass):
+                out.append(set(sp.sympify(e).free_symbols))
+            out.append(set(link.com.free_symbols) | set(link.inertia.free_symbols))
+        return out
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.dh)
+
+
+def joint_symbols(prefix: str, n: int) -> tuple[sp.Symbol, ...]:
+    """Real symbols ``prefix1 .. prefixn``."""
+    return tuple(sp.Symbol(f"{prefix}{i}", real=True) for i in range(1, n + 1))
+
+
+def planar_nr(n: int, name: str, title: str, defaults: dict[str, float]) -> ArmModel:
+    """A planar n-R arm: D-H rows (l_i, 0, 0, q_i*), uniform links with the centre of mass at ``lc_i`` from joint i.
+
+    Parameters per link: length ``l_i`` (m), mass ``m_i`` (kg), distance of the centre of mass from joint ``i``
+    along the link ``lc_i`` (m), inertia about the centre of mass about z ``I_i`` (kg m^2); and ``g`` (m/s^2),
+    gravity along the base -y axis. Frame ``i`` is at the distal end, so the centre of mass is at
+    ``(lc_i - l_i, 0, 0)`` in frame ``i``.
+    """
+    q = joint_symbols("q", n)
+    ls = joint_symbols("l", n)
+    ms = joint_symbols("m", n)
+    lcs = joint_symbols("lc", n)
+    inertias = joint_symbols("I", n)
+    ls = tuple(sp.Symbol(str(s), positive=True) for s in ls)
+    ms = tuple(sp.Symbol(str(s), positive=True) for s in ms)
+    lcs = tuple(sp.Symbol(str(s), nonnegative=True) for s in lcs)
+    inertias = tuple(sp.Symbol(str(s), nonnegative=True) for s in inertias)
+    g = sp.Symbol("g", nonnegative=True)
+    dh = tuple(DHRow(a=ls[i], alpha=sp.S.Zero, d=sp.S.Zero, theta=q[i]) for i in range(n))
+    links = tuple(
+        LinkInertia(
+            mass=ms[i],
+            com=sp.ImmutableMatrix([lcs[i] - ls[i], 0, 0]),
+            inertia=sp.ImmutableMatrix(sp.diag(0, 0, inertias[i])),
+        )
+        for i in range(n)
+    )
+    params = (*ls, *ms, *lcs, *inertias, g)
+    docs: list[tuple[str, str]] = []
+    for i in range(n):
+        docs.append((f"l{i + 1}", f"length of link {i + 1} (D-H a_{i + 1}), m"))
+    for i in range(n):
+        docs.append((f"m{i + 1}", f"mass of link {i + 1}, kg"))
+    for i in range(n):
+        docs.append((f"lc{i + 1}", f"distance of link {i + 1}'s centre of mass from joint {i + 1}, m"))
+    for i in range(n):
+        docs.append((f"I{i + 1}", f"inertia of link {i + 1} about its centre of mass, about z, kg m^2"))
+    docs.append(("g", "gravitational acceleration, along the base -y axis, m/s^2"))
+    return ArmModel(
+        name=name,
+        title=title,
+        dh=dh,
+        links=links,
+        gravity=sp.ImmutableMatrix([0, -g, 0]),
+        params=params,
+        defaults=tuple((str(p), float(defaults[str(p)])) for p in params),
+        param_docs=tuple(docs),
+        planar=True,
+        closed_form_ik=(n == 2),
+    )
+
+
+# The paper's arm: l1 = l2 = 1 m, m1 = m2 = 16.92 kg point masses at the link ends, g = 9.81 m/s^2 along -y.
+PAPER_DEFAULTS = {"l1": 1.0, "l2": 1.0, "m1": 16.92, "m2": 16.92, "lc1": 1.0, "lc2": 1.0, "I1": 0.0, "I2": 0.0,
+                  "g": 9.81}
+
+
+def planar_2r() -> ArmModel:
+    """The paper's planar 2-R arm (Table 1), with symbolic lengths, masses, centres of mass and inertias."""
+    return planar_nr(2, "twor", "planar 2-R arm", PAPER_DEFAULTS)
+
+
+def planar_3r() -> ArmModel:
+    """A planar 3-R arm of the same structure, used to show the derivation is general over the D-H table."""
+    defaults = {"l1": 1.0, "l2": 0.8, "l3": 0.5, "m1": 10.0, "m2": 8.0, "m3": 4.0, "lc1": 0.5, "lc2": 0.4,
+                "lc3": 0.25, "I1": 0.8, "I2": 0.4, "I3": 0.1, "g": 9.81}
+    return planar_nr(3, "threer", "planar 3-R arm", defaults)
+
+
+MODELS = {"twor": planar_2r, "threer": planar_3r}

@@ -1,0 +1,59 @@
+"""Input checks shared by the runtime: array conversion, shapes, finiteness, parameter ranges."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from twor_sym.errors import InputShapeError, InvalidModelError, NonFiniteInputError
+
+
+def as_array(name: str, value: object, last: int | None) -> np.ndarray:
+    """``value`` as a float64 array whose last axis has length ``last`` (any shape when ``None``).
+
+    Raises ``TypeError`` for non-numeric input, ``InputShapeError`` for a wrong last axis and
+    ``NonFiniteInputError`` for NaN or infinity.
+    """
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nested sequences
+        raise InputShapeError(f"{name} must be a rectangular array of real numbers: {exc}") from None
+    if raw.dtype.kind not in "biuf":
+        raise TypeError(
+            f"{name} must hold real numbers (int or float), got dtype {raw.dtype} from {type(value).__name__}"
+        )
+    arr = raw.astype(np.float64, copy=False)
+    if last is not None and (arr.ndim == 0 or arr.shape[-1] != last):
+        raise InputShapeError(f"{name} must have shape (..., {last}) with last axis {last}, got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        where = tuple(int(i) for i in bad)
+        raise NonFiniteInputError(f"{name} contains NaN or inf at index {where}; every entry must be finite")
+    return arr
+
+
+def batch_shape(named: Sequence[tuple[str, np.ndarray]]) -> tuple[int, ...]:
+    """The broadcast leading shape of state arrays (all but their last axis)."""
+    try:
+        return tuple(np.broadcast_shapes(*(a.shape[:-1] for _, a in named)))
+    except ValueError:
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in named)
+        raise InputShapeError(
+            f"inputs have batch shapes that do not broadcast: {shapes}; the leading axes (all but the last) must "
+            "be equal or 1"
+        ) from None
+
+
+def check_parameter(name: str, value: object, kind: str) -> float:
+    """A physical parameter as a float: ``kind`` is "positive", "nonnegative" or "finite"."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"parameter {name} must be a real number, got {type(value).__name__}")
+    x = float(value)
+    if not np.isfinite(x):
+        raise InvalidModelError(f"parameter {name} = {x} is not finite; it must be a finite real number")
+    if kind == "positive" and x <= 0:
+        raise InvalidModelError(f"parameter {name} = {x} must be positive (> 0)")
+    if kind == "nonnegative" and x < 0:
+        raise InvalidModelError(f"parameter {name} = {x} must be non-negative (>= 0)")
+    return x

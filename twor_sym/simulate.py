@@ -1,0 +1,187 @@
+"""Simulation: integrate the generated forward dynamics under a torque law.
+
+Two standard integrators: Dormand-Prince 5(4) with adaptive steps (``"dopri5"``, the default, the method of
+MATLAB's ``ode45`` and SciPy's ``RK45``), and the classical fixed-step Runge-Kutta 4 (``"rk4"``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from twor_sym._validate import as_array, batch_shape
+
+if TYPE_CHECKING:
+    from twor_sym.arm import TwoR
+
+TorqueLaw = Callable[[float, np.ndarray, np.ndarray], Any]
+METHODS = ("dopri5", "rk4")
+
+# Dormand-Prince 5(4) tableau.
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = [
+    [],
+    [1 / 5],
+    [3 / 40, 9 / 40],
+    [44 / 45, -56 / 15, 32 / 9],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+]
+_B5 = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0])
+_B4 = np.array([5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40])
+_E = _B5 - _B4
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated motion, sampled at the times ``t``.
+
+    t : ndarray, shape (N,), s
+    q, dq, ddq : ndarray, shape (N, ..., 2), rad, rad/s, rad/s^2
+    tau : ndarray, shape (N, ..., 2), N m, the torque applied at each sample
+    steps : int, integrator steps taken (accepted)
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    tau: np.ndarray
+    steps: int
+
+
+def _torque_function(torque: TorqueLaw | Any | None, shape: tuple[int, ...]) -> Callable[..., np.ndarray]:
+    if torque is None:
+        zero = np.zeros((*shape, 2))
+        return lambda t, q, dq: zero
+    if callable(torque):
+
+        def law(t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+            tau = as_array("torque(t, q, dq)", torque(t, q.copy(), dq.copy()), 2)
+            return np.broadcast_to(tau, (*shape, 2)) if tau.shape != (*shape, 2) else tau
+
+        return law
+    constant = np.broadcast_to(as_array("torque", torque, 2), (*shape, 2))
+    return lambda t, q, dq: constant
+
+
+def simulate(
+    arm: TwoR,
+    q0: Any,
+    dq0: Any = (0.0, 0.0),
+    duration: float = 1.0,
+    *,
+    torque: TorqueLaw | Any | None = None,
+    dt: float = 0.01,
+    method: str = "dopri5",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> Trajectory:
+    """Integrate ``ddq = forward_dynamics(q, dq, tau(t, q, dq))`` from ``(q0, dq0)`` for ``duration`` seconds.
+
+    Parameters
+    ----------
+    arm : TwoR
+    q0, dq0 : array_like, shape (..., 2)
+        Initial joint angles (rad) and velocities (rad/s); a leading batch shape simulates many arms at once.
+    duration : float
+        Length of the simulation, s, > 0.
+    torque : None, array_like (..., 2), or callable ``torque(t, q, dq) -> tau``
+        The applied joint torques, N m: zero, constant, or a law of time and state.
+    dt : float
+        Output sample spacing, s (and the fixed step of ``"rk4"``).
+    method : "dopri5" or "rk4"
+    rtol, atol : float
+        Error tolerances of ``"dopri5"`` (relative, and absolute in rad and rad/s).
+
+    Returns
+    -------
+    Trajectory
+    """
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; allowed: {', '.join(repr(m) for m in METHODS)}")
+    for name, value in (("duration", duration), ("dt", dt), ("rtol", rtol), ("atol", atol)):
+        if not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
+            raise ValueError(f"{name} = {value!r} must be a finite number > 0")
+    q0a, dq0a = as_array("q0", q0, 2), as_array("dq0", dq0, 2)
+    shape = batch_shape([("q0", q0a), ("dq0", dq0a)])
+    y = np.concatenate([np.broadcast_to(q0a, (*shape, 2)), np.broadcast_to(dq0a, (*shape, 2))], axis=-1)
+    law = _torque_function(torque, shape)
+    forward = arm._numpy.forward_dynamics  # validated inputs; skip the per-call checks in the inner loop
+    params = arm.params
+
+    def rhs(t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q, dq = y[..., :2], y[..., 2:]
+        tau = law(t, q, dq)
+        return np.concatenate([dq, forward(q, dq, tau, params)], axis=-1), tau
+
+    count = int(round(duration / dt))
+    if abs(count * dt - duration) > 1e-9 * duration:
+        raise ValueError(f"duration {duration} s is not a whole number of output steps dt = {dt} s")
+    times = np.linspace(0.0, duration, count + 1)
+    ys = np.empty((count + 1, *shape, 4))
+    taus = np.empty((count + 1, *shape, 2))
+    ddqs = np.empty((count + 1, *shape, 2))
+    ys[0] = y
+    f0, taus[0] = rhs(0.0, y)
+    ddqs[0] = f0[..., 2:]
+    steps = 0
+    t = 0.0
+    h = dt if method == "rk4" else min(dt, 1e-3)
+    for i in range(1, count + 1):
+        t_out = float(times[i])
+        if method == "rk4":
+            k1 = rhs(t, y)[0]
+            k2 = rhs(t + dt / 2, y + dt / 2 * k1)[0]
+            k3 = rhs(t + dt / 2, y + dt / 2 * k2)[0]
+            k4 = rhs(t + dt, y + dt * k3)[0]
+            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t = t_out
+            steps += 1
+        else:
+            t, y, h, taken = _dopri5_to(rhs, t, y, t_out, h, rtol, atol)
+            steps += taken
+        ys[i] = y
+        f, taus[i] = rhs(t, y)
+        ddqs[i] = f[..., 2:]
+    return Trajectory(t=times, q=ys[..., :2], dq=ys[..., 2:], ddq=ddqs, tau=taus, steps=steps)
+
+
+def _dopri5_to(
+    rhs: Callable[[float, np.ndarray], tuple[np.ndarray, np.ndarray]],
+    t: float,
+    y: np.ndarray,
+    t_end: float,
+    h: float,
+    rtol: float,
+    atol: float,
+) -> tuple[float, np.ndarray, float, int]:
+    """Adaptive Dormand-Prince steps from ``t`` to exactly ``t_end``; returns ``(t_end, y, next h, steps)``."""
+    taken = 0
+    while t_end - t > 1e-15 * max(1.0, abs(t_end)):
+        step = min(h, t_end - t)
+        k = [rhs(t, y)[0]]
+        for stage in range(1, 7):
+            yi = y + step * sum(a * kj for a, kj in zip(_A[stage], k) if a != 0.0)
+            k.append(rhs(t + _C[stage] * step, yi)[0])
+        y_new = y + step * sum(b * kj for b, kj in zip(_B5, k) if b != 0.0)
+        err_vec = step * sum(e * kj for e, kj in zip(_E, k) if e != 0.0)
+        scale = atol + rtol * np.maximum(np.abs(y), np.abs(y_new))
+        err = float(np.sqrt(np.mean((err_vec / scale) ** 2)))
+        if not np.isfinite(err):
+            raise FloatingPointError(f"the integration diverged at t = {t:.6g} s (step {step:.3g} s)")
+        if err <= 1.0:
+            t, y = t + step, y_new
+            taken += 1
+            grow = 5.0 if err == 0 else min(5.0, max(0.2, 0.9 * err ** -0.2))
+            if step == h or grow < 1.0:
+                h = step * grow
+        else:
+            h = step * max(0.2, 0.9 * err ** -0.2)
+            if h < 1e-14 * max(1.0, abs(t)):
+                raise FloatingPointError(f"step size underflow at t = {t:.6g} s; the motion is too stiff or singular")
+    return t_end, y, h, taken
