@@ -82,9 +82,7 @@ def print_function(spec: FunctionSpec, printer: Any) -> Printed:
         (arg.name, tuple((str(s), i) for i, s in enumerate(arg.symbols) if s in used)) for arg in spec.inputs
     )
     temps = tuple((str(lhs), printer.doprint(rhs)) for lhs, rhs in replacements)
-    outputs = tuple(
-        (i, _multi_index(i, spec.shape), printer.doprint(sp.sympify(e))) for i, e in enumerate(reduced)
-    )
+    outputs = tuple((i, _multi_index(i, spec.shape), printer.doprint(sp.sympify(e))) for i, e in enumerate(reduced))
     return Printed(spec, unpack, temps, outputs)
 
 

@@ -6,7 +6,7 @@ Convention: ``tau = M(q) ddq + C(q, dq) dq + G(q)``, with ``C`` built from the C
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
@@ -18,7 +18,7 @@ def _simplify_matrix(m: sp.MatrixBase) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(m.shape[0], m.shape[1], [simplify_trig(e) for e in m])
 
 
-@lru_cache(maxsize=None)
+@cache
 def kinetic_energies(arm: ArmModel) -> tuple[sp.Expr, ...]:
     """``K_i = 1/2 m_i |v_ci|^2 + 1/2 omega_i^T (R_i I_i R_i^T) omega_i`` for each link, J."""
     dq = sp.Matrix(arm.dq)
@@ -32,7 +32,7 @@ def kinetic_energies(arm: ArmModel) -> tuple[sp.Expr, ...]:
     return tuple(out)
 
 
-@lru_cache(maxsize=None)
+@cache
 def potential_energies(arm: ArmModel) -> tuple[sp.Expr, ...]:
     """``V_i = -m_i g . p_ci`` for each link (``m_i g y_ci`` for gravity along -y), zero at the base origin, J."""
     return tuple(
@@ -62,7 +62,7 @@ def time_derivative(expr: sp.Expr, arm: ArmModel) -> sp.Expr:
     )
 
 
-@lru_cache(maxsize=None)
+@cache
 def euler_lagrange_torques(arm: ArmModel) -> sp.ImmutableMatrix:
     """Joint torques ``tau_i = d/dt dL/d dq_i - dL/d q_i``, shape (n, 1), from the Lagrangian directly."""
     lag = lagrangian(arm)
@@ -72,17 +72,15 @@ def euler_lagrange_torques(arm: ArmModel) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(out)
 
 
-@lru_cache(maxsize=None)
+@cache
 def mass_matrix(arm: ArmModel) -> sp.ImmutableMatrix:
     """Joint-space inertia ``M(q) = d^2 K / d dq^2``, shape (n, n), symmetric positive definite, kg m^2."""
     k = kinetic_energy(arm)
     n = arm.n
-    return sp.ImmutableMatrix(
-        n, n, lambda i, j: simplify_trig(sp.diff(k, arm.dq[i], arm.dq[j]))
-    )
+    return sp.ImmutableMatrix(n, n, lambda i, j: simplify_trig(sp.diff(k, arm.dq[i], arm.dq[j])))
 
 
-@lru_cache(maxsize=None)
+@cache
 def coriolis_matrix(arm: ArmModel) -> sp.ImmutableMatrix:
     """Coriolis/centrifugal matrix from the Christoffel symbols of ``M``, shape (n, n).
 
@@ -102,14 +100,14 @@ def coriolis_matrix(arm: ArmModel) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(n, n, entry)
 
 
-@lru_cache(maxsize=None)
+@cache
 def gravity_vector(arm: ArmModel) -> sp.ImmutableMatrix:
     """Gravity torques ``G(q) = dV/dq``, shape (n, 1), N m."""
     v = potential_energy(arm)
     return sp.ImmutableMatrix([simplify_trig(sp.diff(v, qi)) for qi in arm.q])
 
 
-@lru_cache(maxsize=None)
+@cache
 def forward_dynamics(arm: ArmModel) -> sp.ImmutableMatrix:
     """Joint accelerations ``ddq = M^-1 (tau - C dq - G)``, shape (n, 1), rad/s^2.
 

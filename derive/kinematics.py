@@ -6,7 +6,7 @@ Functions cache on the (hashable) model, so a whole derivation computes each qua
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 from sympy.simplify.fu import TR8
@@ -46,13 +46,13 @@ def dh_transform(row: DHRow) -> sp.ImmutableMatrix:
     )
 
 
-@lru_cache(maxsize=None)
+@cache
 def link_transforms(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     """``(A_1, ..., A_n)``: the transform of frame i in frame i-1, each shape (4, 4)."""
     return tuple(dh_transform(row) for row in arm.dh)
 
 
-@lru_cache(maxsize=None)
+@cache
 def base_T_links(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     """``(T_0^1, ..., T_0^n)``: the pose of each link frame in the base frame, each shape (4, 4), simplified."""
     out: list[sp.ImmutableMatrix] = []
@@ -99,13 +99,13 @@ def point_jacobian(arm: ArmModel, point: sp.MatrixBase, link: int) -> sp.Immutab
     return _simplify_matrix(sp.Matrix.hstack(*cols))
 
 
-@lru_cache(maxsize=None)
+@cache
 def geometric_jacobian(arm: ArmModel) -> sp.ImmutableMatrix:
     """End-effector geometric Jacobian ``[v; omega] = J(q) dq`` in the base frame, shape (6, n)."""
     return point_jacobian(arm, end_effector_position(arm), arm.n)
 
 
-@lru_cache(maxsize=None)
+@cache
 def com_positions(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     """Each link's centre of mass in the base frame, each shape (3, 1), m."""
     out = []
@@ -115,7 +115,7 @@ def com_positions(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     return tuple(out)
 
 
-@lru_cache(maxsize=None)
+@cache
 def com_jacobians(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     """Geometric Jacobian of each link's centre of mass, each shape (6, n): ``[v_ci; omega_i] = J_ci dq``."""
     return tuple(point_jacobian(arm, p, i) for i, p in enumerate(com_positions(arm), start=1))

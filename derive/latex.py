@@ -16,7 +16,7 @@ from derive.model import ArmModel
 
 
 def symbol_names(arm: ArmModel) -> dict[sp.Symbol, str]:
-    """LaTeX names: ``q_i -> \\theta_i``, ``dq_i -> \\dot\\theta_i``, ``lc_i -> l_{ci}``, ``I_i -> I_{i}``."""
+    r"""LaTeX names: ``q_i -> \theta_i``, ``dq_i -> \dot\theta_i``, ``lc_i -> l_{ci}``, ``I_i -> I_{i}``."""
     names: dict[sp.Symbol, str] = {}
     for i, (q, dq, ddq, tau) in enumerate(zip(arm.q, arm.dq, arm.ddq, arm.tau), start=1):
         names[q] = rf"\theta_{{{i}}}"

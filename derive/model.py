@@ -178,8 +178,17 @@ def planar_nr(n: int, name: str, title: str, defaults: dict[str, float]) -> ArmM
 
 
 # The paper's arm: l1 = l2 = 1 m, m1 = m2 = 16.92 kg point masses at the link ends, g = 9.81 m/s^2 along -y.
-PAPER_DEFAULTS = {"l1": 1.0, "l2": 1.0, "m1": 16.92, "m2": 16.92, "lc1": 1.0, "lc2": 1.0, "I1": 0.0, "I2": 0.0,
-                  "g": 9.81}
+PAPER_DEFAULTS = {
+    "l1": 1.0,
+    "l2": 1.0,
+    "m1": 16.92,
+    "m2": 16.92,
+    "lc1": 1.0,
+    "lc2": 1.0,
+    "I1": 0.0,
+    "I2": 0.0,
+    "g": 9.81,
+}
 
 
 def planar_2r() -> ArmModel:
@@ -189,8 +198,21 @@ def planar_2r() -> ArmModel:
 
 def planar_3r() -> ArmModel:
     """A planar 3-R arm of the same structure, used to show the derivation is general over the D-H table."""
-    defaults = {"l1": 1.0, "l2": 0.8, "l3": 0.5, "m1": 10.0, "m2": 8.0, "m3": 4.0, "lc1": 0.5, "lc2": 0.4,
-                "lc3": 0.25, "I1": 0.8, "I2": 0.4, "I3": 0.1, "g": 9.81}
+    defaults = {
+        "l1": 1.0,
+        "l2": 0.8,
+        "l3": 0.5,
+        "m1": 10.0,
+        "m2": 8.0,
+        "m3": 4.0,
+        "lc1": 0.5,
+        "lc2": 0.4,
+        "lc3": 0.25,
+        "I1": 0.8,
+        "I2": 0.4,
+        "I3": 0.1,
+        "g": 9.81,
+    }
     return planar_nr(3, "threer", "planar 3-R arm", defaults)
 
 

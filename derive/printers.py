@@ -47,8 +47,16 @@ class NumpyPrinter(NumPyPrinter):
 class CasadiPrinter(PythonCodePrinter):
     """Python printer for CasADi symbolic expressions: ``ca.sin``, ``ca.atan2``, ``ca.fmax``."""
 
-    _FUNCTIONS = {"sin": "ca.sin", "cos": "ca.cos", "tan": "ca.tan", "atan2": "ca.atan2", "sqrt": "ca.sqrt",
-                  "exp": "ca.exp", "log": "ca.log", "Abs": "ca.fabs"}
+    _FUNCTIONS = {
+        "sin": "ca.sin",
+        "cos": "ca.cos",
+        "tan": "ca.tan",
+        "atan2": "ca.atan2",
+        "sqrt": "ca.sqrt",
+        "exp": "ca.exp",
+        "log": "ca.log",
+        "Abs": "ca.fabs",
+    }
 
     def _print_Function(self, expr: sp.Function) -> str:
         name = type(expr).__name__

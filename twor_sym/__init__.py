@@ -1,5 +1,6 @@
-"""twor-sym: the kinematics and dynamics of the planar 2-R arm, derived with SymPy and generated into NumPy,
-CasADi and C functions.
+"""twor-sym: kinematics and dynamics of the planar 2-R arm, generated from a SymPy derivation.
+
+The derivation (``derive/``) is emitted as NumPy, CasADi and C functions; this package evaluates them.
 
 >>> from twor_sym import TwoR
 >>> arm = TwoR()                                  # the paper's arm

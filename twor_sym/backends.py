@@ -26,7 +26,7 @@ def numpy_module(model: str = MODEL) -> ModuleType:
     return importlib.import_module(f"twor_sym._generated.{model}_numpy")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def casadi_function(name: str, model: str = MODEL) -> Any:
     """The generated ``casadi.Function`` called ``name`` (named inputs ``q, dq, ... , params``), built once.
 

@@ -1,5 +1,7 @@
-"""Errors raised by twor-sym. Each is a ``ValueError`` (or ``TypeError``) whose message names the problem and the
-allowed range."""
+"""Errors raised by twor-sym.
+
+Each is a ``ValueError`` whose message names the problem and the allowed range; a wrong type is a ``TypeError``.
+"""
 
 from __future__ import annotations
 

@@ -177,11 +177,11 @@ def _dopri5_to(
         if err <= 1.0:
             t, y = t + step, y_new
             taken += 1
-            grow = 5.0 if err == 0 else min(5.0, max(0.2, 0.9 * err ** -0.2))
+            grow = 5.0 if err == 0 else min(5.0, max(0.2, 0.9 * err**-0.2))
             if step == h or grow < 1.0:
                 h = step * grow
         else:
-            h = step * max(0.2, 0.9 * err ** -0.2)
+            h = step * max(0.2, 0.9 * err**-0.2)
             if h < 1e-14 * max(1.0, abs(t)):
                 raise FloatingPointError(f"step size underflow at t = {t:.6g} s; the motion is too stiff or singular")
     return t_end, y, h, taken

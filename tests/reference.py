@@ -1,0 +1,82 @@
+"""Independent references for the tests, written here without the derivation or the generated code.
+
+* ``newton_euler_planar``: the recursive Newton-Euler algorithm for a planar n-R arm (outward kinematics,
+  inward forces), in plain NumPy, one state at a time.
+* ``paper_torques`` / ``paper_kinetic_energy``: the paper's equations (28)-(29) and K1 + K2 as printed (point
+  masses at the link ends).
+* ``pinocchio_planar_model``: the same arm built directly as a Pinocchio model (no URDF).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _perp(v: np.ndarray) -> np.ndarray:
+    """z x v for a planar vector v."""
+    return np.array([-v[1], v[0]])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def newton_euler_planar(lengths, masses, lcs, inertias, g, q, dq, ddq) -> np.ndarray:
+    """Joint torques of a planar n-R arm by recursive Newton-Euler. Gravity g along -y; shapes (n,)."""
+    n = len(q)
+    phi = np.cumsum(q)
+    omega = np.cumsum(dq)
+    alpha = np.cumsum(ddq)
+    a_joint = np.array([0.0, g])  # base accelerating upwards at g stands in for gravity
+    a_com, r_com, r_next = [], [], []
+    for i in range(n):
+        e = np.array([np.cos(phi[i]), np.sin(phi[i])])
+        rc, rn = lcs[i] * e, lengths[i] * e
+        a_com.append(a_joint + alpha[i] * _perp(rc) - omega[i] ** 2 * rc)
+        r_com.append(rc)
+        r_next.append(rn)
+        a_joint = a_joint + alpha[i] * _perp(rn) - omega[i] ** 2 * rn
+    tau = np.zeros(n)
+    f_next, n_next = np.zeros(2), 0.0
+    for i in reversed(range(n)):
+        f = masses[i] * a_com[i] + f_next
+        moment = inertias[i] * alpha[i] + n_next + _cross(r_com[i], masses[i] * a_com[i]) + _cross(r_next[i], f_next)
+        tau[i] = moment
+        f_next, n_next = f, moment
+    return tau
+
+
+def paper_torques(l1, l2, m1, m2, g, q, dq, ddq) -> np.ndarray:
+    """The paper's (28) and (29), transcribed as printed."""
+    t1, t2 = q
+    d1, d2 = dq
+    a1, a2 = ddq
+    c1, c2, s2, c12 = np.cos(t1), np.cos(t2), np.sin(t2), np.cos(t1 + t2)
+    tau1 = (
+        m2 * l2**2 * (a1 + a2)
+        + m2 * l1 * l2 * c2 * (2 * a1 + a2)
+        + (m1 + m2) * l1**2 * a1
+        - m2 * l1 * l2 * s2 * d2**2
+        - 2 * m2 * l1 * l2 * s2 * d1 * d2
+        + m2 * l2 * g * c12
+        + (m1 + m2) * l1 * g * c1
+    )
+    tau2 = m2 * l1 * l2 * c2 * a1 + m2 * l1 * l2 * s2 * d1**2 + m2 * l2 * g * c12 + m2 * l2**2 * (a1 + a2)
+    return np.array([tau1, tau2])
+
+
+def pinocchio_planar_model(lengths, masses, lcs, inertias, g):
+    """A Pinocchio model of the planar n-R arm: revolute-z joints, joint i+1 at l_i along link i's x axis."""
+    import pinocchio as pin
+
+    model = pin.Model()
+    parent = 0
+    placement = pin.SE3.Identity()
+    for i in range(len(lengths)):
+        joint = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
+        inertia = pin.Inertia(float(masses[i]), np.array([lcs[i], 0.0, 0.0]), np.diag([0.0, 0.0, float(inertias[i])]))
+        model.appendBodyToJoint(joint, inertia, pin.SE3.Identity())
+        parent = joint
+        placement = pin.SE3(np.eye(3), np.array([lengths[i], 0.0, 0.0]))
+    model.gravity.linear = np.array([0.0, -g, 0.0])
+    return model

@@ -1,0 +1,56 @@
+"""Inverse kinematics at the paper's points, and the paper's equation (21) quadrant error."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from twor_sym import TwoR, UnreachableTargetError
+
+
+@pytest.mark.parametrize("elbow", ["up", "down"])
+def test_home_position_on_the_reach_boundary_solves_exactly(paper_arm, elbow):
+    q = paper_arm.ik([2.0, 0.0], elbow)
+    assert np.isfinite(q).all()
+    assert_allclose(q, [0.0, 0.0], atol=0)
+    assert_allclose(paper_arm.fk(q), [2.0, 0.0], atol=0)
+
+
+def test_target_of_section_5_1_both_elbows(paper_arm):
+    target = [0.86, 1.5]
+    up, down = paper_arm.ik(target, "up"), paper_arm.ik(target, "down")
+    assert_allclose(paper_arm.fk(up), target, atol=1e-14)
+    assert_allclose(paper_arm.fk(down), target, atol=1e-14)
+    assert up[1] < 0 < down[1]
+    # The paper's end points (Table 2, t = 1 s) are close: (90, -60) deg up, (30, 60) deg down;
+    # they reach (0.866, 1.5), not exactly (0.86, 1.5), hence the 0.35 deg difference.
+    assert_allclose(np.degrees(up), [90.0, -60.0], atol=0.4)
+    assert_allclose(np.degrees(down), [30.0, 60.0], atol=0.4)
+
+
+def test_paper_equation_21_loses_the_quadrant(paper_arm):
+    """The paper's atan form of theta1 (elbow up) at its own target is off by 180 deg; atan2 is not."""
+    px, py = 0.86, 1.5
+    c2 = (px**2 + py**2 - 2.0) / 2.0
+    s2 = np.sqrt(1 - c2**2)
+    theta1_paper = np.arctan((px * s2 + py * (1 + c2)) / (px * (1 + c2) - py * s2))
+    ours = paper_arm.ik([px, py], "up")[0]
+    assert abs(np.degrees(ours - theta1_paper) - 180.0) < 1e-9
+
+
+def test_inner_boundary_and_origin():
+    arm = TwoR(l1=1.0, l2=0.4)
+    q = arm.ik([0.6, 0.0], "down")  # r = l1 - l2: fully folded
+    assert_allclose(arm.fk(q), [0.6, 0.0], atol=1e-12)
+    assert_allclose(abs(q[1]), np.pi, atol=1e-12)
+    equal = TwoR(l1=0.7, l2=0.7)
+    assert_allclose(equal.fk(equal.ik([0.0, 0.0], "up")), [0.0, 0.0], atol=1e-12)
+
+
+def test_batch_and_masked_ik(paper_arm):
+    targets = np.array([[0.86, 1.5], [3.0, 0.0], [1.0, 1.0]])
+    with pytest.raises(UnreachableTargetError, match=r"1 of 3 targets .* index \(1,\).* distance 3 m"):
+        paper_arm.ik(targets)
+    q, ok = paper_arm.ik_with_mask(targets, "down")
+    assert ok.tolist() == [True, False, True]
+    assert np.isnan(q[1]).all() and np.isfinite(q[[0, 2]]).all()
+    assert_allclose(paper_arm.fk(q[ok]), targets[ok], atol=1e-14)
