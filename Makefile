@@ -18,10 +18,10 @@ help: ## List the targets.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[derive,paper,test,dev]"
+	$(PY) -m pip install --quiet -e ".[derive,paper,verify,test,dev]"
 	touch $(STAMP)
 
-setup: $(STAMP) ## Create .venv and install twor-sym with the derive, paper, test and dev extras.
+setup: $(STAMP) ## Create .venv and install twor-sym with every extra (derive, paper, verify, test, dev).
 
 ## ---- derivation ----------------------------------------------------------------------------------------
 

@@ -34,22 +34,39 @@ def ik_target_symbols() -> tuple[sp.Symbol, sp.Symbol]:
     return sp.Symbol("x", real=True), sp.Symbol("y", real=True)
 
 
+def ik_intermediates(arm: ArmModel) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
+    """The intermediate quantities of the 2-R inverse kinematics, as (symbol, definition) pairs in order.
+
+    ``(k, r^2 - l1^2 - l2^2)`` and ``(s, sqrt(max(0, ((l1 + l2)^2 - r^2)(r^2 - (l1 - l2)^2))))``.
+    """
+    if not arm.closed_form_ik or arm.n != 2:
+        raise ValueError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
+    x, y = ik_target_symbols()
+    l1, l2 = arm.dh[0].a, arm.dh[1].a
+    r2 = x**2 + y**2
+    k, s = sp.Symbol("k", real=True), sp.Symbol("s", nonnegative=True)
+    return (
+        (k, r2 - l1**2 - l2**2),
+        (s, sp.sqrt(sp.Max(0, ((l1 + l2) ** 2 - r2) * (r2 - (l1 - l2) ** 2)))),
+    )
+
+
+def inverse_kinematics_2r_in_intermediates(arm: ArmModel, elbow: str) -> sp.ImmutableMatrix:
+    """``(theta1, theta2)`` written with the intermediates ``k`` and ``s`` of ``ik_intermediates``, shape (2, 1)."""
+    if elbow not in ELBOW_SIGN:
+        raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
+    sigma = ELBOW_SIGN[elbow]
+    (k, _), (s, _) = ik_intermediates(arm)
+    x, y = ik_target_symbols()
+    l1 = arm.dh[0].a
+    w = 2 * l1**2 + k
+    return sp.ImmutableMatrix([sp.atan2(w * y - sigma * s * x, w * x + sigma * s * y), sigma * sp.atan2(s, k)])
+
+
 def inverse_kinematics_2r(arm: ArmModel, elbow: str) -> sp.ImmutableMatrix:
     """Joint angles ``(theta1, theta2)`` reaching the target ``(x, y)``, shape (2, 1), rad.
 
     ``elbow`` is "up" (theta2 <= 0) or "down" (theta2 >= 0). Angles are in (-pi, pi].
     """
-    if not arm.closed_form_ik or arm.n != 2:
-        raise ValueError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
-    if elbow not in ELBOW_SIGN:
-        raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
-    sigma = ELBOW_SIGN[elbow]
-    x, y = ik_target_symbols()
-    l1, l2 = arm.dh[0].a, arm.dh[1].a
-    r2 = x**2 + y**2
-    k = r2 - l1**2 - l2**2
-    s = sp.sqrt(sp.Max(0, ((l1 + l2) ** 2 - r2) * (r2 - (l1 - l2) ** 2)))
-    theta2 = sigma * sp.atan2(s, k)
-    w = 2 * l1**2 + k
-    theta1 = sp.atan2(w * y - sigma * s * x, w * x + sigma * s * y)
-    return sp.ImmutableMatrix([theta1, theta2])
+    solution = inverse_kinematics_2r_in_intermediates(arm, elbow)
+    return sp.ImmutableMatrix(solution.xreplace(dict(reversed(ik_intermediates(arm)))))

@@ -83,8 +83,12 @@ def latex_context(arm: ArmModel) -> dict[str, Any]:
         "torques": [to_latex(arm, t, state) for t in torques],
         "ik": [],
     }
+    ctx["ik_intermediates"] = []
     if arm.closed_form_ik:
+        ctx["ik_intermediates"] = [
+            (sp.latex(sym), sp.latex(expr, symbol_names=names)) for sym, expr in ik.ik_intermediates(arm)
+        ]
         for elbow, rule in (("up", r"\theta_{2} \le 0"), ("down", r"\theta_{2} \ge 0")):
-            sol = ik.inverse_kinematics_2r(arm, elbow)
+            sol = ik.inverse_kinematics_2r_in_intermediates(arm, elbow)
             ctx["ik"].append((elbow, rule, sp.latex(sol[0], symbol_names=names), sp.latex(sol[1], symbol_names=names)))
     return ctx

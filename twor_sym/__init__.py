@@ -17,6 +17,7 @@ from twor_sym.errors import (
     TworSymError,
     UnreachableTargetError,
 )
+from twor_sym.export import export_mjcf, export_urdf
 from twor_sym.simulate import Trajectory, simulate
 
 __all__ = [
@@ -31,6 +32,8 @@ __all__ = [
     "TworSymError",
     "UnreachableTargetError",
     "casadi_function",
+    "export_mjcf",
+    "export_urdf",
     "simulate",
 ]
 __version__ = "0.1.0"

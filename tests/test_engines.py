@@ -1,0 +1,95 @@
+"""The arm exported to URDF and MJCF, loaded in Pinocchio and MuJoCo, agrees with twor-sym."""
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from conftest import random_parameters
+from numpy.testing import assert_allclose
+
+from twor_sym import TwoR, export_mjcf, export_urdf, verify
+from twor_sym.cli import main
+
+pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
+mujoco = pytest.importorskip("mujoco", reason="MuJoCo is a test dependency")
+
+
+def _arms():
+    rng = np.random.default_rng(55)
+    return [TwoR(), TwoR(**random_parameters(rng)), TwoR(**random_parameters(rng))]
+
+
+def test_exports_are_well_formed_xml_with_the_model_inertias():
+    arm = TwoR(l1=0.8, l2=0.6, m1=3.0, m2=2.0, lc1=0.3, lc2=0.25, I1=0.05, I2=0.02, g=9.81)
+    urdf = ET.fromstring(export_urdf(arm))
+    links = {link.get("name"): link for link in urdf.iter("link")}
+    inertial = links["link2"].find("inertial")
+    assert float(inertial.find("mass").get("value")) == 2.0
+    assert inertial.find("origin").get("xyz") == "0.25 0 0"
+    assert float(inertial.find("inertia").get("izz")) == 0.02
+    assert [j.find("axis").get("xyz") for j in urdf.iter("joint") if j.get("type") == "revolute"] == ["0 0 1"] * 2
+    mjcf = ET.fromstring(export_mjcf(arm))
+    assert mjcf.find("option").get("gravity") == "0 -9.81 0"
+    body = mjcf.find(".//body[@name='link2']")
+    assert body.get("pos") == "0.8 0 0"
+    assert body.find("inertial").get("diaginertia").split()[2] == "0.02"
+
+
+@pytest.mark.parametrize("arm", _arms(), ids=["paper", "random1", "random2"])
+def test_pinocchio_from_urdf_agrees(arm):
+    for check in verify.pinocchio_checks(arm, samples=60, seed=1):
+        assert check.passed, check
+
+
+@pytest.mark.parametrize("arm", _arms(), ids=["paper", "random1", "random2"])
+def test_mujoco_from_mjcf_agrees(arm):
+    for check in [
+        *verify.mujoco_checks(arm, samples=60, seed=2),
+        verify.simulation_check(arm),
+        *verify.trajectory_checks(arm),
+    ]:
+        assert check.passed, check
+
+
+def test_point_masses_load_in_both_engines_and_the_inertia_floor_is_negligible():
+    arm = TwoR()  # I1 = I2 = 0
+    model = verify.pinocchio_model(arm)
+    assert_allclose(model.inertias[2].inertia, np.zeros((3, 3)), atol=0)
+    mj = verify.mujoco_model(arm)
+    assert mj.body_inertia[1:, 2].min() == pytest.approx(1e-10)
+    data = mujoco.MjData(mj)
+    data.qpos[:] = [0.4, -1.1]
+    mujoco.mj_forward(mj, data)
+    m = np.zeros((2, 2))
+    mujoco.mj_fullM(mj, data, m)
+    # the floor adds 1e-10 kg m^2 per link: the mass matrix moves by at most 2e-10 kg m^2
+    assert np.abs(m - arm.mass_matrix([0.4, -1.1])).max() <= 2.5e-10
+
+
+def test_the_comparison_detects_a_wrong_model():
+    """A 1e-6 relative error in one mass is seen by the Pinocchio pipeline (the checks can fail)."""
+    arm, wrong = TwoR(), TwoR(m2=16.92 * (1 + 1e-6))
+    model = verify.pinocchio_model(wrong)
+    data = model.createData()
+    q, dq, ddq = np.array([0.3, 0.7]), np.array([1.0, -2.0]), np.array([3.0, 1.0])
+    err = verify._relative(arm.inverse_dynamics(q, dq, ddq), pin.rnea(model, data, q, dq, ddq))
+    assert err > 100 * verify.PINOCCHIO_TOL
+    assert not verify.Check("x", "y", err, verify.PINOCCHIO_TOL).passed
+
+
+def test_export_command(tmp_path, capsys):
+    assert main(["export", "--format", "urdf"]) == 0
+    assert capsys.readouterr().out.startswith('<?xml version="1.0"?>')
+    target = tmp_path / "arm.xml"
+    assert main(["export", "--format", "mjcf", "-o", str(target), "--m2", "3.5"]) == 0
+    assert 'mass="3.5"' in target.read_text()
+    assert main(["export", "--format", "mjcf", "--l1", "-1"]) == 2
+    assert "l1 = -1.0 must be positive" in capsys.readouterr().err
+
+
+def test_verify_command_prints_its_table(capsys, tmp_path):
+    assert main(["verify", "--samples", "20", "--l1", "0.7", "--I2", "0.3", "-o", str(tmp_path / "v.md")]) == 0
+    out = capsys.readouterr().out
+    assert "| inverse dynamics (rnea) | Pinocchio |" in out and "| mass matrix (mj_fullM) | MuJoCo |" in out
+    assert "13 of 13 checks passed." in out
+    assert (tmp_path / "v.md").read_text().strip() == out.strip()

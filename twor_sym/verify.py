@@ -1,0 +1,257 @@
+"""Cross-checks of a ``TwoR`` arm against two independent engines, Pinocchio and MuJoCo.
+
+Pinocchio loads the exported URDF and MuJoCo the exported MJCF, as the paper checked its model with SolidWorks and
+Simulink.
+
+Every check reports ``error = max |twor-sym - engine| / max |engine|`` over its samples (a relative error on the
+scale of the quantity) beside its tolerance. Pinocchio and MuJoCo are optional dependencies
+(``pip install "twor-sym[verify]"``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from twor_sym.arm import TwoR
+from twor_sym.export import export_mjcf, export_urdf
+from twor_sym.simulate import simulate
+from twor_sym.trajectory import PAPER_TRAJECTORIES_DEG, paper_trajectory
+
+STUDY_NAMES = {"section_5_1": "Section 5.1 trajectory", "appendix": "Appendix trajectory"}
+PINOCCHIO_TOL = 1e-10
+MUJOCO_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Check:
+    """One comparison: what, against which engine, the error found, the tolerance, and how it was measured."""
+
+    name: str
+    engine: str
+    error: float
+    tolerance: float
+    detail: str = ""
+
+    @property
+    def passed(self) -> bool:
+        """Whether the error is within the tolerance."""
+        return bool(self.error <= self.tolerance)
+
+
+def _relative(ours: Any, ref: Any) -> float:
+    ours, ref = np.asarray(ours, dtype=float), np.asarray(ref, dtype=float)
+    scale = float(np.abs(ref).max())
+    return float(np.abs(ours - ref).max() / (scale if scale > 0 else 1.0))
+
+
+def _import(name: str) -> Any:
+    try:
+        return __import__(name)
+    except ImportError:
+        package = {"pinocchio": "pin", "mujoco": "mujoco"}[name]
+        raise ImportError(
+            f"twor-sym verify needs {name} (pip package '{package}'): pip install 'twor-sym[verify]'"
+        ) from None
+
+
+def random_states(arm: TwoR, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Seeded random ``(q, dq, ddq, tau)``, each shape (samples, 2), in rad, rad/s, rad/s^2, N m."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (samples, 2))
+    dq = rng.uniform(-4.0, 4.0, (samples, 2))
+    ddq = rng.uniform(-20.0, 20.0, (samples, 2))
+    tau = arm.inverse_dynamics(q, dq, rng.uniform(-20.0, 20.0, (samples, 2)))
+    return q, dq, ddq, tau
+
+
+def pinocchio_model(arm: TwoR) -> Any:
+    """The exported URDF loaded in Pinocchio, with gravity set to (0, -g, 0)."""
+    pin = _import("pinocchio")
+    model = pin.buildModelFromXML(export_urdf(arm))
+    model.gravity.linear = np.array([0.0, -arm.g, 0.0])
+    return model
+
+
+def pinocchio_checks(arm: TwoR, samples: int = 100, seed: int = 0) -> list[Check]:
+    """rnea, crba, aba, forward kinematics and the Jacobian of the URDF in Pinocchio, against twor-sym."""
+    pin = _import("pinocchio")
+    model = pinocchio_model(arm)
+    data = model.createData()
+    tool = model.getFrameId("tool0")
+    q, dq, ddq, tau = random_states(arm, samples, seed)
+    rnea, crba, aba, pos, jac = [], [], [], [], []
+    for i in range(samples):
+        rnea.append(pin.rnea(model, data, q[i], dq[i], ddq[i]).copy())
+        m = pin.crba(model, data, q[i]).copy()
+        crba.append(np.triu(m) + np.triu(m, 1).T)
+        aba.append(pin.aba(model, data, q[i], dq[i], tau[i]).copy())
+        pin.framesForwardKinematics(model, data, q[i])
+        pos.append(data.oMf[tool].translation[:2].copy())
+        j = pin.computeFrameJacobian(model, data, q[i], tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        jac.append(j[:2, :].copy())
+    what = f"{samples} random states, seed {seed}"
+    return [
+        Check(
+            "inverse dynamics (rnea)",
+            "Pinocchio",
+            _relative(arm.inverse_dynamics(q, dq, ddq), rnea),
+            PINOCCHIO_TOL,
+            what,
+        ),
+        Check("mass matrix (crba)", "Pinocchio", _relative(arm.mass_matrix(q), crba), PINOCCHIO_TOL, what),
+        Check(
+            "forward dynamics (aba)", "Pinocchio", _relative(arm.forward_dynamics(q, dq, tau), aba), PINOCCHIO_TOL, what
+        ),
+        Check("end-effector position", "Pinocchio", _relative(arm.fk(q), pos), PINOCCHIO_TOL, what),
+        Check("end-effector Jacobian", "Pinocchio", _relative(arm.jacobian(q), jac), PINOCCHIO_TOL, what),
+    ]
+
+
+def mujoco_model(arm: TwoR, timestep: float = 0.001) -> Any:
+    """The exported MJCF loaded in MuJoCo (RK4 integrator)."""
+    mujoco = _import("mujoco")
+    return mujoco.MjModel.from_xml_string(export_mjcf(arm, timestep=timestep))
+
+
+def mujoco_inverse(arm: TwoR, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+    """MuJoCo's ``mj_inverse`` torques for each row of ``(q, dq, ddq)``, shape (N, 2)."""
+    mujoco = _import("mujoco")
+    model = mujoco_model(arm)
+    data = mujoco.MjData(model)
+    out = np.empty((len(q), 2))
+    for i in range(len(q)):
+        data.qpos[:], data.qvel[:], data.qacc[:] = q[i], dq[i], ddq[i]
+        mujoco.mj_inverse(model, data)
+        out[i] = data.qfrc_inverse
+    return out
+
+
+def mujoco_checks(arm: TwoR, samples: int = 100, seed: int = 0) -> list[Check]:
+    """mj_inverse, mj_fullM and body positions of the MJCF in MuJoCo, against twor-sym."""
+    mujoco = _import("mujoco")
+    model = mujoco_model(arm)
+    data = mujoco.MjData(model)
+    q, dq, ddq, _ = random_states(arm, samples, seed)
+    mass, joint2, coms, tool = [], [], [], []
+    for i in range(samples):
+        data.qpos[:], data.qvel[:] = q[i], dq[i]
+        mujoco.mj_forward(model, data)
+        m = np.zeros((2, 2))
+        mujoco.mj_fullM(model, data, m)
+        mass.append(m)
+        joint2.append(data.xpos[2, :2].copy())
+        coms.append(data.xipos[1:, :2].copy())
+        tool.append(data.site_xpos[0, :2].copy())
+    what = f"{samples} random states, seed {seed}"
+    positions_ours = np.concatenate(
+        [arm.link_poses(q)[:, 0, :2, 3], arm.com_positions(q).reshape(samples, 4), arm.fk(q)], axis=1
+    )
+    positions_mj = np.concatenate([np.array(joint2), np.array(coms).reshape(samples, 4), np.array(tool)], axis=1)
+    return [
+        Check(
+            "inverse dynamics (mj_inverse)",
+            "MuJoCo",
+            _relative(arm.inverse_dynamics(q, dq, ddq), mujoco_inverse(arm, q, dq, ddq)),
+            MUJOCO_TOL,
+            what,
+        ),
+        Check("mass matrix (mj_fullM)", "MuJoCo", _relative(arm.mass_matrix(q), mass), MUJOCO_TOL, what),
+        Check(
+            "body positions (joint 2, centres of mass, tool)",
+            "MuJoCo",
+            _relative(positions_ours, positions_mj),
+            MUJOCO_TOL,
+            what,
+        ),
+    ]
+
+
+def _mujoco_passive(arm: TwoR, q0: np.ndarray, duration: float, timestep: float, every: float) -> np.ndarray:
+    mujoco = _import("mujoco")
+    model = mujoco_model(arm, timestep)
+    data = mujoco.MjData(model)
+    data.qpos[:] = q0
+    stride = int(round(every / timestep))
+    out = [data.qpos.copy()]
+    for _ in range(int(round(duration / every))):
+        for _ in range(stride):
+            mujoco.mj_step(model, data)
+        out.append(data.qpos.copy())
+    return np.array(out)
+
+
+def simulation_check(arm: TwoR, duration: float = 2.0, q0: Any = (0.0, 0.0), timestep: float = 5e-4) -> Check:
+    """A passive fall from rest, MuJoCo's RK4 against twor-sym's Dormand-Prince, over ``duration`` s.
+
+    The tolerance comes from the integrators: MuJoCo's RK4 has global error ``C h^4``; running it at ``2h`` and
+    ``h`` gives ``e(h) ~ |q_2h - q_h| / 15`` (Richardson). twor-sym's adaptive integrator runs at
+    rtol = 1e-12, far below that, so the two must agree within ``3 e(h)`` (a factor 3 for the error estimate
+    itself), plus 1e-9 rad for the floor of both.
+    """
+    q0 = np.asarray(q0, dtype=float)
+    every = 0.01
+    coarse = _mujoco_passive(arm, q0, duration, 2 * timestep, every)
+    fine = _mujoco_passive(arm, q0, duration, timestep, every)
+    ours = simulate(arm, q0, (0.0, 0.0), duration, dt=every, rtol=1e-12, atol=1e-13).q
+    estimate = float(np.abs(coarse - fine).max()) / 15.0
+    error = float(np.abs(ours - fine).max())
+    return Check(
+        f"passive simulation, {duration:g} s from rest at q = ({q0[0]:g}, {q0[1]:g})",
+        "MuJoCo",
+        error,
+        3 * estimate + 1e-9,
+        f"max |q| difference, rad; MuJoCo RK4 h = {timestep:g} s (error estimate {estimate:.2e} rad) vs "
+        "twor-sym Dormand-Prince rtol 1e-12",
+    )
+
+
+def trajectory_checks(arm: TwoR, step: float = 0.001) -> list[Check]:
+    """The paper's trajectories (Section 5.1 and the Appendix) through MuJoCo's inverse dynamics."""
+    t = np.linspace(0.0, 1.0, int(round(1.0 / step)) + 1)
+    out = []
+    for study in PAPER_TRAJECTORIES_DEG:
+        for posture in ("elbow_up", "elbow_down"):
+            q, dq, ddq = paper_trajectory(study, posture).evaluate(t)
+            err = _relative(arm.inverse_dynamics(q, dq, ddq), mujoco_inverse(arm, q, dq, ddq))
+            out.append(
+                Check(
+                    f"torques along the paper's {STUDY_NAMES[study]}, {posture.replace('_', ' ')}",
+                    "MuJoCo",
+                    err,
+                    MUJOCO_TOL,
+                    f"{len(t)} samples over 1 s",
+                )
+            )
+    return out
+
+
+def run_all(arm: TwoR, samples: int = 100, seed: int = 0) -> list[Check]:
+    """Every check, Pinocchio first."""
+    return [
+        *pinocchio_checks(arm, samples, seed),
+        *mujoco_checks(arm, samples, seed),
+        simulation_check(arm),
+        *trajectory_checks(arm),
+    ]
+
+
+def format_table(arm: TwoR, checks: list[Check]) -> str:
+    """A Markdown table of the checks, with the parameters used."""
+    params = ", ".join(f"{k} = {v:g}" for k, v in arm.parameters().items())
+    lines = [
+        f"twor-sym verify: {params}",
+        "",
+        "| check | engine | error | tolerance | result |",
+        "| --- | --- | ---: | ---: | --- |",
+    ]
+    for c in checks:
+        lines.append(
+            f"| {c.name} | {c.engine} | {c.error:.2e} | {c.tolerance:.1e} | {'pass' if c.passed else 'FAIL'} |"
+        )
+    failed = sum(not c.passed for c in checks)
+    lines += ["", f"{len(checks) - failed} of {len(checks)} checks passed."]
+    lines += ["Errors are max |twor-sym - engine| / max |engine| over the samples; the simulation's is max |q| in rad."]
+    return "\n".join(lines)
