@@ -86,6 +86,59 @@ def print_function(spec: FunctionSpec, printer: Any) -> Printed:
     return Printed(spec, unpack, temps, outputs)
 
 
+@dataclass(frozen=True)
+class PrintedPacked:
+    """One function printed for the C batch loop over packed samples, sines and cosines hoisted.
+
+    Every ``sin``/``cos`` of the outputs becomes a symbol ``tr<k>`` computed in a loop of its own (which the
+    compiler vectorises with a SIMD math library); the arithmetic follows in one more loop.
+    """
+
+    spec: FunctionSpec
+    params: tuple[tuple[str, int], ...]  # parameters used, unpacked once per call
+    trig: tuple[tuple[str, str, tuple[tuple[str, str, int, int], ...]], ...]  # (name, call, needed state)
+    body_state: tuple[tuple[str, str, int, int], ...]  # (symbol, input name, width, index) used in the body
+    temps: tuple[tuple[str, str], ...]
+    outputs: tuple[tuple[int, str], ...]
+
+
+def print_packed(spec: FunctionSpec, printer: Any) -> PrintedPacked:
+    """CSE and print ``spec`` for the packed batch loop (see ``PrintedPacked``)."""
+    exprs = [sp.sympify(e) for e in spec.exprs]
+    atoms = sorted(set().union(*(e.atoms(sp.sin, sp.cos) for e in exprs)), key=sp.default_sort_key)
+    trig_symbols = {a: sp.Symbol(f"tr{k}", real=True) for k, a in enumerate(atoms)}
+    exprs = [e.xreplace(trig_symbols) for e in exprs]
+    taken = set().union(*(a.symbols for a in spec.inputs)) | set(trig_symbols.values())
+    names = (x for x in sp.numbered_symbols("x", real=True) if x not in taken)
+    replacements, reduced = sp.cse(exprs, symbols=names, order="canonical")
+    params = next((a for a in spec.inputs if a.name == "params"), None)
+    where = {
+        sym: (arg.name, len(arg.symbols), i)
+        for arg in spec.inputs
+        if arg.name != "params"
+        for i, sym in enumerate(arg.symbols)
+    }
+
+    def state_of(free: set[sp.Basic]) -> tuple[tuple[str, str, int, int], ...]:
+        return tuple((str(s), *where[s]) for s in sorted(free, key=str) if s in where)
+
+    used: set[sp.Basic] = set()
+    for _, e in replacements:
+        used |= e.free_symbols
+    for e in reduced:
+        used |= sp.sympify(e).free_symbols
+    trig_free: set[sp.Basic] = set().union(*(a.free_symbols for a in atoms)) if atoms else set()
+    param_used = used | trig_free
+    return PrintedPacked(
+        spec=spec,
+        params=tuple((str(s), i) for i, s in enumerate(params.symbols) if s in param_used) if params else (),
+        trig=tuple((str(trig_symbols[a]), printer.doprint(a), state_of(a.free_symbols)) for a in atoms),
+        body_state=state_of(used),
+        temps=tuple((str(lhs), printer.doprint(rhs)) for lhs, rhs in replacements),
+        outputs=tuple((i, printer.doprint(sp.sympify(e))) for i, e in enumerate(reduced)),
+    )
+
+
 def _docstring_paragraph(text: str) -> str:
     """First paragraph of a derivation docstring, on one line."""
     return " ".join(text.split("\n\n")[0].split())
@@ -121,8 +174,17 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         f"{arm.name}_casadi.py": render(
             "casadi_functions.py.jinja", functions=[print_function(s, CasadiPrinter()) for s in specs]
         ),
-        f"{arm.name}.h": render("functions.h.jinja", functions=[print_function(s, CPrinter()) for s in specs]),
-        f"{arm.name}.c": render("functions.c.jinja", functions=[print_function(s, CPrinter()) for s in specs]),
+        f"{arm.name}.h": render(
+            "functions.h.jinja",
+            functions=[print_function(s, CPrinter()) for s in specs],
+            packed=[print_packed(s, CPrinter()) for s in specs],
+        ),
+        f"{arm.name}.c": render(
+            "functions.c.jinja",
+            functions=[print_function(s, CPrinter()) for s in specs],
+            packed=[print_packed(s, CPrinter()) for s in specs],
+        ),
+        f"{arm.name}_fast.c": render("fast_module.c.jinja", functions=[print_function(s, CPrinter()) for s in specs]),
     }
     latex = latex_context(arm)
     files[f"latex/{arm.name}_equations.tex"] = render("equations.tex.jinja", **latex)

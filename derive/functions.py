@@ -37,6 +37,7 @@ class FunctionSpec:
     output_doc: str
     shape: tuple[int, ...]
     exprs: tuple[sp.Expr, ...]
+    guard: str = ""  # a scalar function of the same inputs that must be >= 0 for the compiled path to run
 
     @property
     def matrix_shape(self) -> tuple[int, int]:
@@ -215,6 +216,18 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
     ]
     if arm.closed_form_ik:
         target = Argument("p", ik.ik_target_symbols(), "end-effector target (x, y) in the base frame, m")
+        specs.append(
+            FunctionSpec(
+                "reach_margin",
+                "Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable.",
+                _doc_of(ik.reach_margin),
+                (target, params),
+                "margin",
+                "m",
+                (),
+                (ik.reach_margin(arm),),
+            )
+        )
         for elbow, rule in (("up", "theta2 <= 0"), ("down", "theta2 >= 0")):
             specs.append(
                 FunctionSpec(
@@ -226,6 +239,7 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
                     "joint angles, rad",
                     (2,),
                     _flat(ik.inverse_kinematics_2r(arm, elbow)),
+                    guard="reach_margin",
                 )
             )
     for spec in specs:

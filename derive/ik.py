@@ -27,6 +27,8 @@ import sympy as sp
 from derive.model import ArmModel
 
 ELBOW_SIGN = {"up": -1, "down": 1}
+# A target this close to a reach boundary, relative to l1 + l2, is taken as on it and solved exactly.
+REACH_TOLERANCE = 1e-12
 
 
 def ik_target_symbols() -> tuple[sp.Symbol, sp.Symbol]:
@@ -70,3 +72,16 @@ def inverse_kinematics_2r(arm: ArmModel, elbow: str) -> sp.ImmutableMatrix:
     """
     solution = inverse_kinematics_2r_in_intermediates(arm, elbow)
     return sp.ImmutableMatrix(solution.xreplace(dict(reversed(ik_intermediates(arm)))))
+
+
+def reach_margin(arm: ArmModel) -> sp.Expr:
+    """How far inside the reachable annulus the target is, m, plus the tolerance: ``>= 0`` exactly when reachable.
+
+    ``min(r - |l1 - l2|, l1 + l2 - r) + REACH_TOLERANCE (l1 + l2)`` with ``r = sqrt(x^2 + y^2)``.
+    """
+    if not arm.closed_form_ik or arm.n != 2:
+        raise ValueError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
+    x, y = ik_target_symbols()
+    l1, l2 = arm.dh[0].a, arm.dh[1].a
+    r = sp.sqrt(x**2 + y**2)
+    return sp.Min(r - sp.Abs(l1 - l2), l1 + l2 - r) + sp.Float(REACH_TOLERANCE) * (l1 + l2)

@@ -20,6 +20,15 @@ def _small_integer_power(expr: sp.Pow) -> int | None:
     return None
 
 
+def _fold(printer: Any, expr: sp.Basic, name: str) -> str:
+    """``Max``/``Min`` of several arguments as nested two-argument calls ``name(name(a, b), c)``."""
+    args = [printer._print(a) for a in expr.args]
+    out = args[0]
+    for a in args[1:]:
+        out = f"{name}({out}, {a})"
+    return out
+
+
 class NumpyPrinter(NumPyPrinter):
     """NumPy printer that writes ``np.sin`` (the module imported as ``np``) and broadcasts ``Max``."""
 
@@ -31,11 +40,10 @@ class NumpyPrinter(NumPyPrinter):
         return "np." + name[len("numpy.") :] if name.startswith("numpy.") else name
 
     def _print_Max(self, expr: sp.Max) -> str:
-        args = [self._print(a) for a in expr.args]
-        out = args[0]
-        for a in args[1:]:
-            out = f"np.maximum({out}, {a})"
-        return out
+        return _fold(self, expr, "np.maximum")
+
+    def _print_Min(self, expr: sp.Min) -> str:
+        return _fold(self, expr, "np.minimum")
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
         k = _small_integer_power(expr)
@@ -70,11 +78,10 @@ class CasadiPrinter(PythonCodePrinter):
         return f"ca.fabs({self._print(expr.args[0])})"
 
     def _print_Max(self, expr: sp.Max) -> str:
-        args = [self._print(a) for a in expr.args]
-        out = args[0]
-        for a in args[1:]:
-            out = f"ca.fmax({out}, {a})"
-        return out
+        return _fold(self, expr, "ca.fmax")
+
+    def _print_Min(self, expr: sp.Min) -> str:
+        return _fold(self, expr, "ca.fmin")
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
         if expr.exp == sp.S.Half:
@@ -97,8 +104,7 @@ class CPrinter(C99CodePrinter):
         return f"1.0/({prod})" if k < 0 else f"({prod})"
 
     def _print_Max(self, expr: sp.Max) -> str:
-        args = [self._print(a) for a in expr.args]
-        out = args[0]
-        for a in args[1:]:
-            out = f"fmax({out}, {a})"
-        return out
+        return _fold(self, expr, "fmax")
+
+    def _print_Min(self, expr: sp.Min) -> str:
+        return _fold(self, expr, "fmin")

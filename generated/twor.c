@@ -390,6 +390,23 @@ void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride,
   }
 }
 
+// Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable.
+// Derivation: derive.ik.reach_margin: How far inside the reachable annulus the target is, m, plus the tolerance: ``>= 0`` exactly when reachable.
+void twor_reach_margin(const double *p, const double *params, double *margin) {
+  const double x = p[0];
+  const double y = p[1];
+  const double l1 = params[0];
+  const double l2 = params[1];
+  const double x0 = sqrt((x*x) + (y*y));
+  margin[0] = 9.9999999999999998e-13*l1 + 9.9999999999999998e-13*l2 + fmin(l1 + l2 - x0, x0 - fabs(l1 - l2));
+}
+
+void twor_reach_margin_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *margin) {
+  for (size_t i = 0; i < count; ++i) {
+    twor_reach_margin(p + i * p_stride, params + i * params_stride, margin + i * 1);
+  }
+}
+
 // Inverse kinematics, elbow up (theta2 <= 0), angles in (-pi, pi].
 // Derivation: derive.ik.inverse_kinematics_2r: Joint angles ``(theta1, theta2)`` reaching the target ``(x, y)``, shape (2, 1), rad.
 void twor_ik_elbow_up(const double *p, const double *params, double *q) {
@@ -435,5 +452,655 @@ void twor_ik_elbow_down(const double *p, const double *params, double *q) {
 void twor_ik_elbow_down_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *q) {
   for (size_t i = 0; i < count; ++i) {
     twor_ik_elbow_down(p + i * p_stride, params + i * params_stride, q + i * 2);
+  }
+}
+
+// Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m). Packed samples, one params vector.
+TWOR_CLONES
+void twor_pose_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict base_T_ee) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      base_T_ee[(base + i) * 16 + 0] = tr3;
+      base_T_ee[(base + i) * 16 + 1] = -tr1;
+      base_T_ee[(base + i) * 16 + 2] = 0;
+      base_T_ee[(base + i) * 16 + 3] = l1*tr2 + l2*tr3;
+      base_T_ee[(base + i) * 16 + 4] = tr1;
+      base_T_ee[(base + i) * 16 + 5] = tr3;
+      base_T_ee[(base + i) * 16 + 6] = 0;
+      base_T_ee[(base + i) * 16 + 7] = l1*tr0 + l2*tr1;
+      base_T_ee[(base + i) * 16 + 8] = 0;
+      base_T_ee[(base + i) * 16 + 9] = 0;
+      base_T_ee[(base + i) * 16 + 10] = 1;
+      base_T_ee[(base + i) * 16 + 11] = 0;
+      base_T_ee[(base + i) * 16 + 12] = 0;
+      base_T_ee[(base + i) * 16 + 13] = 0;
+      base_T_ee[(base + i) * 16 + 14] = 0;
+      base_T_ee[(base + i) * 16 + 15] = 1;
+    }
+  }
+}
+
+// Pose of every link frame i in the base frame, T_0^i, stacked over i. Packed samples, one params vector.
+TWOR_CLONES
+void twor_link_poses_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict base_T_links) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double x0 = l1*tr2;
+      const double x1 = l1*tr0;
+      base_T_links[(base + i) * 32 + 0] = tr2;
+      base_T_links[(base + i) * 32 + 1] = -tr0;
+      base_T_links[(base + i) * 32 + 2] = 0;
+      base_T_links[(base + i) * 32 + 3] = x0;
+      base_T_links[(base + i) * 32 + 4] = tr0;
+      base_T_links[(base + i) * 32 + 5] = tr2;
+      base_T_links[(base + i) * 32 + 6] = 0;
+      base_T_links[(base + i) * 32 + 7] = x1;
+      base_T_links[(base + i) * 32 + 8] = 0;
+      base_T_links[(base + i) * 32 + 9] = 0;
+      base_T_links[(base + i) * 32 + 10] = 1;
+      base_T_links[(base + i) * 32 + 11] = 0;
+      base_T_links[(base + i) * 32 + 12] = 0;
+      base_T_links[(base + i) * 32 + 13] = 0;
+      base_T_links[(base + i) * 32 + 14] = 0;
+      base_T_links[(base + i) * 32 + 15] = 1;
+      base_T_links[(base + i) * 32 + 16] = tr3;
+      base_T_links[(base + i) * 32 + 17] = -tr1;
+      base_T_links[(base + i) * 32 + 18] = 0;
+      base_T_links[(base + i) * 32 + 19] = l2*tr3 + x0;
+      base_T_links[(base + i) * 32 + 20] = tr1;
+      base_T_links[(base + i) * 32 + 21] = tr3;
+      base_T_links[(base + i) * 32 + 22] = 0;
+      base_T_links[(base + i) * 32 + 23] = l2*tr1 + x1;
+      base_T_links[(base + i) * 32 + 24] = 0;
+      base_T_links[(base + i) * 32 + 25] = 0;
+      base_T_links[(base + i) * 32 + 26] = 1;
+      base_T_links[(base + i) * 32 + 27] = 0;
+      base_T_links[(base + i) * 32 + 28] = 0;
+      base_T_links[(base + i) * 32 + 29] = 0;
+      base_T_links[(base + i) * 32 + 30] = 0;
+      base_T_links[(base + i) * 32 + 31] = 1;
+    }
+  }
+}
+
+// End-effector position (x, y) in the base frame, m. Packed samples, one params vector.
+TWOR_CLONES
+void twor_fk_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict p) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      p[(base + i) * 2 + 0] = l1*tr2 + l2*tr3;
+      p[(base + i) * 2 + 1] = l1*tr0 + l2*tr1;
+    }
+  }
+}
+
+// End-effector Jacobian: linear velocity = J(q) dq (x, y rows). Packed samples, one params vector.
+TWOR_CLONES
+void twor_jacobian_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict J) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double x0 = l2*tr1;
+      const double x1 = l2*tr3;
+      J[(base + i) * 4 + 0] = -l1*tr0 - x0;
+      J[(base + i) * 4 + 1] = -x0;
+      J[(base + i) * 4 + 2] = l1*tr2 + x1;
+      J[(base + i) * 4 + 3] = x1;
+    }
+  }
+}
+
+// Centre of mass of every link in the base frame, (x, y), m. Packed samples, one params vector.
+TWOR_CLONES
+void twor_com_positions_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict p_com) {
+  const double l1 = params[0];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      p_com[(base + i) * 4 + 0] = lc1*tr2;
+      p_com[(base + i) * 4 + 1] = lc1*tr0;
+      p_com[(base + i) * 4 + 2] = l1*tr2 + lc2*tr3;
+      p_com[(base + i) * 4 + 3] = l1*tr0 + lc2*tr1;
+    }
+  }
+}
+
+// Velocity of every link's centre of mass, (x, y), m/s. Packed samples, one params vector.
+TWOR_CLONES
+void twor_com_velocities_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict v_com) {
+  const double l1 = params[0];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double x0 = dq1*lc1;
+      const double x1 = dq1*l1;
+      const double x2 = lc2*tr1;
+      const double x3 = lc2*tr3;
+      v_com[(base + i) * 4 + 0] = -tr0*x0;
+      v_com[(base + i) * 4 + 1] = tr2*x0;
+      v_com[(base + i) * 4 + 2] = -dq1*x2 - dq2*x2 - tr0*x1;
+      v_com[(base + i) * 4 + 3] = dq1*x3 + dq2*x3 + tr2*x1;
+    }
+  }
+}
+
+// Joint-space mass matrix M(q), kg m^2. Packed samples, one params vector.
+TWOR_CLONES
+void twor_mass_matrix_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict M) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double I1 = params[6];
+  const double I2 = params[7];
+  double tr0_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr0_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double x0 = l1*lc2*m2*tr0;
+      const double x1 = I2 + (lc2*lc2)*m2;
+      const double x2 = x0 + x1;
+      M[(base + i) * 4 + 0] = I1 + (l1*l1)*m2 + (lc1*lc1)*m1 + 2*x0 + x1;
+      M[(base + i) * 4 + 1] = x2;
+      M[(base + i) * 4 + 2] = x2;
+      M[(base + i) * 4 + 3] = x1;
+    }
+  }
+}
+
+// Coriolis matrix C(q, dq) from the Christoffel symbols: tau = M ddq + C dq + G. Packed samples, one params vector.
+TWOR_CLONES
+void twor_coriolis_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict C) {
+  const double l1 = params[0];
+  const double m2 = params[3];
+  const double lc2 = params[5];
+  double tr0_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr0_buf[i] = sin(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double x0 = l1*lc2*m2*tr0;
+      const double x1 = dq2*x0;
+      const double x2 = dq1*x0;
+      C[(base + i) * 4 + 0] = -x1;
+      C[(base + i) * 4 + 1] = -x1 - x2;
+      C[(base + i) * 4 + 2] = x2;
+      C[(base + i) * 4 + 3] = 0;
+    }
+  }
+}
+
+// Gravity torques G(q) = dV/dq, N m. Packed samples, one params vector.
+TWOR_CLONES
+void twor_gravity_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict G) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double x0 = g*tr0;
+      const double x1 = g*lc2*m2*tr1;
+      G[(base + i) * 2 + 0] = l1*m2*x0 + lc1*m1*x0 + x1;
+      G[(base + i) * 2 + 1] = x1;
+    }
+  }
+}
+
+// Joint torques from the Euler-Lagrange equations, N m. Packed samples, one params vector.
+TWOR_CLONES
+void twor_inverse_dynamics_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict tau) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double I1 = params[6];
+  const double I2 = params[7];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr0_buf[i] = sin(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr1_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr2_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double ddq1 = ddq[(base + i) * 2 + 0];
+      const double ddq2 = ddq[(base + i) * 2 + 1];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double x0 = ddq1*m2;
+      const double x1 = g*tr1;
+      const double x2 = l1*m2;
+      const double x3 = ddq2*m2;
+      const double x4 = l1*lc2*tr2;
+      const double x5 = lc2*tr0*x2;
+      const double x6 = x0*x4;
+      const double x7 = (lc2*lc2);
+      const double x8 = I2*ddq1 + I2*ddq2 + g*lc2*m2*tr3 + x0*x7 + x3*x7;
+      tau[(base + i) * 2 + 0] = I1*ddq1 + ddq1*(lc1*lc1)*m1 - 2*dq1*dq2*x5 - (dq2*dq2)*x5 + (l1*l1)*x0 + lc1*m1*x1 + x1*x2 + x3*x4 + 2*x6 + x8;
+      tau[(base + i) * 2 + 1] = (dq1*dq1)*x5 + x6 + x8;
+    }
+  }
+}
+
+// Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2. Packed samples, one params vector.
+TWOR_CLONES
+void twor_forward_dynamics_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict tau, const double *restrict params, double *restrict ddq) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double I1 = params[6];
+  const double I2 = params[7];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  double tr4_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr0_buf[i] = sin(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr1_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr2_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(2*q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr4_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double tr4 = tr4_buf[i];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double tau1 = tau[(base + i) * 2 + 0];
+      const double tau2 = tau[(base + i) * 2 + 1];
+      const double x0 = (lc2*lc2);
+      const double x1 = m2*x0;
+      const double x2 = (l1*l1);
+      const double x3 = m2*x2;
+      const double x4 = (lc1*lc1)*m1;
+      const double x5 = (1.0/2.0)*(m2*m2)*x0*x2;
+      const double x6 = 1.0/(I1*I2 + I1*x1 + I2*x3 + I2*x4 - tr3*x5 + x1*x4 + x5);
+      const double x7 = l1*m2;
+      const double x8 = lc2*x7;
+      const double x9 = tr2*x8;
+      const double x10 = I2 + x1;
+      const double x11 = -x10 - x9;
+      const double x12 = g*lc2*m2*tr4;
+      const double x13 = tr0*x8;
+      const double x14 = -(dq1*dq1)*x13 + tau2 - x12;
+      const double x15 = g*tr1;
+      const double x16 = dq1*dq2*l1*lc2*m2*tr0 - dq2*(-dq1*x13 - dq2*x13) - lc1*m1*x15 + tau1 - x12 - x15*x7;
+      ddq[(base + i) * 2 + 0] = x6*(x10*x16 + x11*x14);
+      ddq[(base + i) * 2 + 1] = x6*(x11*x16 + x14*(I1 + x10 + x3 + x4 + 2*x9));
+    }
+  }
+}
+
+// Total kinetic energy K = sum K_i, J. Packed samples, one params vector.
+TWOR_CLONES
+void twor_kinetic_energy_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict K) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double I1 = params[6];
+  const double I2 = params[7];
+  double tr0_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr0_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double x0 = dq1*dq2;
+      const double x1 = (dq1*dq1);
+      const double x2 = (1.0/2.0)*x1;
+      const double x3 = (1.0/2.0)*(dq2*dq2);
+      const double x4 = (lc2*lc2);
+      const double x5 = m2*x4;
+      const double x6 = l1*lc2*m2*tr0;
+      const double x7 = m2*x2;
+      K[(base + i) * 1 + 0] = I1*x2 + I2*x0 + I2*x2 + I2*x3 + (l1*l1)*x7 + (lc1*lc1)*m1*x2 + x0*x5 + x0*x6 + x1*x6 + x3*x5 + x4*x7;
+    }
+  }
+}
+
+// Total potential energy V = sum m_i g y_ci (zero at y = 0), J. Packed samples, one params vector.
+TWOR_CLONES
+void twor_potential_energy_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict V) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double x0 = g*tr0;
+      V[(base + i) * 1 + 0] = g*lc2*m2*tr1 + l1*m2*x0 + lc1*m1*x0;
+    }
+  }
+}
+
+// Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable. Packed samples, one params vector.
+TWOR_CLONES
+void twor_reach_margin_packed(size_t count, const double *restrict p, const double *restrict params, double *restrict margin) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double x = p[(base + i) * 2 + 0];
+      const double y = p[(base + i) * 2 + 1];
+      const double x0 = sqrt((x*x) + (y*y));
+      margin[(base + i) * 1 + 0] = 9.9999999999999998e-13*l1 + 9.9999999999999998e-13*l2 + fmin(l1 + l2 - x0, x0 - fabs(l1 - l2));
+    }
+  }
+}
+
+// Inverse kinematics, elbow up (theta2 <= 0), angles in (-pi, pi]. Packed samples, one params vector.
+TWOR_CLONES
+void twor_ik_elbow_up_packed(size_t count, const double *restrict p, const double *restrict params, double *restrict q) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double x = p[(base + i) * 2 + 0];
+      const double y = p[(base + i) * 2 + 1];
+      const double x0 = (l1*l1);
+      const double x1 = (l2*l2);
+      const double x2 = (x*x);
+      const double x3 = (y*y);
+      const double x4 = x2 + x3;
+      const double x5 = x0 - x1 + x4;
+      const double x6 = sqrt(fmax(0, (-x4 + ((l1 + l2)*(l1 + l2)))*(x4 - ((l1 - l2)*(l1 - l2)))));
+      q[(base + i) * 2 + 0] = atan2(x*x6 + x5*y, x*x5 - x6*y);
+      q[(base + i) * 2 + 1] = -atan2(x6, -x0 - x1 + x2 + x3);
+    }
+  }
+}
+
+// Inverse kinematics, elbow down (theta2 >= 0), angles in (-pi, pi]. Packed samples, one params vector.
+TWOR_CLONES
+void twor_ik_elbow_down_packed(size_t count, const double *restrict p, const double *restrict params, double *restrict q) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double x = p[(base + i) * 2 + 0];
+      const double y = p[(base + i) * 2 + 1];
+      const double x0 = (l1*l1);
+      const double x1 = (l2*l2);
+      const double x2 = (x*x);
+      const double x3 = (y*y);
+      const double x4 = x2 + x3;
+      const double x5 = x0 - x1 + x4;
+      const double x6 = sqrt(fmax(0, (-x4 + ((l1 + l2)*(l1 + l2)))*(x4 - ((l1 - l2)*(l1 - l2)))));
+      q[(base + i) * 2 + 0] = atan2(-x*x6 + x5*y, x*x5 + x6*y);
+      q[(base + i) * 2 + 1] = atan2(x6, -x0 - x1 + x2 + x3);
+    }
   }
 }

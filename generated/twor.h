@@ -5,6 +5,10 @@
 // params holds l1, l2, m1, m2, lc1, lc2, I1, I2, g, in that order.
 // Each *_batch function evaluates `count` samples: input k of sample i is at arg[i * arg_stride + k]
 // (a stride of 0 broadcasts one input to every sample), outputs are packed, sample after sample.
+// Each *_packed function evaluates `count` packed samples (input k of sample i at arg[i * width + k]) with one
+// params vector for all; its sines and cosines are computed in loops of their own, which a compiler vectorises
+// with a SIMD math library (GCC with -O3 -ffast-math and glibc's libmvec). On x86-64 with GCC 12 or newer the
+// packed functions are compiled for AVX-512, AVX2 and the baseline, chosen at load time (target_clones).
 #ifndef TWOR_H
 #define TWOR_H
 
@@ -12,65 +16,93 @@
 
 #define TWOR_N_JOINTS 2
 #define TWOR_N_PARAMS 9
+#ifndef TWOR_CHUNK
+#define TWOR_CHUNK 256
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && __GNUC__ >= 12 && !defined(TWOR_NO_CLONES)
+#define TWOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define TWOR_CLONES
+#endif
 
 // Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m). Output base_T_ee: 16 doubles, shape (4, 4).
 void twor_pose(const double *q, const double *params, double *base_T_ee);
 void twor_pose_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *base_T_ee);
+void twor_pose_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict base_T_ee);
 
 // Pose of every link frame i in the base frame, T_0^i, stacked over i. Output base_T_links: 32 doubles, shape (2, 4, 4).
 void twor_link_poses(const double *q, const double *params, double *base_T_links);
 void twor_link_poses_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *base_T_links);
+void twor_link_poses_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict base_T_links);
 
 // End-effector position (x, y) in the base frame, m. Output p: 2 doubles, shape (2,).
 void twor_fk(const double *q, const double *params, double *p);
 void twor_fk_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *p);
+void twor_fk_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict p);
 
 // End-effector Jacobian: linear velocity = J(q) dq (x, y rows). Output J: 4 doubles, shape (2, 2).
 void twor_jacobian(const double *q, const double *params, double *J);
 void twor_jacobian_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *J);
+void twor_jacobian_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict J);
 
 // Centre of mass of every link in the base frame, (x, y), m. Output p_com: 4 doubles, shape (2, 2).
 void twor_com_positions(const double *q, const double *params, double *p_com);
 void twor_com_positions_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *p_com);
+void twor_com_positions_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict p_com);
 
 // Velocity of every link's centre of mass, (x, y), m/s. Output v_com: 4 doubles, shape (2, 2).
 void twor_com_velocities(const double *q, const double *dq, const double *params, double *v_com);
 void twor_com_velocities_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *params, size_t params_stride, double *v_com);
+void twor_com_velocities_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict v_com);
 
 // Joint-space mass matrix M(q), kg m^2. Output M: 4 doubles, shape (2, 2).
 void twor_mass_matrix(const double *q, const double *params, double *M);
 void twor_mass_matrix_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *M);
+void twor_mass_matrix_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict M);
 
 // Coriolis matrix C(q, dq) from the Christoffel symbols: tau = M ddq + C dq + G. Output C: 4 doubles, shape (2, 2).
 void twor_coriolis(const double *q, const double *dq, const double *params, double *C);
 void twor_coriolis_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *params, size_t params_stride, double *C);
+void twor_coriolis_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict C);
 
 // Gravity torques G(q) = dV/dq, N m. Output G: 2 doubles, shape (2,).
 void twor_gravity(const double *q, const double *params, double *G);
 void twor_gravity_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *G);
+void twor_gravity_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict G);
 
 // Joint torques from the Euler-Lagrange equations, N m. Output tau: 2 doubles, shape (2,).
 void twor_inverse_dynamics(const double *q, const double *dq, const double *ddq, const double *params, double *tau);
 void twor_inverse_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *tau);
+void twor_inverse_dynamics_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict tau);
 
 // Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2. Output ddq: 2 doubles, shape (2,).
 void twor_forward_dynamics(const double *q, const double *dq, const double *tau, const double *params, double *ddq);
 void twor_forward_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *tau, size_t tau_stride, const double *params, size_t params_stride, double *ddq);
+void twor_forward_dynamics_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict tau, const double *restrict params, double *restrict ddq);
 
 // Total kinetic energy K = sum K_i, J. Output K: 1 doubles, shape ().
 void twor_kinetic_energy(const double *q, const double *dq, const double *params, double *K);
 void twor_kinetic_energy_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *params, size_t params_stride, double *K);
+void twor_kinetic_energy_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict K);
 
 // Total potential energy V = sum m_i g y_ci (zero at y = 0), J. Output V: 1 doubles, shape ().
 void twor_potential_energy(const double *q, const double *params, double *V);
 void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *V);
+void twor_potential_energy_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict V);
+
+// Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable. Output margin: 1 doubles, shape ().
+void twor_reach_margin(const double *p, const double *params, double *margin);
+void twor_reach_margin_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *margin);
+void twor_reach_margin_packed(size_t count, const double *restrict p, const double *restrict params, double *restrict margin);
 
 // Inverse kinematics, elbow up (theta2 <= 0), angles in (-pi, pi]. Output q: 2 doubles, shape (2,).
 void twor_ik_elbow_up(const double *p, const double *params, double *q);
 void twor_ik_elbow_up_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *q);
+void twor_ik_elbow_up_packed(size_t count, const double *restrict p, const double *restrict params, double *restrict q);
 
 // Inverse kinematics, elbow down (theta2 >= 0), angles in (-pi, pi]. Output q: 2 doubles, shape (2,).
 void twor_ik_elbow_down(const double *p, const double *params, double *q);
 void twor_ik_elbow_down_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *q);
+void twor_ik_elbow_down_packed(size_t count, const double *restrict p, const double *restrict params, double *restrict q);
 
 #endif

@@ -545,6 +545,32 @@ def potential_energy():
     )
 
 
+def reach_margin():
+    """Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable.
+
+    Inputs: p (2: end-effector target (x, y) in the base frame, m); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
+    Output: margin () (m).
+
+    Derivation: derive.ik.reach_margin: How far inside the reachable annulus the target is, m, plus the tolerance: ``>= 0`` exactly when reachable.
+    """
+    p = ca.SX.sym("p", 2)
+    params = ca.SX.sym("params", 9)
+    x = p[0]
+    y = p[1]
+    l1 = params[0]
+    l2 = params[1]
+    x0 = ca.sqrt(x**2 + y**2)
+    out = ca.SX.zeros(1, 1)
+    out[0, 0] = 1.0e-12 * l1 + 1.0e-12 * l2 + ca.fmin(l1 + l2 - x0, x0 - ca.fabs(l1 - l2))
+    return ca.Function(
+        "reach_margin",
+        [p, params],
+        [out],
+        ["p", "params"],
+        ["margin"],
+    )
+
+
 def ik_elbow_up():
     """Inverse kinematics, elbow up (theta2 <= 0), angles in (-pi, pi].
 
@@ -625,6 +651,7 @@ BUILDERS = {
     "forward_dynamics": forward_dynamics,
     "kinetic_energy": kinetic_energy,
     "potential_energy": potential_energy,
+    "reach_margin": reach_margin,
     "ik_elbow_up": ik_elbow_up,
     "ik_elbow_down": ik_elbow_down,
 }

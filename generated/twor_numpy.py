@@ -48,6 +48,7 @@ FUNCTIONS = (
     "forward_dynamics",
     "kinetic_energy",
     "potential_energy",
+    "reach_margin",
     "ik_elbow_up",
     "ik_elbow_down",
 )
@@ -65,6 +66,7 @@ OUTPUT_SHAPES = {
     "forward_dynamics": (2,),
     "kinetic_energy": (),
     "potential_energy": (),
+    "reach_margin": (),
     "ik_elbow_up": (2,),
     "ik_elbow_down": (2,),
 }
@@ -619,6 +621,33 @@ def potential_energy(q, params):
     x0 = g * np.sin(q1)
     out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + ())
     out[...] = g * lc2 * m2 * np.sin(q1 + q2) + l1 * m2 * x0 + lc1 * m1 * x0
+    return out
+
+
+def reach_margin(p, params):
+    """Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable.
+
+    Parameters
+    ----------
+    p : ndarray, shape (..., 2)
+        end-effector target (x, y) in the base frame, m
+    params : ndarray, shape (..., 9)
+        physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g
+
+    Returns
+    -------
+    margin : ndarray, shape (...)
+        m
+
+    Derivation: derive.ik.reach_margin: How far inside the reachable annulus the target is, m, plus the tolerance: ``>= 0`` exactly when reachable.
+    """
+    x = p[..., 0]
+    y = p[..., 1]
+    l1 = params[..., 0]
+    l2 = params[..., 1]
+    x0 = np.sqrt(x**2 + y**2)
+    out = np.empty(np.broadcast_shapes(p.shape[:-1], params.shape[:-1]) + ())
+    out[...] = 1.0e-12 * l1 + 1.0e-12 * l2 + np.minimum(l1 + l2 - x0, x0 - abs(l1 - l2))
     return out
 
 

@@ -7,6 +7,7 @@ Every method accepts any leading batch shape; state arrays have last axis 2 and 
 
 from __future__ import annotations
 
+import functools
 from types import ModuleType
 from typing import Any
 
@@ -17,8 +18,22 @@ from twor_sym._validate import as_array, batch_shape, check_parameter
 from twor_sym.errors import UnreachableTargetError
 
 ELBOWS = ("up", "down")
-# A target this close to a reach boundary (relative to l1 + l2) is taken as on it and solved exactly.
-REACH_TOLERANCE = 1e-12
+# The state inputs of each generated function that TwoR exposes as a method of the same name.
+STATE_ARGUMENTS: dict[str, tuple[str, ...]] = {
+    "fk": ("q",),
+    "pose": ("q",),
+    "link_poses": ("q",),
+    "jacobian": ("q",),
+    "com_positions": ("q",),
+    "com_velocities": ("q", "dq"),
+    "mass_matrix": ("q",),
+    "coriolis": ("q", "dq"),
+    "gravity": ("q",),
+    "inverse_dynamics": ("q", "dq", "ddq"),
+    "forward_dynamics": ("q", "dq", "tau"),
+    "kinetic_energy": ("q", "dq"),
+    "potential_energy": ("q",),
+}
 
 
 class TwoR:
@@ -72,6 +87,22 @@ class TwoR:
         self._params = np.array([values[name] for name in backends.PARAM_NAMES], dtype=np.float64)
         self._params.setflags(write=False)
         self._numpy: ModuleType = backends.numpy_module()
+        # The compiled generated functions: each returns NotImplemented unless every input is a finite,
+        # C-contiguous float64 array of one shape, and then the validated path (``_call``) runs.
+        fast = backends.fast_module()
+        self._compiled = fast is not None
+        self._fast: Any = fast if fast is not None else backends.NotCompiled()
+        if fast is not None:
+            # Each method becomes one C call: the compiled function bound to these parameters, which falls back
+            # to the validated path (``_call``) for any input it declines. The methods below document them.
+            for name in STATE_ARGUMENTS:
+                self.__dict__[name] = fast.bind(name, self._params, functools.partial(self._call, name))
+        self._ik_kernels = {
+            elbow: fast.bind(f"ik_elbow_{elbow}", self._params, functools.partial(self._ik_validated, elbow))
+            if fast is not None
+            else functools.partial(self._ik_validated, elbow)
+            for elbow in ELBOWS
+        }
 
     # ----------------------------------------------------------------- parameters
     @property
@@ -89,6 +120,9 @@ class TwoR:
             return float(values[name])
         raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
+    def __reduce__(self) -> tuple[type, tuple[float, ...]]:
+        return (TwoR, tuple(self._values[k] for k in ("l1", "l2", "m1", "m2", "lc1", "lc2", "I1", "I2", "g")))
+
     def __repr__(self) -> str:
         inner = ", ".join(f"{k}={v!r}" for k, v in self._values.items())
         return f"TwoR({inner})"
@@ -100,29 +134,39 @@ class TwoR:
         return hash(tuple(self._values.items()))
 
     @property
+    def compiled(self) -> bool:
+        """Whether the compiled extension (the generated C) evaluates this arm; else the NumPy path does."""
+        return self._compiled
+
+    @property
     def reach(self) -> tuple[float, float]:
         """The reachable annulus ``(|l1 - l2|, l1 + l2)`` of end-effector distances from the base, m."""
         l1, l2 = self._values["l1"], self._values["l2"]
         return abs(l1 - l2), l1 + l2
 
     # ----------------------------------------------------------------- evaluation
-    def _call(self, name: str, *named: tuple[str, Any]) -> np.ndarray:
-        arrays = [(n, as_array(n, v, 2)) for n, v in named]
-        batch_shape(arrays)
-        out = getattr(self._numpy, name)(*(a for _, a in arrays), self._params)
-        return out[()] if out.ndim == 0 else out
+    def _call(self, name: str, *values: Any) -> np.ndarray:
+        """The validated path: check every input, broadcast, then evaluate (compiled when available)."""
+        arrays = [(n, as_array(n, v, 2)) for n, v in zip(STATE_ARGUMENTS[name], values)]
+        shape = batch_shape(arrays)
+        if self._compiled:
+            packed = [np.ascontiguousarray(np.broadcast_to(a, (*shape, 2))) for _, a in arrays]
+            out = getattr(self._fast, name)(*packed, self._params)
+        else:
+            out = getattr(self._numpy, name)(*(a for _, a in arrays), self._params)
+        return out[()] if np.ndim(out) == 0 and isinstance(out, np.ndarray) else out
 
     def fk(self, q: Any) -> np.ndarray:
         """End-effector position ``p = (x, y)``, m, shape (..., 2), for joint angles ``q`` (..., 2), rad."""
-        return self._call("fk", ("q", q))
+        return self._call("fk", q)
 
     def pose(self, q: Any) -> np.ndarray:
         """End-effector pose ``T_0^2`` (the paper's equation (3)), shape (..., 4, 4)."""
-        return self._call("pose", ("q", q))
+        return self._call("pose", q)
 
     def link_poses(self, q: Any) -> np.ndarray:
         """``T_0^1`` and ``T_0^2`` stacked, shape (..., 2, 4, 4)."""
-        return self._call("link_poses", ("q", q))
+        return self._call("link_poses", q)
 
     def end_effector_angle(self, q: Any) -> np.ndarray:
         """Orientation of the end-effector frame, ``phi = theta1 + theta2``, rad, shape (...)."""
@@ -131,52 +175,52 @@ class TwoR:
 
     def jacobian(self, q: Any) -> np.ndarray:
         """End-effector Jacobian ``dp/dq``, shape (..., 2, 2), m/rad."""
-        return self._call("jacobian", ("q", q))
+        return self._call("jacobian", q)
 
     def com_positions(self, q: Any) -> np.ndarray:
         """Centres of mass in the base frame, shape (..., 2, 2): (link, xy), m."""
-        return self._call("com_positions", ("q", q))
+        return self._call("com_positions", q)
 
     def com_velocities(self, q: Any, dq: Any) -> np.ndarray:
         """Velocities of the centres of mass, shape (..., 2, 2): (link, xy), m/s."""
-        return self._call("com_velocities", ("q", q), ("dq", dq))
+        return self._call("com_velocities", q, dq)
 
     def mass_matrix(self, q: Any) -> np.ndarray:
         """Joint-space mass matrix ``M(q)``, shape (..., 2, 2), kg m^2."""
-        return self._call("mass_matrix", ("q", q))
+        return self._call("mass_matrix", q)
 
     def coriolis(self, q: Any, dq: Any) -> np.ndarray:
         """Coriolis matrix ``C(q, dq)`` (Christoffel symbols), shape (..., 2, 2): ``tau = M ddq + C dq + G``."""
-        return self._call("coriolis", ("q", q), ("dq", dq))
+        return self._call("coriolis", q, dq)
 
     def gravity(self, q: Any) -> np.ndarray:
         """Gravity torques ``G(q)``, shape (..., 2), N m."""
-        return self._call("gravity", ("q", q))
+        return self._call("gravity", q)
 
     def inverse_dynamics(self, q: Any, dq: Any, ddq: Any) -> np.ndarray:
         """Joint torques ``tau`` (..., 2), N m, from the Euler-Lagrange equations (the paper's (28)-(29))."""
-        return self._call("inverse_dynamics", ("q", q), ("dq", dq), ("ddq", ddq))
+        return self._call("inverse_dynamics", q, dq, ddq)
 
     def forward_dynamics(self, q: Any, dq: Any, tau: Any) -> np.ndarray:
         """Joint accelerations ``ddq = M^-1 (tau - C dq - G)``, shape (..., 2), rad/s^2."""
-        return self._call("forward_dynamics", ("q", q), ("dq", dq), ("tau", tau))
+        return self._call("forward_dynamics", q, dq, tau)
 
     def kinetic_energy(self, q: Any, dq: Any) -> np.ndarray:
         """Total kinetic energy ``K``, J, shape (...)."""
-        return self._call("kinetic_energy", ("q", q), ("dq", dq))
+        return self._call("kinetic_energy", q, dq)
 
     def potential_energy(self, q: Any) -> np.ndarray:
         """Total potential energy ``V = sum m_i g y_ci`` (zero at y = 0), J, shape (...)."""
-        return self._call("potential_energy", ("q", q))
+        return self._call("potential_energy", q)
 
     # ----------------------------------------------------------------- inverse kinematics
     def reachable(self, p: Any) -> np.ndarray:
-        """Whether each target ``p`` (..., 2) lies in the reachable annulus, within ``REACH_TOLERANCE``."""
+        """Whether each target ``p`` (..., 2) lies in the reachable annulus (within 1e-12 (l1 + l2) of it)."""
         target = as_array("p", p, 2)
-        r = np.hypot(target[..., 0], target[..., 1])
-        lo, hi = self.reach
-        tol = REACH_TOLERANCE * hi
-        return (r >= lo - tol) & (r <= hi + tol)
+        margin = self._fast.reach_margin(np.ascontiguousarray(target), self._params)
+        if margin is NotImplemented:
+            margin = self._numpy.reach_margin(target, self._params)
+        return np.asarray(margin) >= 0.0
 
     def ik(self, p: Any, elbow: str = "up") -> np.ndarray:
         """Joint angles reaching the target ``p = (x, y)`` (..., 2), m; returns ``q`` (..., 2), rad, in (-pi, pi].
@@ -186,6 +230,13 @@ class TwoR:
         batch raises ``UnreachableTargetError`` naming it; use ``ik_with_mask`` to get NaN rows and a mask
         instead.
         """
+        kernel = self._ik_kernels.get(elbow) if isinstance(elbow, str) else None
+        if kernel is None:
+            raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up' (theta2 <= 0) or 'down' (theta2 >= 0)")
+        return kernel(p)
+
+    def _ik_validated(self, elbow: str, p: Any) -> np.ndarray:
+        """``ik`` on the validated path: raises ``UnreachableTargetError`` naming the first unreachable target."""
         q, ok = self.ik_with_mask(p, elbow)
         if not ok.all():
             target = as_array("p", p, 2)
@@ -206,7 +257,10 @@ class TwoR:
             raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up' (theta2 <= 0) or 'down' (theta2 >= 0)")
         target = as_array("p", p, 2)
         ok = self.reachable(target)
-        q = getattr(self._numpy, f"ik_elbow_{elbow}")(target, self._params)
+        name = f"ik_elbow_{elbow}"
+        q = getattr(self._fast, name)(np.ascontiguousarray(target), self._params)
+        if q is NotImplemented:
+            q = getattr(self._numpy, name)(target, self._params)
         q[~ok] = np.nan
         return q, ok
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import importlib
+import warnings
 from importlib import resources
 from pathlib import Path
 from types import ModuleType
@@ -19,6 +20,37 @@ MODEL = "twor"
 PARAM_NAMES: tuple[str, ...] = tuple(_twor_numpy.PARAM_NAMES)
 DEFAULT_PARAMS: dict[str, float] = dict(_twor_numpy.DEFAULT_PARAMS)
 FUNCTIONS: tuple[str, ...] = tuple(_twor_numpy.FUNCTIONS)
+
+
+_FAST_WARNED = False
+
+
+class NotCompiled:
+    """Stands in for the compiled module when it is not built: every function declines (``NotImplemented``)."""
+
+    def __getattr__(self, name: str) -> Any:
+        return lambda *args: NotImplemented
+
+
+def fast_module(model: str = MODEL, warn: bool = True) -> ModuleType | None:
+    """The compiled extension of ``model`` (the generated C, built at install), or ``None`` if it is not built.
+
+    Without it every function runs on the NumPy path, which is correct but slower; that is said once, as a
+    ``RuntimeWarning``, when ``warn`` is true.
+    """
+    global _FAST_WARNED
+    try:
+        return importlib.import_module(f"twor_sym._fast_{model}")
+    except ImportError as exc:
+        if warn and not _FAST_WARNED:
+            _FAST_WARNED = True
+            warnings.warn(
+                f"twor-sym: the compiled extension twor_sym._fast_{model} is not available ({exc}); using the "
+                "NumPy path, which gives the same results more slowly. Reinstall with a C compiler to build it.",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        return None
 
 
 def numpy_module(model: str = MODEL) -> ModuleType:

@@ -111,13 +111,18 @@ def simulate(
     shape = batch_shape([("q0", q0a), ("dq0", dq0a)])
     y = np.concatenate([np.broadcast_to(q0a, (*shape, 2)), np.broadcast_to(dq0a, (*shape, 2))], axis=-1)
     law = _torque_function(torque, shape)
-    forward = arm._numpy.forward_dynamics  # validated inputs; skip the per-call checks in the inner loop
+    # Inputs are validated above; the inner loop calls the generated functions directly (compiled when built).
+    compiled, numpy_forward = arm._fast.forward_dynamics, arm._numpy.forward_dynamics
     params = arm.params
+
+    def forward(q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        out = compiled(np.ascontiguousarray(q), np.ascontiguousarray(dq), np.ascontiguousarray(tau), params)
+        return numpy_forward(q, dq, tau, params) if out is NotImplemented else out
 
     def rhs(t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q, dq = y[..., :2], y[..., 2:]
         tau = law(t, q, dq)
-        return np.concatenate([dq, forward(q, dq, tau, params)], axis=-1), tau
+        return np.concatenate([dq, forward(q, dq, tau)], axis=-1), tau
 
     count = int(round(duration / dt))
     if abs(count * dt - duration) > 1e-9 * duration:

@@ -1,0 +1,51 @@
+"""Build the optional compiled extension from the C that ``make derive`` generated (``generated/``).
+
+The kernels (``generated/twor.c``) are compiled with ``-O3 -ffast-math`` so that GCC vectorises their sine and
+cosine loops with glibc's libmvec; the Python glue (``generated/twor_fast.c``) is compiled without it, so its
+finiteness checks stay, and ``-ffast-math`` is never passed to the linker (which would change the floating-point
+mode of the whole process). If the fast build fails, a plain build is tried; if that fails too, the package
+installs without the extension and runs on its NumPy path, saying so once when first used.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+FAST = ["-O3", "-ffast-math", "-std=c99"]
+PLAIN = ["-O2", "-std=c99"]
+GLUE = ["-O2"]
+
+
+class BuildGenerated(build_ext):
+    """Compile the kernels and the glue with their own flags, then link; never fail the install."""
+
+    def build_extension(self, ext: Extension) -> None:
+        import numpy
+
+        kernels = [s for s in ext.sources if not s.endswith("_fast.c")]
+        glue = [s for s in ext.sources if s.endswith("_fast.c")]
+        include = [numpy.get_include(), "generated"]
+        for flags, libraries in ((FAST, ["m", "mvec"]), (PLAIN, ["m"])):
+            try:
+                objects = self.compiler.compile(
+                    kernels, output_dir=self.build_temp, include_dirs=include, extra_postargs=flags
+                )
+                objects += self.compiler.compile(
+                    glue, output_dir=self.build_temp, include_dirs=include, extra_postargs=GLUE
+                )
+                self.compiler.link_shared_object(
+                    objects, self.get_ext_fullpath(ext.name), libraries=libraries, build_temp=self.build_temp
+                )
+                return
+            except Exception as exc:  # noqa: BLE001 - any compiler failure means: try the next way
+                print(f"twor-sym: building {ext.name} with {' '.join(flags)} failed: {exc}", file=sys.stderr)
+        print(f"twor-sym: {ext.name} not built; the package will use its NumPy path", file=sys.stderr)
+
+
+setup(
+    ext_modules=[Extension("twor_sym._fast_twor", sources=["generated/twor.c", "generated/twor_fast.c"])],
+    cmdclass={"build_ext": BuildGenerated},
+)

@@ -1,0 +1,91 @@
+"""The compiled path (the generated C, built at install) is the default and agrees with the NumPy path."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import random_parameters
+from numpy.testing import assert_allclose
+from twor_sym._generated import twor_numpy as gen
+
+from twor_sym import NonFiniteInputError, TwoR, backends
+
+fast = backends.fast_module(warn=False)
+
+
+def test_the_extension_is_built_and_used_by_default():
+    assert fast is not None, "twor_sym._fast_twor was not built: is a C compiler installed?"
+    assert TwoR().compiled
+
+
+def _args(rng, name, count, params):
+    """Random inputs of ``name``; targets ``p`` are reachable (the forward kinematics of random angles)."""
+    fn = getattr(gen, name)
+    names = fn.__code__.co_varnames[: fn.__code__.co_argcount]
+    shape = () if count is None else (count,)
+    out = []
+    for a in names:
+        state = rng.uniform(-1.5, 1.5, (*shape, 2))
+        out.append(params if a == "params" else gen.fk(state, params) if a == "p" else state)
+    return out
+
+
+@pytest.mark.parametrize("name", gen.FUNCTIONS)
+@pytest.mark.parametrize("count", [None, 1, 7, 1000])
+def test_compiled_equals_numpy(name, count, rng):
+    params = TwoR(**random_parameters(rng)).params
+    args = _args(rng, name, count, params)
+    ref = getattr(gen, name)(*args)
+    out = getattr(fast, name)(*args)
+    assert out is not NotImplemented
+    assert np.shape(out) == ref.shape
+    assert_allclose(out, ref, rtol=1e-12, atol=1e-12 * max(np.abs(ref).max(), 1.0))
+
+
+def test_declines_what_it_cannot_take_fast(rng):
+    q, dq, ddq, p = rng.uniform(-1, 1, (4, 2))
+    params = TwoR().params
+    assert fast.inverse_dynamics([0.1, 0.2], dq, ddq, params) is NotImplemented  # a list
+    assert fast.inverse_dynamics(q.astype(np.float32), dq, ddq, params) is NotImplemented
+    assert fast.inverse_dynamics(np.zeros((3, 2)), np.zeros((1, 2)), np.zeros((3, 2)), params) is NotImplemented
+    assert fast.inverse_dynamics(np.zeros((4, 2))[::2], np.zeros((2, 2)), np.zeros((2, 2)), params) is NotImplemented
+    assert fast.inverse_dynamics(np.array([np.nan, 0.0]), dq, ddq, params) is NotImplemented
+    assert fast.inverse_dynamics(q, dq, np.array([0.0, np.inf]), params) is NotImplemented
+    with pytest.raises(TypeError, match=r"takes 4 arguments \(q, dq, ddq, params\)"):
+        fast.inverse_dynamics(q, dq, params)
+    # inverse kinematics declines a batch with any unreachable target, so that the validated path names it
+    assert fast.ik_elbow_up(np.array([[1.0, 0.5], [2.5, 0.0]]), params) is NotImplemented
+    assert fast.ik_elbow_up(np.array([[1.0, 0.5], [2.0, 0.0]]), params) is not NotImplemented
+
+
+def test_runtime_falls_back_with_the_same_numbers_and_errors(rng):
+    arm = TwoR(**random_parameters(rng))
+    q = rng.uniform(-2, 2, (6, 2))
+    ref = gen.mass_matrix(q, arm.params)
+    assert_allclose(arm.mass_matrix(q.tolist()), ref, rtol=1e-12)  # lists
+    assert_allclose(arm.mass_matrix(q[::2]), ref[::2], rtol=1e-12)  # strided
+    tau = arm.inverse_dynamics(q, np.zeros(2), np.zeros((6, 2)))  # broadcast dq
+    assert_allclose(tau, gen.inverse_dynamics(q, np.zeros(2), np.zeros((6, 2)), arm.params), rtol=1e-12)
+    with pytest.raises(NonFiniteInputError, match=r"q contains NaN or inf at index \(3, 1\)"):
+        q[3, 1] = np.nan
+        arm.mass_matrix(q)
+
+
+def test_without_the_extension_the_numpy_path_runs_and_says_so_once():
+    code = (
+        "import sys, warnings\n"
+        "sys.modules['twor_sym._fast_twor'] = None\n"
+        "warnings.simplefilter('always')\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    from twor_sym import TwoR\n"
+        "    a, b = TwoR(), TwoR(l1=2.0)\n"
+        "    tau = a.inverse_dynamics([0.1, 0.2], [0.3, 0.4], [0.5, 0.6])\n"
+        "print(a.compiled, len(caught), caught[0].category.__name__, 'NumPy path' in str(caught[0].message))\n"
+        "import json; print(json.dumps(tau.tolist()))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
+    assert out[0] == "False 1 RuntimeWarning True"
+    ref = TwoR().inverse_dynamics([0.1, 0.2], [0.3, 0.4], [0.5, 0.6])
+    assert_allclose(json.loads(out[1]), ref, rtol=1e-12)
