@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed-stamp
 OUT    ?= paper-out
 
 .DEFAULT_GOAL := help
-.PHONY: help setup derive check-generated latex test lint paper verify wheel clean
+.PHONY: help setup derive check-generated latex test lint paper verify bench wheel clean
 
 ## ---- setup ---------------------------------------------------------------------------------------------
 
@@ -40,8 +40,8 @@ test: $(STAMP) ## Run the test suite.
 	$(PY) -m pytest
 
 lint: $(STAMP) ## Lint and type-check (ruff, mypy).
-	$(PY) -m ruff check derive twor_sym tests
-	$(PY) -m ruff format --check derive twor_sym tests
+	$(PY) -m ruff check derive twor_sym tests benchmarks setup.py
+	$(PY) -m ruff format --check derive twor_sym tests benchmarks setup.py
 	$(PY) -m mypy
 
 ## ---- the paper and the engines -------------------------------------------------------------------------
@@ -51,6 +51,9 @@ paper: $(STAMP) ## Reproduce the paper's study on its arm into $(OUT)/ (report.m
 
 verify: $(STAMP) ## Check the model against Pinocchio and MuJoCo and print the table.
 	$(VENV)/bin/twor-sym verify
+
+bench: $(STAMP) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy) into bench-out/.
+	$(PY) -m benchmarks.run
 
 wheel: $(STAMP) ## Build the wheel into dist/.
 	$(PY) -m pip wheel --no-deps -w dist .

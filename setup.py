@@ -23,6 +23,7 @@ class BuildGenerated(build_ext):
     """Compile the kernels and the glue with their own flags, then link; never fail the install."""
 
     def build_extension(self, ext: Extension) -> None:
+        """Compile ``ext``: the fast flags first, then plain ones; give up with a message, not an error."""
         import numpy
 
         kernels = [s for s in ext.sources if not s.endswith("_fast.c")]

@@ -46,6 +46,48 @@ static int all_finite(const double *x, npy_intp n) {
   return bad == 0;
 }
 
+// Single-sample results are recycled: a pool of a few arrays per function, and an array is handed out again
+// only when the pool holds the one reference left (the caller dropped it; nothing views it, no weak reference),
+// with its shape, type and flags as made. The caller cannot tell it from a new array; it saves the NumPy
+// allocation, most of the cost of one call. An array the caller only weakly references is released at the
+// next call of the same function instead (its weak references die then).
+#define POOL_SIZE 4
+
+typedef struct {
+  PyObject *slot[POOL_SIZE];
+  int next;
+} Pool;
+
+static int recyclable(PyObject *obj, int nd, const npy_intp *dims) {
+  PyArrayObject *a = (PyArrayObject *)obj;
+  if (Py_REFCNT(obj) != 1 || ((PyArrayObject_fields *)a)->weakreflist != NULL) return 0;
+  if (PyArray_NDIM(a) != nd || PyArray_BASE(a) != NULL || !PyArray_CHKFLAGS(a, NPY_ARRAY_CARRAY | NPY_ARRAY_OWNDATA))
+    return 0;
+  return PyArray_CompareLists(PyArray_DIMS(a), dims, nd);
+}
+
+static PyObject *pooled_output(Pool *pool, int nd, const npy_intp *dims) {
+  for (int k = 0; k < POOL_SIZE; ++k) {
+    PyObject *obj = pool->slot[k];
+    if (obj != NULL && Py_REFCNT(obj) == 1 && ((PyArrayObject_fields *)obj)->weakreflist != NULL) {
+      Py_CLEAR(pool->slot[k]);  // only weakly referenced by the caller: let it die now, never reuse it
+      continue;
+    }
+    if (obj != NULL && recyclable(obj, nd, dims)) {
+      Py_INCREF(obj);
+      return obj;
+    }
+  }
+  PyObject *obj = PyArray_SimpleNew(nd, (npy_intp *)dims, NPY_DOUBLE);
+  if (obj == NULL) return NULL;
+  const int k = pool->next;
+  pool->next = (k + 1) % POOL_SIZE;
+  Py_XDECREF(pool->slot[k]);
+  Py_INCREF(obj);
+  pool->slot[k] = obj;
+  return obj;
+}
+
 static PyObject *new_output(PyArrayObject *shape_of, int keep, const npy_intp *tail, int ntail) {
   npy_intp dims[NPY_MAXDIMS];
   int nd = 0;
@@ -70,7 +112,13 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 4, 4 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 2, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  }
   if (out == NULL) return NULL;
   double *base_T_ee = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -100,7 +148,13 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[3] = { 2, 4, 4 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 3, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
+  }
   if (out == NULL) return NULL;
   double *base_T_links = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -130,7 +184,13 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 1, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  }
   if (out == NULL) return NULL;
   double *p = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -160,7 +220,13 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 2, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  }
   if (out == NULL) return NULL;
   double *J = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -190,7 +256,13 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 2, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  }
   if (out == NULL) return NULL;
   double *p_com = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -224,7 +296,13 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 2, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  }
   if (out == NULL) return NULL;
   double *v_com = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -254,7 +332,13 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 2, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  }
   if (out == NULL) return NULL;
   double *M = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -288,7 +372,13 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 2, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  }
   if (out == NULL) return NULL;
   double *C = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -318,7 +408,13 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 1, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  }
   if (out == NULL) return NULL;
   double *G = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -356,7 +452,13 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 1, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  }
   if (out == NULL) return NULL;
   double *tau = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -394,7 +496,13 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(tau, PyArray_SIZE(tau_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 1, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
+  }
   if (out == NULL) return NULL;
   double *ddq = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -428,7 +536,13 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1 && 0) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 0, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
+  }
   if (out == NULL) return NULL;
   double *K = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -458,7 +572,13 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
-  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1 && 0) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 0, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
+  }
   if (out == NULL) return NULL;
   double *V = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -488,7 +608,13 @@ static PyObject *py_reach_margin(PyObject *self, PyObject *const *args, Py_ssize
   const double *params = (const double *)PyArray_DATA(params_a);
   if (!all_finite(p, PyArray_SIZE(p_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
-  PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 0);
+  PyObject *out;
+  if (PyArray_NDIM(p_a) == 1 && 0) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 0, tail);
+  } else {
+    out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 0);
+  }
   if (out == NULL) return NULL;
   double *margin = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -532,7 +658,13 @@ static PyObject *py_ik_elbow_up(PyObject *self, PyObject *const *args, Py_ssize_
     if (!ok) Py_RETURN_NOTIMPLEMENTED;
   }
   const npy_intp tail[1] = { 2 };
-  PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
+  PyObject *out;
+  if (PyArray_NDIM(p_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 1, tail);
+  } else {
+    out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
+  }
   if (out == NULL) return NULL;
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -576,7 +708,13 @@ static PyObject *py_ik_elbow_down(PyObject *self, PyObject *const *args, Py_ssiz
     if (!ok) Py_RETURN_NOTIMPLEMENTED;
   }
   const npy_intp tail[1] = { 2 };
-  PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
+  PyObject *out;
+  if (PyArray_NDIM(p_a) == 1) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 1, tail);
+  } else {
+    out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
+  }
   if (out == NULL) return NULL;
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {

@@ -89,3 +89,27 @@ def test_without_the_extension_the_numpy_path_runs_and_says_so_once():
     assert out[0] == "False 1 RuntimeWarning True"
     ref = TwoR().inverse_dynamics([0.1, 0.2], [0.3, 0.4], [0.5, 0.6])
     assert_allclose(json.loads(out[1]), ref, rtol=1e-12)
+
+
+def test_recycled_single_results_never_change_under_the_caller(rng):
+    """Single-sample results come from a small pool: a result the caller still holds (or views, or weakly
+    references) is never handed out again, so it never changes."""
+    import weakref
+
+    arm = TwoR()
+    qs = rng.uniform(-2, 2, (50, 2))
+    held = [arm.fk(q) for q in qs]  # more results than the pool has arrays
+    views = [arm.mass_matrix(q)[0] for q in qs]
+    weak_target = arm.fk(qs[0])
+    weak = weakref.ref(weak_target)
+    del weak_target
+    for _ in range(10):
+        arm.fk(qs[1])
+    for q, p, v in zip(qs, held, views):
+        assert_allclose(p, gen.fk(q, arm.params), rtol=1e-12)
+        assert_allclose(v, gen.mass_matrix(q, arm.params)[0], rtol=1e-12)
+    assert weak() is None  # a weakly referenced result was not kept alive by the pool
+    a = arm.fk(qs[2])
+    a[0] = 123.0  # results are ordinary writable arrays
+    b = arm.fk(qs[2])
+    assert b[0] != 123.0 and a is not b
