@@ -46,12 +46,12 @@ def newton_euler_planar(lengths, masses, lcs, inertias, g, q, dq, ddq) -> np.nda
     return tau
 
 
-def paper_torques(l1, l2, m1, m2, g, q, dq, ddq) -> np.ndarray:
-    """The paper's (28) and (29), transcribed as printed."""
+def paper_torques(l1, l2, m1, m2, g, q, dq, ddq, cos=np.cos, sin=np.sin):
+    """The paper's (28) and (29), transcribed as printed; numeric by default, symbolic with SymPy's cos and sin."""
     t1, t2 = q
     d1, d2 = dq
     a1, a2 = ddq
-    c1, c2, s2, c12 = np.cos(t1), np.cos(t2), np.sin(t2), np.cos(t1 + t2)
+    c1, c2, s2, c12 = cos(t1), cos(t2), sin(t2), cos(t1 + t2)
     tau1 = (
         m2 * l2**2 * (a1 + a2)
         + m2 * l1 * l2 * c2 * (2 * a1 + a2)
@@ -62,7 +62,7 @@ def paper_torques(l1, l2, m1, m2, g, q, dq, ddq) -> np.ndarray:
         + (m1 + m2) * l1 * g * c1
     )
     tau2 = m2 * l1 * l2 * c2 * a1 + m2 * l1 * l2 * s2 * d1**2 + m2 * l2 * g * c12 + m2 * l2**2 * (a1 + a2)
-    return np.array([tau1, tau2])
+    return np.array([tau1, tau2], dtype=object if cos is not np.cos else float)
 
 
 def pinocchio_planar_model(lengths, masses, lcs, inertias, g):

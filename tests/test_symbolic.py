@@ -3,6 +3,7 @@
 import random
 
 import sympy as sp
+from reference import paper_torques
 
 from derive import dynamics, kinematics
 from derive.model import planar_2r, planar_3r
@@ -44,22 +45,9 @@ def test_transform_equals_paper_equation_3():
 
 def test_torques_equal_paper_28_29_for_point_masses():
     arm = planar_2r()
-    q1, q2 = arm.q
-    d1, d2 = arm.dq
-    a1, a2 = arm.ddq
     l1, l2, m1, m2 = arm.params[:4]
     g = arm.params[-1]
-    c1, c2, s2, c12 = sp.cos(q1), sp.cos(q2), sp.sin(q2), sp.cos(q1 + q2)
-    tau1 = (
-        m2 * l2**2 * (a1 + a2)
-        + m2 * l1 * l2 * c2 * (2 * a1 + a2)
-        + (m1 + m2) * l1**2 * a1
-        - m2 * l1 * l2 * s2 * d2**2
-        - 2 * m2 * l1 * l2 * s2 * d1 * d2
-        + m2 * l2 * g * c12
-        + (m1 + m2) * l1 * g * c1
-    )
-    tau2 = m2 * l1 * l2 * c2 * a1 + m2 * l1 * l2 * s2 * d1**2 + m2 * l2 * g * c12 + m2 * l2**2 * (a1 + a2)
+    tau1, tau2 = paper_torques(l1, l2, m1, m2, g, arm.q, arm.dq, arm.ddq, cos=sp.cos, sin=sp.sin)
     derived = dynamics.euler_lagrange_torques(arm).subs(_point_mass(arm))
     assert _zero(derived[0] - tau1)
     assert _zero(derived[1] - tau2)

@@ -149,10 +149,11 @@ class TwoR:
         """The validated path: check every input, broadcast, then evaluate (compiled when available)."""
         arrays = [(n, as_array(n, v, 2)) for n, v in zip(STATE_ARGUMENTS[name], values)]
         shape = batch_shape(arrays)
+        out: Any = NotImplemented
         if self._compiled:
             packed = [np.ascontiguousarray(np.broadcast_to(a, (*shape, 2))) for _, a in arrays]
             out = getattr(self._fast, name)(*packed, self._params)
-        else:
+        if out is NotImplemented:
             out = getattr(self._numpy, name)(*(a for _, a in arrays), self._params)
         return out[()] if np.ndim(out) == 0 and isinstance(out, np.ndarray) else out
 

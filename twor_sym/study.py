@@ -433,7 +433,7 @@ def _conclusion(summary: dict) -> str:
     )
 
 
-def _study_section(name: str, summary: dict, figure_names: list[str], prefix: str) -> list[str]:
+def _study_section(name: str, summary: dict, figure_names: list[str]) -> list[str]:
     lines = [f"## {name}", ""]
     for p in POSTURES:
         lines.append(f"- {p.replace('_', ' ')}: " + "; ".join(summary["trajectory"][p]["text"]))
@@ -446,7 +446,7 @@ def _study_section(name: str, summary: dict, figure_names: list[str], prefix: st
         _conclusion(summary),
         "",
     ]
-    lines += [f"![{f}]({prefix}{f})" for f in figure_names]
+    lines += [f"![{f}]({f})" for f in figure_names]
     lines.append("")
     return lines
 
@@ -578,6 +578,30 @@ def target_trajectories(arm: TwoR, start: Any, target: Any, duration: float) -> 
     return out
 
 
+def _study(
+    arm: TwoR,
+    trajs: dict[str, JointPolynomials],
+    step: float,
+    prefix: str,
+    title: str,
+    heading: str,
+    files: dict[str, bytes],
+    lines: list[str],
+) -> tuple[dict[str, Any], dict[str, PostureRun]]:
+    """Compare both postures along ``trajs``, adding to ``files`` and ``lines``.
+
+    Its figures and time series go into ``files`` under names starting with ``prefix``, its report section into
+    ``lines``.
+    """
+    summary, runs = compare_postures(arm, trajs, step)
+    pictures = {f"{prefix}{k}": v for k, v in figures(runs, title).items()}
+    files.update(pictures)
+    for p in POSTURES:
+        files[f"timeseries_{prefix}{p}.csv"] = timeseries_csv(runs[p])
+    lines += _study_section(heading, summary, list(pictures))
+    return summary, runs
+
+
 def run_paper_study(args: argparse.Namespace) -> dict[str, Any]:
     """Run the study and write every output into ``args.out``; returns the summary."""
     from twor_sym.cli import _arm
@@ -600,24 +624,27 @@ def run_paper_study(args: argparse.Namespace) -> dict[str, Any]:
             if args.trajectory
             else target_trajectories(arm, args.start, args.target, args.duration)
         )
-        summary, runs = compare_postures(arm, trajs, args.step)
-        pictures = figures(runs, "your trajectory")
-        files.update(pictures)
-        lines += _study_section("Your study", summary, list(pictures), "")
+        summary, runs = _study(arm, trajs, args.step, "", "your trajectory", "Your study", files, lines)
     else:
         trajs = {p: paper_trajectory("section_5_1", p) for p in POSTURES}
-        summary, runs = compare_postures(arm, trajs, args.step)
-        pictures = figures(runs, "the paper's Section 5.1 trajectories")
-        files.update(pictures)
-        rows58 = section_5_8(summary)
-        summary["paper_section_5_8"] = rows58
-        rows2 = table_2(arm)
         lines += [
             "The paper's study (Section 5): the planar 2-R arm moves from the home position (2, 0) to (0.86, 1.5) "
             "in 1 s along the polynomial trajectories of Section 5.1, with elbow up and with elbow down.",
             "",
         ]
-        lines += _study_section("The paper's study (Section 5.1)", summary, list(pictures), "")
+        summary, runs = _study(
+            arm,
+            trajs,
+            args.step,
+            "",
+            "the paper's Section 5.1 trajectories",
+            "The paper's study (Section 5.1)",
+            files,
+            lines,
+        )
+        rows58 = section_5_8(summary)
+        summary["paper_section_5_8"] = rows58
+        rows2 = table_2(arm)
         lines += [
             "## Section 5.8: the paper's figures beside the computed ones",
             "",
@@ -673,12 +700,17 @@ def run_paper_study(args: argparse.Namespace) -> dict[str, Any]:
         sw = dict(arm.parameters())
         for i in (1, 2):
             sw[f"m{i}"], sw[f"lc{i}"], sw[f"I{i}"] = SOLIDWORKS_LINK["m"], SOLIDWORKS_LINK["lc"], SOLIDWORKS_LINK["I"]
-        sw_arm = TwoR(**sw)
-        sw_summary, sw_runs = compare_postures(sw_arm, trajs, args.step)
-        sw_pictures = {f"solidworks_{k}": v for k, v in figures(sw_runs, "SolidWorks link (Figure 5)").items()}
-        files.update(sw_pictures)
+        sw_summary, _ = _study(
+            TwoR(**sw),
+            trajs,
+            args.step,
+            "solidworks_",
+            "SolidWorks link (Figure 5)",
+            "Beyond the paper: the SolidWorks link of Figure 5",
+            files,
+            lines,
+        )
         extensions["solidworks_link"] = sw_summary
-        lines += _study_section("Beyond the paper: the SolidWorks link of Figure 5", sw_summary, list(sw_pictures), "")
         lines += [
             "Change from the point-mass model (SolidWorks link minus point masses):",
             "",
@@ -699,11 +731,17 @@ def run_paper_study(args: argparse.Namespace) -> dict[str, Any]:
         holds = sw_summary["lower_energy_posture"] == summary["lower_energy_posture"]
         lines += ["", f"The conclusion {'holds' if holds else 'does not hold'} with the SolidWorks link.", ""]
         app = {p: paper_trajectory("appendix", p) for p in POSTURES}
-        app_summary, app_runs = compare_postures(arm, app, args.step)
-        app_pictures = {f"appendix_{k}": v for k, v in figures(app_runs, "the Appendix trajectories").items()}
-        files.update(app_pictures)
+        app_summary, _ = _study(
+            arm,
+            app,
+            args.step,
+            "appendix_",
+            "the Appendix trajectories",
+            "Beyond the paper: the Appendix trajectories",
+            files,
+            lines,
+        )
         extensions["appendix"] = app_summary
-        lines += _study_section("Beyond the paper: the Appendix trajectories", app_summary, list(app_pictures), "")
         same = app_summary["lower_energy_posture"] == summary["lower_energy_posture"]
         lines += [
             (
@@ -718,23 +756,17 @@ def run_paper_study(args: argparse.Namespace) -> dict[str, Any]:
             "",
         ]
         quintic = target_trajectories(arm, HOME, TARGET, 1.0)
-        qu_summary, qu_runs = compare_postures(arm, quintic, args.step)
-        qu_pictures = {f"quintic_{k}": v for k, v in figures(qu_runs, "quintic rest-to-rest moves").items()}
-        files.update(qu_pictures)
-        extensions["quintic_rest_to_rest"] = qu_summary
-        lines += _study_section(
+        extensions["quintic_rest_to_rest"], _ = _study(
+            arm,
+            quintic,
+            args.step,
+            "quintic_",
+            "quintic rest-to-rest moves",
             "Beyond the paper: a rest-to-rest quintic move to the same target, each elbow",
-            qu_summary,
-            list(qu_pictures),
-            "",
+            files,
+            lines,
         )
-        for p in POSTURES:
-            files[f"timeseries_solidworks_{p}.csv"] = timeseries_csv(sw_runs[p])
-            files[f"timeseries_appendix_{p}.csv"] = timeseries_csv(app_runs[p])
-            files[f"timeseries_quintic_{p}.csv"] = timeseries_csv(qu_runs[p])
         summary["extensions"] = extensions
-    for p in POSTURES:
-        files[f"timeseries_{p}.csv"] = timeseries_csv(runs[p])
     if not args.no_animation:
         files["animation.gif"] = animation_gif(arm, runs)
         lines += ["## Animation", "", "![animation](animation.gif)", ""]
