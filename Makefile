@@ -52,7 +52,8 @@ paper: $(STAMP) ## Reproduce the paper's study on its arm into $(OUT)/ (report.m
 verify: $(STAMP) ## Check the model against Pinocchio and MuJoCo and print the table.
 	$(VENV)/bin/twor-sym verify
 
-bench: $(STAMP) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy) into bench-out/.
+bench: $(STAMP) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
+	$(PY) -m pip install --quiet roboticstoolbox-python || echo "Robotics Toolbox does not install here; benchmarking without it"
 	$(PY) -m benchmarks.run
 
 wheel: $(STAMP) ## Build the wheel into dist/.

@@ -10,12 +10,15 @@ from functools import cache
 
 import sympy as sp
 
-from derive.kinematics import base_T_links, com_jacobians, com_positions, com_velocities, simplify_trig
+from derive.kinematics import (
+    base_T_links,
+    com_jacobians,
+    com_positions,
+    com_velocities,
+    simplify_matrix,
+    simplify_trig,
+)
 from derive.model import ArmModel
-
-
-def _simplify_matrix(m: sp.MatrixBase) -> sp.ImmutableMatrix:
-    return sp.ImmutableMatrix(m.shape[0], m.shape[1], [simplify_trig(e) for e in m])
 
 
 @cache
@@ -117,12 +120,13 @@ def forward_dynamics(arm: ArmModel) -> sp.ImmutableMatrix:
     m = mass_matrix(arm)
     rhs = sp.Matrix(arm.tau) - coriolis_matrix(arm) * sp.Matrix(arm.dq) - gravity_vector(arm)
     if arm.n <= 3:
-        det = simplify_trig(m.det(method="berkowitz"))
-        adj = _simplify_matrix(m.adjugate())
+        det = mass_matrix_determinant(arm)
+        adj = simplify_matrix(m.adjugate())
         return sp.ImmutableMatrix([sp.Add(*[adj[i, j] * rhs[j] for j in range(arm.n)]) / det for i in range(arm.n)])
     return sp.ImmutableMatrix(m.LUsolve(rhs))
 
 
+@cache
 def mass_matrix_determinant(arm: ArmModel) -> sp.Expr:
     """``det M(q)``, simplified."""
     return simplify_trig(mass_matrix(arm).det(method="berkowitz"))

@@ -112,6 +112,22 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
             (k,),
             tuple(kinematics.end_effector_position(arm)[r] for r in rows),
         ),
+        *(
+            [
+                FunctionSpec(
+                    "end_effector_angle",
+                    "Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.",
+                    _doc_of(kinematics.end_effector_angle),
+                    (q, params),
+                    "phi",
+                    "angle, rad",
+                    (),
+                    (kinematics.end_effector_angle(arm),),
+                )
+            ]
+            if arm.planar
+            else []
+        ),
         FunctionSpec(
             "jacobian",
             "End-effector Jacobian: linear velocity = J(q) dq"

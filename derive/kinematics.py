@@ -28,7 +28,8 @@ def simplify_trig(expr: sp.Expr) -> sp.Expr:
     return expr
 
 
-def _simplify_matrix(m: sp.MatrixBase) -> sp.ImmutableMatrix:
+def simplify_matrix(m: sp.MatrixBase) -> sp.ImmutableMatrix:
+    """``simplify_trig`` applied to every entry."""
     return sp.ImmutableMatrix(m.shape[0], m.shape[1], [simplify_trig(e) for e in m])
 
 
@@ -58,7 +59,7 @@ def base_T_links(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     out: list[sp.ImmutableMatrix] = []
     current = sp.eye(4)
     for a in link_transforms(arm):
-        current = _simplify_matrix(current * a)
+        current = simplify_matrix(current * a)
         out.append(current)
     return tuple(out)
 
@@ -96,7 +97,7 @@ def point_jacobian(arm: ArmModel, point: sp.MatrixBase, link: int) -> sp.Immutab
             cols.append(sp.Matrix([*lin, *z]))
         else:
             cols.append(sp.Matrix([*z, 0, 0, 0]))
-    return _simplify_matrix(sp.Matrix.hstack(*cols))
+    return simplify_matrix(sp.Matrix.hstack(*cols))
 
 
 @cache
@@ -111,7 +112,7 @@ def com_positions(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     out = []
     for t, link in zip(base_T_links(arm), arm.links):
         p = t * sp.Matrix([*link.com, 1])
-        out.append(_simplify_matrix(p[:3, 0]))
+        out.append(simplify_matrix(p[:3, 0]))
     return tuple(out)
 
 
@@ -124,4 +125,4 @@ def com_jacobians(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
 def com_velocities(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     """Linear velocity of each link's centre of mass in the base frame, each shape (3, 1), m/s."""
     dq = sp.Matrix(arm.dq)
-    return tuple(_simplify_matrix(j[:3, :] * dq) for j in com_jacobians(arm))
+    return tuple(simplify_matrix(j[:3, :] * dq) for j in com_jacobians(arm))

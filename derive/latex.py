@@ -74,6 +74,7 @@ def latex_context(arm: ArmModel) -> dict[str, Any]:
         "dh_rows": dh_rows,
         "link_transforms": [matrix_latex(arm, a) for a in kinematics.link_transforms(arm)],
         "pose": matrix_latex(arm, kinematics.base_T_links(arm)[-1]),
+        "phi": to_latex(arm, kinematics.end_effector_angle(arm)) if arm.planar else "",
         "kinetic": [to_latex(arm, k, tuple(arm.dq)) for k in dynamics.kinetic_energies(arm)],
         "potential": [to_latex(arm, v) for v in dynamics.potential_energies(arm)],
         "lagrangian": to_latex(arm, dynamics.lagrangian(arm), tuple(arm.dq)),

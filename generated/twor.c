@@ -111,6 +111,20 @@ void twor_fk_batch(size_t count, const double *q, size_t q_stride, const double 
   }
 }
 
+// Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.
+// Derivation: derive.kinematics.end_effector_angle: Planar arms only: the orientation angle of frame n about base z, ``phi = sum of joint angles``, rad.
+void twor_end_effector_angle(const double *q, const double *params, double *phi) {
+  const double q1 = q[0];
+  const double q2 = q[1];
+  phi[0] = q1 + q2;
+}
+
+void twor_end_effector_angle_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *phi) {
+  for (size_t i = 0; i < count; ++i) {
+    twor_end_effector_angle(q + i * q_stride, params + i * params_stride, phi + i * 1);
+  }
+}
+
 // End-effector Jacobian: linear velocity = J(q) dq (x, y rows).
 // Derivation: derive.kinematics.geometric_jacobian: End-effector geometric Jacobian ``[v; omega] = J(q) dq`` in the base frame, shape (6, n).
 void twor_jacobian(const double *q, const double *params, double *J) {
@@ -617,6 +631,19 @@ void twor_fk_packed(size_t count, const double *restrict q, const double *restri
       const double tr3 = tr3_buf[i];
       p[(base + i) * 2 + 0] = l1*tr2 + l2*tr3;
       p[(base + i) * 2 + 1] = l1*tr0 + l2*tr1;
+    }
+  }
+}
+
+// Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad. Packed samples, one params vector.
+TWOR_CLONES
+void twor_end_effector_angle_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict phi) {
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      phi[(base + i) * 1 + 0] = q1 + q2;
     }
   }
 }

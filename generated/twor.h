@@ -40,6 +40,11 @@ void twor_fk(const double *q, const double *params, double *p);
 void twor_fk_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *p);
 void twor_fk_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict p);
 
+// Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad. Output phi: 1 doubles, shape ().
+void twor_end_effector_angle(const double *q, const double *params, double *phi);
+void twor_end_effector_angle_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *phi);
+void twor_end_effector_angle_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict phi);
+
 // End-effector Jacobian: linear velocity = J(q) dq (x, y rows). Output J: 4 doubles, shape (2, 2).
 void twor_jacobian(const double *q, const double *params, double *J);
 void twor_jacobian_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *J);

@@ -146,6 +146,29 @@ def fk():
     )
 
 
+def end_effector_angle():
+    """Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.
+
+    Inputs: q (2: joint positions, rad); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
+    Output: phi () (angle, rad).
+
+    Derivation: derive.kinematics.end_effector_angle: Planar arms only: the orientation angle of frame n about base z, ``phi = sum of joint angles``, rad.
+    """
+    q = ca.SX.sym("q", 2)
+    params = ca.SX.sym("params", 9)
+    q1 = q[0]
+    q2 = q[1]
+    out = ca.SX.zeros(1, 1)
+    out[0, 0] = q1 + q2
+    return ca.Function(
+        "end_effector_angle",
+        [q, params],
+        [out],
+        ["q", "params"],
+        ["phi"],
+    )
+
+
 def jacobian():
     """End-effector Jacobian: linear velocity = J(q) dq (x, y rows).
 
@@ -641,6 +664,7 @@ BUILDERS = {
     "pose": pose,
     "link_poses": link_poses,
     "fk": fk,
+    "end_effector_angle": end_effector_angle,
     "jacobian": jacobian,
     "com_positions": com_positions,
     "com_velocities": com_velocities,

@@ -205,6 +205,42 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
   return PyArray_Return((PyArrayObject *)out);
 }
 
+static PyObject *py_end_effector_angle(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+  (void)self;
+  if (nargs != 2) {
+    PyErr_SetString(PyExc_TypeError, "end_effector_angle() takes 2 arguments (q, params)");
+    return NULL;
+  }
+  PyArrayObject *q_a = fast_array(args[0], 2);
+  if (q_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *params_a = fast_array(args[1], 9);
+  if (params_a == NULL || PyArray_NDIM(params_a) != 1) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp count = PyArray_SIZE(q_a) / 2;
+  const double *q = (const double *)PyArray_DATA(q_a);
+  const double *params = (const double *)PyArray_DATA(params_a);
+  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp *tail = NULL;
+  PyObject *out;
+  if (PyArray_NDIM(q_a) == 1 && 0) {
+    static Pool pool = {{NULL}, 0};
+    out = pooled_output(&pool, 0, tail);
+  } else {
+    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
+  }
+  if (out == NULL) return NULL;
+  double *phi = (double *)PyArray_DATA((PyArrayObject *)out);
+  if (count == 1) {
+    twor_end_effector_angle(q, params, phi);
+  } else if (count < GIL_RELEASE_COUNT) {
+    twor_end_effector_angle_packed((size_t)count, q, params, phi);
+  } else {
+    Py_BEGIN_ALLOW_THREADS
+    twor_end_effector_angle_packed((size_t)count, q, params, phi);
+    Py_END_ALLOW_THREADS
+  }
+  return PyArray_Return((PyArrayObject *)out);
+}
+
 static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
   (void)self;
   if (nargs != 2) {
@@ -743,6 +779,7 @@ static const struct {
     {"pose", py_pose, 1},
     {"link_poses", py_link_poses, 1},
     {"fk", py_fk, 1},
+    {"end_effector_angle", py_end_effector_angle, 1},
     {"jacobian", py_jacobian, 1},
     {"com_positions", py_com_positions, 1},
     {"com_velocities", py_com_velocities, 2},
@@ -851,6 +888,7 @@ static PyMethodDef methods[] = {
     {"pose", (PyCFunction)(void (*)(void))py_pose, METH_FASTCALL, "Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m)."},
     {"link_poses", (PyCFunction)(void (*)(void))py_link_poses, METH_FASTCALL, "Pose of every link frame i in the base frame, T_0^i, stacked over i."},
     {"fk", (PyCFunction)(void (*)(void))py_fk, METH_FASTCALL, "End-effector position (x, y) in the base frame, m."},
+    {"end_effector_angle", (PyCFunction)(void (*)(void))py_end_effector_angle, METH_FASTCALL, "Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad."},
     {"jacobian", (PyCFunction)(void (*)(void))py_jacobian, METH_FASTCALL, "End-effector Jacobian: linear velocity = J(q) dq (x, y rows)."},
     {"com_positions", (PyCFunction)(void (*)(void))py_com_positions, METH_FASTCALL, "Centre of mass of every link in the base frame, (x, y), m."},
     {"com_velocities", (PyCFunction)(void (*)(void))py_com_velocities, METH_FASTCALL, "Velocity of every link's centre of mass, (x, y), m/s."},

@@ -38,6 +38,7 @@ FUNCTIONS = (
     "pose",
     "link_poses",
     "fk",
+    "end_effector_angle",
     "jacobian",
     "com_positions",
     "com_velocities",
@@ -56,6 +57,7 @@ OUTPUT_SHAPES = {
     "pose": (4, 4),
     "link_poses": (2, 4, 4),
     "fk": (2,),
+    "end_effector_angle": (),
     "jacobian": (2, 2),
     "com_positions": (2, 2),
     "com_velocities": (2, 2),
@@ -205,6 +207,30 @@ def fk(q, params):
     out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + (2,))
     out[..., 0] = l1 * np.cos(q1) + l2 * np.cos(x0)
     out[..., 1] = l1 * np.sin(q1) + l2 * np.sin(x0)
+    return out
+
+
+def end_effector_angle(q, params):
+    """Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 2)
+        joint positions, rad
+    params : ndarray, shape (..., 9)
+        physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g
+
+    Returns
+    -------
+    phi : ndarray, shape (...)
+        angle, rad
+
+    Derivation: derive.kinematics.end_effector_angle: Planar arms only: the orientation angle of frame n about base z, ``phi = sum of joint angles``, rad.
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + ())
+    out[...] = q1 + q2
     return out
 
 

@@ -77,3 +77,6 @@ def test_pinocchio_kinematics_agree(rng):
         data = model.createData()
         jac = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         assert_allclose(arm.jacobian(q), jac[:2, :], rtol=1e-12, atol=1e-12)
+        rot = data.oMf[frame].rotation
+        phi = arm.end_effector_angle(q)
+        assert_allclose([np.cos(phi), np.sin(phi)], [rot[0, 0], rot[1, 0]], atol=1e-12)

@@ -23,6 +23,7 @@ STATE_ARGUMENTS: dict[str, tuple[str, ...]] = {
     "fk": ("q",),
     "pose": ("q",),
     "link_poses": ("q",),
+    "end_effector_angle": ("q",),
     "jacobian": ("q",),
     "com_positions": ("q",),
     "com_velocities": ("q", "dq"),
@@ -170,9 +171,8 @@ class TwoR:
         return self._call("link_poses", q)
 
     def end_effector_angle(self, q: Any) -> np.ndarray:
-        """Orientation of the end-effector frame, ``phi = theta1 + theta2``, rad, shape (...)."""
-        pose = self.pose(q)
-        return np.arctan2(pose[..., 1, 0], pose[..., 0, 0])
+        """Orientation of the end-effector frame about z, ``phi = theta1 + theta2`` (not wrapped), rad, shape (...)."""
+        return self._call("end_effector_angle", q)
 
     def jacobian(self, q: Any) -> np.ndarray:
         """End-effector Jacobian ``dp/dq``, shape (..., 2, 2), m/rad."""
