@@ -16,7 +16,7 @@ from setuptools.command.build_ext import build_ext
 
 FAST = ["-O3", "-ffast-math", "-std=c99"]
 PLAIN = ["-O2", "-std=c99"]
-GLUE = ["-O2"]
+GLUE = ["-O3"]
 
 
 class BuildGenerated(build_ext):

@@ -19,6 +19,8 @@
 
 // Batches of at least this many samples release the GIL.
 #define GIL_RELEASE_COUNT 4096
+// Batches are checked and computed in blocks of this many samples.
+#define BLOCK 2048
 
 static PyArrayObject *fast_array(PyObject *obj, npy_intp width) {
   if (!PyArray_CheckExact(obj)) return NULL;
@@ -110,7 +112,10 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 4, 4 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -123,12 +128,22 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
   double *base_T_ee = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_pose(q, params, base_T_ee);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_pose_packed((size_t)count, q, params, base_T_ee);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_pose_packed((size_t)count, q, params, base_T_ee);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_pose_packed((size_t)m, q + base * 2, params, base_T_ee + base * 16);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -146,7 +161,10 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[3] = { 2, 4, 4 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -159,12 +177,22 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
   double *base_T_links = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_link_poses(q, params, base_T_links);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_link_poses_packed((size_t)count, q, params, base_T_links);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_link_poses_packed((size_t)count, q, params, base_T_links);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_link_poses_packed((size_t)m, q + base * 2, params, base_T_links + base * 32);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -182,7 +210,10 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -195,12 +226,22 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
   double *p = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_fk(q, params, p);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_fk_packed((size_t)count, q, params, p);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_fk_packed((size_t)count, q, params, p);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_fk_packed((size_t)m, q + base * 2, params, p + base * 2);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -218,7 +259,10 @@ static PyObject *py_end_effector_angle(PyObject *self, PyObject *const *args, Py
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1 && 0) {
@@ -231,12 +275,22 @@ static PyObject *py_end_effector_angle(PyObject *self, PyObject *const *args, Py
   double *phi = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_end_effector_angle(q, params, phi);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_end_effector_angle_packed((size_t)count, q, params, phi);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_end_effector_angle_packed((size_t)count, q, params, phi);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_end_effector_angle_packed((size_t)m, q + base * 2, params, phi + base * 1);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -254,7 +308,10 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -267,12 +324,22 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
   double *J = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_jacobian(q, params, J);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_jacobian_packed((size_t)count, q, params, J);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_jacobian_packed((size_t)count, q, params, J);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_jacobian_packed((size_t)m, q + base * 2, params, J + base * 4);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -290,7 +357,10 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -303,12 +373,22 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
   double *p_com = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_com_positions(q, params, p_com);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_com_positions_packed((size_t)count, q, params, p_com);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_com_positions_packed((size_t)count, q, params, p_com);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_com_positions_packed((size_t)m, q + base * 2, params, p_com + base * 4);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -330,7 +410,10 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *dq = (const double *)PyArray_DATA(dq_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -343,12 +426,22 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
   double *v_com = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_com_velocities(q, dq, params, v_com);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_com_velocities_packed((size_t)count, q, dq, params, v_com);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_com_velocities_packed((size_t)count, q, dq, params, v_com);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2) || !all_finite(dq + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_com_velocities_packed((size_t)m, q + base * 2, dq + base * 2, params, v_com + base * 4);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -366,7 +459,10 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -379,12 +475,22 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
   double *M = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_mass_matrix(q, params, M);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_mass_matrix_packed((size_t)count, q, params, M);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_mass_matrix_packed((size_t)count, q, params, M);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_mass_matrix_packed((size_t)m, q + base * 2, params, M + base * 4);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -406,7 +512,10 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *dq = (const double *)PyArray_DATA(dq_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -419,12 +528,22 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
   double *C = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_coriolis(q, dq, params, C);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_coriolis_packed((size_t)count, q, dq, params, C);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_coriolis_packed((size_t)count, q, dq, params, C);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2) || !all_finite(dq + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_coriolis_packed((size_t)m, q + base * 2, dq + base * 2, params, C + base * 4);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -442,7 +561,10 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -455,12 +577,22 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
   double *G = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_gravity(q, params, G);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_gravity_packed((size_t)count, q, params, G);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_gravity_packed((size_t)count, q, params, G);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_gravity_packed((size_t)m, q + base * 2, params, G + base * 2);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -486,7 +618,10 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
   const double *dq = (const double *)PyArray_DATA(dq_a);
   const double *ddq = (const double *)PyArray_DATA(ddq_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -499,12 +634,22 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
   double *tau = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_inverse_dynamics(q, dq, ddq, params, tau);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_inverse_dynamics_packed((size_t)count, q, dq, ddq, params, tau);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_inverse_dynamics_packed((size_t)count, q, dq, ddq, params, tau);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2) || !all_finite(dq + base * 2, m * 2) || !all_finite(ddq + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_inverse_dynamics_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, tau + base * 2);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -530,7 +675,10 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
   const double *dq = (const double *)PyArray_DATA(dq_a);
   const double *tau = (const double *)PyArray_DATA(tau_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(tau, PyArray_SIZE(tau_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(tau, PyArray_SIZE(tau_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1) {
@@ -543,12 +691,22 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
   double *ddq = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_forward_dynamics(q, dq, tau, params, ddq);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_forward_dynamics_packed((size_t)count, q, dq, tau, params, ddq);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_forward_dynamics_packed((size_t)count, q, dq, tau, params, ddq);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2) || !all_finite(dq + base * 2, m * 2) || !all_finite(tau + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_forward_dynamics_packed((size_t)m, q + base * 2, dq + base * 2, tau + base * 2, params, ddq + base * 2);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -570,7 +728,10 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *dq = (const double *)PyArray_DATA(dq_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1 && 0) {
@@ -583,12 +744,22 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
   double *K = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_kinetic_energy(q, dq, params, K);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_kinetic_energy_packed((size_t)count, q, dq, params, K);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_kinetic_energy_packed((size_t)count, q, dq, params, K);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2) || !all_finite(dq + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_kinetic_energy_packed((size_t)m, q + base * 2, dq + base * 2, params, K + base * 1);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -606,7 +777,10 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
   const npy_intp count = PyArray_SIZE(q_a) / 2;
   const double *q = (const double *)PyArray_DATA(q_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
   PyObject *out;
   if (PyArray_NDIM(q_a) == 1 && 0) {
@@ -619,12 +793,22 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
   double *V = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_potential_energy(q, params, V);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_potential_energy_packed((size_t)count, q, params, V);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_potential_energy_packed((size_t)count, q, params, V);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_potential_energy_packed((size_t)m, q + base * 2, params, V + base * 1);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -642,7 +826,10 @@ static PyObject *py_reach_margin(PyObject *self, PyObject *const *args, Py_ssize
   const npy_intp count = PyArray_SIZE(p_a) / 2;
   const double *p = (const double *)PyArray_DATA(p_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(p, PyArray_SIZE(p_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(p, PyArray_SIZE(p_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
   PyObject *out;
   if (PyArray_NDIM(p_a) == 1 && 0) {
@@ -655,12 +842,22 @@ static PyObject *py_reach_margin(PyObject *self, PyObject *const *args, Py_ssize
   double *margin = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_reach_margin(p, params, margin);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_reach_margin_packed((size_t)count, p, params, margin);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_reach_margin_packed((size_t)count, p, params, margin);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(p + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_reach_margin_packed((size_t)m, p + base * 2, params, margin + base * 1);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -678,7 +875,10 @@ static PyObject *py_ik_elbow_up(PyObject *self, PyObject *const *args, Py_ssize_
   const npy_intp count = PyArray_SIZE(p_a) / 2;
   const double *p = (const double *)PyArray_DATA(p_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(p, PyArray_SIZE(p_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two); this one is checked first, for its guard.
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if ((!all_finite(p, PyArray_SIZE(p_a)))) Py_RETURN_NOTIMPLEMENTED;
   // Decline unless every sample passes reach_margin >= 0 (the validated path then names the failure).
   if (count == 1) {
     double guard;
@@ -705,12 +905,18 @@ static PyObject *py_ik_elbow_up(PyObject *self, PyObject *const *args, Py_ssize_
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_ik_elbow_up(p, params, q);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_ik_elbow_up_packed((size_t)count, p, params, q);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_ik_elbow_up_packed((size_t)count, p, params, q);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    twor_ik_elbow_up_packed((size_t)m, p + base * 2, params, q + base * 2);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
@@ -728,7 +934,10 @@ static PyObject *py_ik_elbow_down(PyObject *self, PyObject *const *args, Py_ssiz
   const npy_intp count = PyArray_SIZE(p_a) / 2;
   const double *p = (const double *)PyArray_DATA(p_a);
   const double *params = (const double *)PyArray_DATA(params_a);
-  if (!all_finite(p, PyArray_SIZE(p_a)) || !all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two); this one is checked first, for its guard.
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if ((!all_finite(p, PyArray_SIZE(p_a)))) Py_RETURN_NOTIMPLEMENTED;
   // Decline unless every sample passes reach_margin >= 0 (the validated path then names the failure).
   if (count == 1) {
     double guard;
@@ -755,12 +964,18 @@ static PyObject *py_ik_elbow_down(PyObject *self, PyObject *const *args, Py_ssiz
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
     twor_ik_elbow_down(p, params, q);
-  } else if (count < GIL_RELEASE_COUNT) {
-    twor_ik_elbow_down_packed((size_t)count, p, params, q);
-  } else {
-    Py_BEGIN_ALLOW_THREADS
-    twor_ik_elbow_down_packed((size_t)count, p, params, q);
-    Py_END_ALLOW_THREADS
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    twor_ik_elbow_down_packed((size_t)m, p + base * 2, params, q + base * 2);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
   }
   return PyArray_Return((PyArrayObject *)out);
 }
