@@ -8,11 +8,12 @@ from pathlib import Path
 
 from twor_sym._io import write_atomic
 from twor_sym.arm import TwoR
+from twor_sym.backends import DEFAULT_PARAMS
 
 
 def _add_arm_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("arm parameters (SI units; default: the paper's arm)")
-    defaults = TwoR().parameters()
+    defaults = DEFAULT_PARAMS
     for name, unit, doc in (
         ("l1", "m", "length of link 1"),
         ("l2", "m", "length of link 2"),
