@@ -70,14 +70,20 @@ def _cse(spec: FunctionSpec) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.E
     return replacements, reduced
 
 
-def print_function(spec: FunctionSpec, printer: Any) -> Printed:
-    """CSE the function's outputs and print temporaries and outputs with ``printer``."""
-    replacements, reduced = _cse(spec)
+def _used_symbols(replacements: list[tuple[sp.Symbol, sp.Expr]], reduced: list[sp.Expr]) -> set[sp.Basic]:
+    """Every symbol the CSE'd temporaries and outputs read."""
     used: set[sp.Basic] = set()
     for _, e in replacements:
         used |= e.free_symbols
     for e in reduced:
         used |= sp.sympify(e).free_symbols
+    return used
+
+
+def print_function(spec: FunctionSpec, printer: Any) -> Printed:
+    """CSE the function's outputs and print temporaries and outputs with ``printer``."""
+    replacements, reduced = _cse(spec)
+    used = _used_symbols(replacements, reduced)
     unpack = tuple(
         (arg.name, tuple((str(s), i) for i, s in enumerate(arg.symbols) if s in used)) for arg in spec.inputs
     )
@@ -122,11 +128,7 @@ def print_packed(spec: FunctionSpec, printer: Any) -> PrintedPacked:
     def state_of(free: set[sp.Basic]) -> tuple[tuple[str, str, int, int], ...]:
         return tuple((str(s), *where[s]) for s in sorted(free, key=str) if s in where)
 
-    used: set[sp.Basic] = set()
-    for _, e in replacements:
-        used |= e.free_symbols
-    for e in reduced:
-        used |= sp.sympify(e).free_symbols
+    used = _used_symbols(replacements, reduced)
     trig_free: set[sp.Basic] = set().union(*(a.free_symbols for a in atoms)) if atoms else set()
     param_used = used | trig_free
     return PrintedPacked(
@@ -167,6 +169,9 @@ def render_model(arm: ArmModel) -> dict[str, str]:
     def render(template: str, **extra: Any) -> str:
         return env.get_template(template).render(template=template, **common, **extra)
 
+    # The C printed once, for the source, the header and the extension.
+    c_functions = [print_function(s, CPrinter()) for s in specs]
+    c_packed = [print_packed(s, CPrinter()) for s in specs]
     files = {
         f"{arm.name}_numpy.py": render(
             "numpy_functions.py.jinja", functions=[print_function(s, NumpyPrinter()) for s in specs]
@@ -174,17 +179,9 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         f"{arm.name}_casadi.py": render(
             "casadi_functions.py.jinja", functions=[print_function(s, CasadiPrinter()) for s in specs]
         ),
-        f"{arm.name}.h": render(
-            "functions.h.jinja",
-            functions=[print_function(s, CPrinter()) for s in specs],
-            packed=[print_packed(s, CPrinter()) for s in specs],
-        ),
-        f"{arm.name}.c": render(
-            "functions.c.jinja",
-            functions=[print_function(s, CPrinter()) for s in specs],
-            packed=[print_packed(s, CPrinter()) for s in specs],
-        ),
-        f"{arm.name}_fast.c": render("fast_module.c.jinja", functions=[print_function(s, CPrinter()) for s in specs]),
+        f"{arm.name}.h": render("functions.h.jinja", functions=c_functions, packed=c_packed),
+        f"{arm.name}.c": render("functions.c.jinja", functions=c_functions, packed=c_packed),
+        f"{arm.name}_fast.c": render("fast_module.c.jinja", functions=c_functions),
     }
     latex = latex_context(arm)
     files[f"latex/{arm.name}_equations.tex"] = render("equations.tex.jinja", **latex)
