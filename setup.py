@@ -1,7 +1,7 @@
-"""Build the optional compiled extension from the C that ``make derive`` generated (``generated/``).
+"""Build the optional compiled extensions from the C that ``make derive`` generated (``generated/``), one per model.
 
-The kernels (``generated/twor.c``) are compiled with ``-O3 -ffast-math`` so that GCC vectorises their sine and
-cosine loops with glibc's libmvec; the Python glue (``generated/twor_fast.c``) is compiled without it, so its
+The kernels (``generated/<model>.c``) are compiled with ``-O3 -ffast-math`` so that GCC vectorises their sine and
+cosine loops with glibc's libmvec; the Python glue (``generated/<model>_fast.c``) is compiled without it, so its
 finiteness checks stay, and ``-ffast-math`` is never passed to the linker (which would change the floating-point
 mode of the whole process). If the fast build fails, a plain build is tried; if that fails too, the package
 installs without the extension and runs on its NumPy path, saying so once when first used.
@@ -10,6 +10,7 @@ installs without the extension and runs on its NumPy path, saying so once when f
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
@@ -46,7 +47,11 @@ class BuildGenerated(build_ext):
         print(f"twor-sym: {ext.name} not built; the package will use its NumPy path", file=sys.stderr)
 
 
+MODELS = sorted(p.name[: -len("_fast.c")] for p in Path("generated").glob("*_fast.c"))
+
 setup(
-    ext_modules=[Extension("twor_sym._fast_twor", sources=["generated/twor.c", "generated/twor_fast.c"])],
+    ext_modules=[
+        Extension(f"twor_sym._fast_{m}", sources=[f"generated/{m}.c", f"generated/{m}_fast.c"]) for m in MODELS
+    ],
     cmdclass={"build_ext": BuildGenerated},
 )

@@ -24,6 +24,7 @@ import sympy as sp
 from derive.functions import FunctionSpec, function_specs
 from derive.model import ArmModel
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
+from derive.program import prune
 
 TEMPLATES = Path(__file__).parent / "templates"
 REPO = Path(__file__).resolve().parent.parent
@@ -42,6 +43,7 @@ def environment() -> jinja2.Environment:
         autoescape=False,
     )
     env.filters["tuple_repr"] = lambda items: repr(tuple(items))
+    env.filters["pyrepr"] = repr
     return env
 
 
@@ -64,7 +66,10 @@ def _multi_index(flat: int, shape: tuple[int, ...]) -> tuple[int, ...]:
 
 
 def _cse(spec: FunctionSpec) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
+    """The temporaries and outputs of ``spec``: its program pruned (recursive derivations), or ``sympy.cse``."""
     taken = set().union(*(a.symbols for a in spec.inputs))
+    if spec.program:
+        return prune(spec.program, spec.exprs), list(spec.exprs)
     names = (s for s in sp.numbered_symbols("x", real=True) if s not in taken)
     replacements, reduced = sp.cse(list(spec.exprs), symbols=names, order="canonical")
     return replacements, reduced
@@ -110,13 +115,24 @@ class PrintedPacked:
 
 def print_packed(spec: FunctionSpec, printer: Any) -> PrintedPacked:
     """CSE and print ``spec`` for the packed batch loop (see ``PrintedPacked``)."""
-    exprs = [sp.sympify(e) for e in spec.exprs]
-    atoms = sorted(set().union(*(e.atoms(sp.sin, sp.cos) for e in exprs)), key=sp.default_sort_key)
-    trig_symbols = {a: sp.Symbol(f"tr{k}", real=True) for k, a in enumerate(atoms)}
-    exprs = [e.xreplace(trig_symbols) for e in exprs]
-    taken = set().union(*(a.symbols for a in spec.inputs)) | set(trig_symbols.values())
-    names = (x for x in sp.numbered_symbols("x", real=True) if x not in taken)
-    replacements, reduced = sp.cse(exprs, symbols=names, order="canonical")
+    if spec.program:
+        # The program's own temporaries; its sines and cosines of the joint angles become the hoisted tr<k>.
+        replacements, reduced = _cse(spec)
+        state = set().union(*(a.symbols for a in spec.inputs if a.name != "params"))
+        rhs = [e for _, e in replacements] + list(reduced)
+        found: set[sp.Basic] = set().union(*(e.atoms(sp.sin, sp.cos) for e in rhs)) if rhs else set()
+        atoms = sorted((f for f in found if f.free_symbols & state), key=sp.default_sort_key)
+        trig_symbols = {a: sp.Symbol(f"tr{k}", real=True) for k, a in enumerate(atoms)}
+        replacements = [(lhs, e.xreplace(trig_symbols)) for lhs, e in replacements]
+        reduced = [sp.sympify(e).xreplace(trig_symbols) for e in reduced]
+    else:
+        exprs = [sp.sympify(e) for e in spec.exprs]
+        atoms = sorted(set().union(*(e.atoms(sp.sin, sp.cos) for e in exprs)), key=sp.default_sort_key)
+        trig_symbols = {a: sp.Symbol(f"tr{k}", real=True) for k, a in enumerate(atoms)}
+        exprs = [e.xreplace(trig_symbols) for e in exprs]
+        taken = set().union(*(a.symbols for a in spec.inputs)) | set(trig_symbols.values())
+        names = (x for x in sp.numbered_symbols("x", real=True) if x not in taken)
+        replacements, reduced = sp.cse(exprs, symbols=names, order="canonical")
     params = next((a for a in spec.inputs if a.name == "params"), None)
     where = {
         sym: (arg.name, len(arg.symbols), i)
@@ -152,7 +168,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
     Python files are returned unformatted; ``write_tree`` formats them.
     """
     # Deferred import: the LaTeX export needs the derivation modules but nothing else here does.
-    from derive.latex import latex_context
+    from derive.latex import latex_context, recursion_context
 
     env = environment()
     specs = function_specs(arm)
@@ -163,29 +179,38 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         "params": [(str(p), doc, value) for p, (_, doc), value in zip(arm.params, arm.param_docs, defaults)],
         "n": arm.n,
         "param_names": tuple(str(p) for p in arm.params),
+        "joint_limits": repr(tuple((float(lo), float(hi)) for lo, hi in arm.joint_limits)).replace("inf", 'float("inf")'),
         "paragraph": _docstring_paragraph,
     }
 
     def render(template: str, **extra: Any) -> str:
         return env.get_template(template).render(template=template, **common, **extra)
 
+    # A program's terms are printed in SymPy's canonical argument order (deterministic) instead of being sorted
+    # again for display: the sort dominates the printing of a large program.
+    settings: dict[str, Any] = {"order": "none"} if arm.method == "newton_euler" else {}
     # The C printed once, for the source, the header and the extension.
-    c_functions = [print_function(s, CPrinter()) for s in specs]
-    c_packed = [print_packed(s, CPrinter()) for s in specs]
+    c_functions = [print_function(s, CPrinter(settings)) for s in specs]
+    c_packed = [print_packed(s, CPrinter(settings)) for s in specs]
     files = {
         f"{arm.name}_numpy.py": render(
-            "numpy_functions.py.jinja", functions=[print_function(s, NumpyPrinter()) for s in specs]
+            "numpy_functions.py.jinja", functions=[print_function(s, NumpyPrinter(settings)) for s in specs]
         ),
         f"{arm.name}_casadi.py": render(
-            "casadi_functions.py.jinja", functions=[print_function(s, CasadiPrinter()) for s in specs]
+            "casadi_functions.py.jinja", functions=[print_function(s, CasadiPrinter(settings)) for s in specs]
         ),
         f"{arm.name}.h": render("functions.h.jinja", functions=c_functions, packed=c_packed),
         f"{arm.name}.c": render("functions.c.jinja", functions=c_functions, packed=c_packed),
         f"{arm.name}_fast.c": render("fast_module.c.jinja", functions=c_functions),
     }
-    latex = latex_context(arm)
-    files[f"latex/{arm.name}_equations.tex"] = render("equations.tex.jinja", **latex)
-    files[f"latex/{arm.name}_document.tex"] = render("document.tex.jinja", **latex)
+    if arm.method == "lagrange":
+        latex = latex_context(arm)
+        files[f"latex/{arm.name}_equations.tex"] = render("equations.tex.jinja", **latex)
+        files[f"latex/{arm.name}_document.tex"] = render("document.tex.jinja", **latex)
+    else:
+        latex = recursion_context(arm)
+        files[f"latex/{arm.name}_equations.tex"] = render("recursion.tex.jinja", **latex)
+        files[f"latex/{arm.name}_document.tex"] = render("recursion_document.tex.jinja", **latex)
     return files
 
 

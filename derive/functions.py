@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import dynamics, ik, kinematics
+from derive import dynamics, ik, kinematics, newton_euler
 from derive.model import ArmModel
 
 
@@ -38,6 +38,8 @@ class FunctionSpec:
     shape: tuple[int, ...]
     exprs: tuple[sp.Expr, ...]
     guard: str = ""  # a scalar function of the same inputs that must be >= 0 for the compiled path to run
+    # For a recursive derivation: the program whose temporaries ``exprs`` read (pruned per function when printed).
+    program: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
 
     @property
     def matrix_shape(self) -> tuple[int, int]:
@@ -65,170 +67,129 @@ def _flat(m: sp.MatrixBase) -> tuple[sp.Expr, ...]:
     return tuple(sp.sympify(e) for e in m)
 
 
+@dataclass(frozen=True)
+class _Derived:
+    """The expressions of one function and the derivation function whose docstring describes them."""
+
+    exprs: tuple[sp.Expr, ...]
+    source: Callable[..., object]
+
+
+def _lagrange_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> dict[str, _Derived]:
+    """Every function's expressions by the closed-form derivation (expanded, simplified): small arms."""
+    poses = kinematics.base_T_links(arm)
+    jac = kinematics.geometric_jacobian(arm)
+    n = arm.n
+    out = {
+        "pose": _Derived(_flat(poses[-1]), kinematics.base_T_links),
+        "link_poses": _Derived(tuple(e for t in poses for e in _flat(t)), kinematics.base_T_links),
+        "fk": _Derived(tuple(kinematics.end_effector_position(arm)[r] for r in rows), kinematics.end_effector_position),
+        "jacobian": _Derived(tuple(jac[r, c] for r in jac_rows for c in range(n)), kinematics.geometric_jacobian),
+        "com_positions": _Derived(
+            tuple(c[r] for c in kinematics.com_positions(arm) for r in rows), kinematics.com_positions
+        ),
+        "com_velocities": _Derived(
+            tuple(v[r] for v in kinematics.com_velocities(arm) for r in rows), kinematics.com_velocities
+        ),
+        "mass_matrix": _Derived(_flat(dynamics.mass_matrix(arm)), dynamics.mass_matrix),
+        "coriolis": _Derived(_flat(dynamics.coriolis_matrix(arm)), dynamics.coriolis_matrix),
+        "gravity": _Derived(_flat(dynamics.gravity_vector(arm)), dynamics.gravity_vector),
+        "inverse_dynamics": _Derived(_flat(dynamics.euler_lagrange_torques(arm)), dynamics.euler_lagrange_torques),
+        "forward_dynamics": _Derived(_flat(dynamics.forward_dynamics(arm)), dynamics.forward_dynamics),
+        "kinetic_energy": _Derived((dynamics.kinetic_energy(arm),), dynamics.kinetic_energies),
+        "potential_energy": _Derived((dynamics.potential_energy(arm),), dynamics.potential_energies),
+    }
+    if arm.planar:
+        out["end_effector_angle"] = _Derived((kinematics.end_effector_angle(arm),), kinematics.end_effector_angle)
+    return out
+
+
+def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> dict[str, _Derived]:
+    """Every function's outputs as atoms of the arm's Newton-Euler program (``derive.newton_euler``)."""
+    ne = newton_euler
+    n = arm.n
+    poses = ne.recursion(arm).base_T
+    jac = ne.end_effector_jacobian(arm)
+    out = {
+        "pose": _Derived(_flat(poses[-1]), ne.recursion),
+        "link_poses": _Derived(tuple(e for t in poses for e in _flat(t)), ne.recursion),
+        "fk": _Derived(tuple(poses[-1][r, 3] for r in rows), ne.recursion),
+        "jacobian": _Derived(tuple(jac[r, c] for r in jac_rows for c in range(n)), ne.point_jacobian),
+        "com_positions": _Derived(tuple(c[r] for c in ne.com_positions(arm) for r in rows), ne.com_positions),
+        "com_velocities": _Derived(tuple(v[r] for v in ne.com_velocities(arm) for r in rows), ne.com_velocities),
+        "mass_matrix": _Derived(_flat(ne.mass_matrix(arm)), ne.mass_matrix),
+        "coriolis": _Derived(_flat(ne.coriolis_matrix(arm)), ne.coriolis_matrix),
+        "gravity": _Derived(ne.gravity_torques(arm), ne.gravity_torques),
+        "inverse_dynamics": _Derived(ne.inverse_dynamics(arm), ne.rnea),
+        "forward_dynamics": _Derived(ne.forward_dynamics(arm), ne.forward_dynamics),
+        "kinetic_energy": _Derived((ne.kinetic_energy(arm),), ne.kinetic_energy),
+        "potential_energy": _Derived((ne.potential_energy(arm),), ne.potential_energy),
+    }
+    if arm.planar:
+        out["end_effector_angle"] = _Derived((kinematics.end_effector_angle(arm),), kinematics.end_effector_angle)
+    return out
+
+
 def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
     """All generated functions of ``arm``, in a fixed order."""
     n = arm.n
     params = Argument("params", arm.params, "physical parameters " + ", ".join(str(p) for p in arm.params))
-    q = Argument("q", arm.q, "joint positions, rad")
-    dq = Argument("dq", arm.dq, "joint velocities, rad/s")
-    ddq = Argument("ddq", arm.ddq, "joint accelerations, rad/s^2")
-    tau = Argument("tau", arm.tau, "joint torques, N m")
+    units = sorted(set(arm.joint_units))
+    unit = "/".join(units)
+    q = Argument("q", arm.q, f"joint positions, {unit}")
+    dq = Argument("dq", arm.dq, f"joint velocities, {'/'.join(u + '/s' for u in units)}")
+    ddq = Argument("ddq", arm.ddq, f"joint accelerations, {'/'.join(u + '/s^2' for u in units)}")
+    effort = "N m" if units == ["rad"] else ("N" if units == ["m"] else "N m (revolute) or N (prismatic)")
+    tau = Argument("tau", arm.tau, "joint torques, N m" if units == ["rad"] else f"joint torques or forces, {effort}")
     rows = [0, 1] if arm.planar else [0, 1, 2]
     axes = "xy"[: len(rows)] if arm.planar else "xyz"
-    poses = kinematics.base_T_links(arm)
-    coms = kinematics.com_positions(arm)
-    com_vel = kinematics.com_velocities(arm)
-    jac = kinematics.geometric_jacobian(arm)
     jac_rows = rows if arm.planar else list(range(6))
     k = len(rows)
+    recursive = arm.method == "newton_euler"
+    src = (_recursive_sources if recursive else _lagrange_sources)(arm, rows, jac_rows)
+    program = tuple(newton_euler.recursion(arm).program.assignments) if recursive else ()
+    how = "Newton-Euler" if recursive else "Euler-Lagrange equations"
+
+    def spec(name: str, summary: str, inputs: tuple[Argument, ...], out: str, doc: str, shape: tuple[int, ...]) -> FunctionSpec:
+        d = src[name]
+        return FunctionSpec(name, summary, _doc_of(d.source), inputs, out, doc, shape, d.exprs, program=program)
+
     specs = [
-        FunctionSpec(
-            "pose",
-            "Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).",
-            _doc_of(kinematics.base_T_links),
-            (q, params),
-            "base_T_ee",
-            "homogeneous transform",
-            (4, 4),
-            _flat(poses[-1]),
-        ),
-        FunctionSpec(
-            "link_poses",
-            "Pose of every link frame i in the base frame, T_0^i, stacked over i.",
-            _doc_of(kinematics.base_T_links),
-            (q, params),
-            "base_T_links",
-            "homogeneous transforms",
-            (n, 4, 4),
-            tuple(e for t in poses for e in _flat(t)),
-        ),
-        FunctionSpec(
-            "fk",
-            f"End-effector position ({', '.join(axes)}) in the base frame, m.",
-            _doc_of(kinematics.end_effector_position),
-            (q, params),
-            "p",
-            "position, m",
-            (k,),
-            tuple(kinematics.end_effector_position(arm)[r] for r in rows),
-        ),
-        *(
-            [
-                FunctionSpec(
-                    "end_effector_angle",
-                    "Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.",
-                    _doc_of(kinematics.end_effector_angle),
-                    (q, params),
-                    "phi",
-                    "angle, rad",
-                    (),
-                    (kinematics.end_effector_angle(arm),),
-                )
-            ]
-            if arm.planar
-            else []
-        ),
-        FunctionSpec(
-            "jacobian",
-            "End-effector Jacobian: linear velocity = J(q) dq"
-            + (" (x, y rows)." if arm.planar else "; rows vx, vy, vz, wx, wy, wz."),
-            _doc_of(kinematics.geometric_jacobian),
-            (q, params),
-            "J",
-            "Jacobian, m/rad",
-            (len(jac_rows), n),
-            tuple(jac[r, c] for r in jac_rows for c in range(n)),
-        ),
-        FunctionSpec(
-            "com_positions",
-            f"Centre of mass of every link in the base frame, ({', '.join(axes)}), m.",
-            _doc_of(kinematics.com_positions),
-            (q, params),
-            "p_com",
-            "positions, m, one row per link",
-            (n, k),
-            tuple(c[r] for c in coms for r in rows),
-        ),
-        FunctionSpec(
-            "com_velocities",
-            f"Velocity of every link's centre of mass, ({', '.join(axes)}), m/s.",
-            _doc_of(kinematics.com_velocities),
-            (q, dq, params),
-            "v_com",
-            "velocities, m/s, one row per link",
-            (n, k),
-            tuple(v[r] for v in com_vel for r in rows),
-        ),
-        FunctionSpec(
-            "mass_matrix",
-            "Joint-space mass matrix M(q), kg m^2.",
-            _doc_of(dynamics.mass_matrix),
-            (q, params),
-            "M",
-            "symmetric positive definite matrix",
-            (n, n),
-            _flat(dynamics.mass_matrix(arm)),
-        ),
-        FunctionSpec(
-            "coriolis",
-            "Coriolis matrix C(q, dq) from the Christoffel symbols: tau = M ddq + C dq + G.",
-            _doc_of(dynamics.coriolis_matrix),
-            (q, dq, params),
-            "C",
-            "matrix, kg m^2/s",
-            (n, n),
-            _flat(dynamics.coriolis_matrix(arm)),
-        ),
-        FunctionSpec(
-            "gravity",
-            "Gravity torques G(q) = dV/dq, N m.",
-            _doc_of(dynamics.gravity_vector),
-            (q, params),
-            "G",
-            "torques, N m",
-            (n,),
-            _flat(dynamics.gravity_vector(arm)),
-        ),
-        FunctionSpec(
-            "inverse_dynamics",
-            "Joint torques from the Euler-Lagrange equations, N m.",
-            _doc_of(dynamics.euler_lagrange_torques),
-            (q, dq, ddq, params),
-            "tau",
-            "torques, N m",
-            (n,),
-            _flat(dynamics.euler_lagrange_torques(arm)),
-        ),
-        FunctionSpec(
-            "forward_dynamics",
-            "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2.",
-            _doc_of(dynamics.forward_dynamics),
-            (q, dq, tau, params),
-            "ddq",
-            "accelerations, rad/s^2",
-            (n,),
-            _flat(dynamics.forward_dynamics(arm)),
-        ),
-        FunctionSpec(
-            "kinetic_energy",
-            "Total kinetic energy K = sum K_i, J.",
-            _doc_of(dynamics.kinetic_energies),
-            (q, dq, params),
-            "K",
-            "energy, J",
-            (),
-            (dynamics.kinetic_energy(arm),),
-        ),
-        FunctionSpec(
-            "potential_energy",
-            "Total potential energy V = sum m_i g y_ci (zero at y = 0), J.",
-            _doc_of(dynamics.potential_energies),
-            (q, params),
-            "V",
-            "energy, J",
-            (),
-            (dynamics.potential_energy(arm),),
-        ),
+        spec("pose", "Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).",
+             (q, params), "base_T_ee", "homogeneous transform", (4, 4)),
+        spec("link_poses", "Pose of every link frame i in the base frame, T_0^i, stacked over i.",
+             (q, params), "base_T_links", "homogeneous transforms", (n, 4, 4)),
+        spec("fk", f"End-effector position ({', '.join(axes)}) in the base frame, m.",
+             (q, params), "p", "position, m", (k,)),
+    ]
+    if arm.planar:
+        specs.append(
+            spec("end_effector_angle",
+                 "Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.",
+                 (q, params), "phi", "angle, rad", ())
+        )
+    specs += [
+        spec("jacobian", "End-effector Jacobian: linear velocity = J(q) dq"
+             + (" (x, y rows)." if arm.planar else "; rows vx, vy, vz, wx, wy, wz."),
+             (q, params), "J", "Jacobian, m/rad", (len(jac_rows), n)),
+        spec("com_positions", f"Centre of mass of every link in the base frame, ({', '.join(axes)}), m.",
+             (q, params), "p_com", "positions, m, one row per link", (n, k)),
+        spec("com_velocities", f"Velocity of every link's centre of mass, ({', '.join(axes)}), m/s.",
+             (q, dq, params), "v_com", "velocities, m/s, one row per link", (n, k)),
+        spec("mass_matrix", "Joint-space mass matrix M(q), kg m^2.",
+             (q, params), "M", "symmetric positive definite matrix", (n, n)),
+        spec("coriolis", "Coriolis matrix C(q, dq) from the Christoffel symbols: tau = M ddq + C dq + G.",
+             (q, dq, params), "C", "matrix, kg m^2/s", (n, n)),
+        spec("gravity", "Gravity torques G(q) = dV/dq, N m.", (q, params), "G", "torques, N m", (n,)),
+        spec("inverse_dynamics", f"Joint torques from the {how}, N m.",
+             (q, dq, ddq, params), "tau", "torques, N m", (n,)),
+        spec("forward_dynamics", "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2.",
+             (q, dq, tau, params), "ddq", "accelerations, rad/s^2", (n,)),
+        spec("kinetic_energy", "Total kinetic energy K = sum K_i, J.", (q, dq, params), "K", "energy, J", ()),
+        spec("potential_energy",
+             "Total potential energy V = sum m_i g y_ci (zero at y = 0), J." if arm.planar
+             else "Total potential energy V = -sum m_i g . p_ci (zero at the base origin), J.",
+             (q, params), "V", "energy, J", ()),
     ]
     if arm.closed_form_ik:
         target = Argument("p", ik.ik_target_symbols(), "end-effector target (x, y) in the base frame, m")

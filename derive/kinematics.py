@@ -1,4 +1,4 @@
-"""Forward kinematics from a standard D-H table: link transforms, poses, Jacobians, centres of mass.
+"""Forward kinematics from a D-H table (standard or modified): link transforms, poses, Jacobians, centres of mass.
 
 All results are SymPy ``ImmutableMatrix`` objects in the base frame, lengths in metres, angles in radians.
 Functions cache on the (hashable) model, so a whole derivation computes each quantity once.
@@ -33,10 +33,22 @@ def simplify_matrix(m: sp.MatrixBase) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(m.shape[0], m.shape[1], [simplify_trig(e) for e in m])
 
 
-def dh_transform(row: DHRow) -> sp.ImmutableMatrix:
-    """Standard D-H link transform ``A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha)``, shape (4, 4)."""
+def dh_transform(row: DHRow, convention: str = "standard") -> sp.ImmutableMatrix:
+    """D-H link transform, shape (4, 4).
+
+    Standard: ``A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified: ``A_i = Rx(alpha) Tx(a) Rz(theta) Tz(d)``.
+    """
     ct, st = sp.cos(row.theta), sp.sin(row.theta)
     ca, sa = sp.cos(row.alpha), sp.sin(row.alpha)
+    if convention == "modified":
+        return sp.ImmutableMatrix(
+            [
+                [ct, -st, 0, row.a],
+                [st * ca, ct * ca, -sa, -sa * row.d],
+                [st * sa, ct * sa, ca, ca * row.d],
+                [0, 0, 0, 1],
+            ]
+        )
     return sp.ImmutableMatrix(
         [
             [ct, -st * ca, st * sa, row.a * ct],
@@ -50,7 +62,7 @@ def dh_transform(row: DHRow) -> sp.ImmutableMatrix:
 @cache
 def link_transforms(arm: ArmModel) -> tuple[sp.ImmutableMatrix, ...]:
     """``(A_1, ..., A_n)``: the transform of frame i in frame i-1, each shape (4, 4)."""
-    return tuple(dh_transform(row) for row in arm.dh)
+    return tuple(dh_transform(row, arm.convention) for row in arm.dh)
 
 
 @cache
@@ -77,9 +89,10 @@ def end_effector_angle(arm: ArmModel) -> sp.Expr:
 
 
 def _joint_axes_and_origins(arm: ArmModel) -> list[tuple[sp.ImmutableMatrix, sp.ImmutableMatrix]]:
-    """``(z_{i-1}, o_{i-1})`` for each joint i in the base frame."""
+    """The axis and a point of each joint i in the base frame: ``(z_{i-1}, o_{i-1})`` (standard), ``(z_i, o_i)``."""
     frames = [sp.ImmutableMatrix(sp.eye(4)), *base_T_links(arm)]
-    return [(sp.ImmutableMatrix(f[:3, 2]), sp.ImmutableMatrix(f[:3, 3])) for f in frames[:-1]]
+    chosen = frames[:-1] if arm.convention == "standard" else frames[1:]
+    return [(sp.ImmutableMatrix(f[:3, 2]), sp.ImmutableMatrix(f[:3, 3])) for f in chosen]
 
 
 def point_jacobian(arm: ArmModel, point: sp.MatrixBase, link: int) -> sp.ImmutableMatrix:

@@ -93,3 +93,31 @@ def latex_context(arm: ArmModel) -> dict[str, Any]:
             sol = ik.inverse_kinematics_2r_in_intermediates(arm, elbow)
             ctx["ik"].append((elbow, rule, sp.latex(sol[0], symbol_names=names), sp.latex(sol[1], symbol_names=names)))
     return ctx
+
+
+def recursion_context(arm: ArmModel) -> dict[str, Any]:
+    """The LaTeX of a recursively derived arm: D-H table, link transforms and the Newton-Euler program.
+
+    The program is printed as it is generated (one line per temporary ``x_k``), which is the closed form of the
+    customised Newton-Euler: every equation the inverse dynamics evaluates, in order.
+    """
+    from derive import newton_euler
+    from derive.program import prune
+
+    names = symbol_names(arm)
+    dh_rows = []
+    for i, row in enumerate(arm.dh, start=1):
+        theta = sp.latex(row.theta, symbol_names=names) + ("^{*}" if row.joint == "revolute" else "")
+        d = sp.latex(row.d, symbol_names=names) + ("^{*}" if row.joint == "prismatic" else "")
+        dh_rows.append((i, sp.latex(row.a, symbol_names=names), sp.latex(row.alpha), d, theta))
+    program = newton_euler.recursion(arm).program.assignments
+    torques = list(newton_euler.inverse_dynamics(arm))
+    steps = prune(program, torques)
+    xnames = {**names, **{sym: f"t_{{{str(sym)[1:]}}}" for sym, _ in steps}}
+    return {
+        "dh_rows": dh_rows,
+        "convention": arm.convention,
+        "link_transforms": [matrix_latex(arm, a) for a in kinematics.link_transforms(arm)],
+        "steps": [(sp.latex(s, symbol_names=xnames), sp.latex(e, symbol_names=xnames)) for s, e in steps],
+        "torques": [sp.latex(t, symbol_names=xnames) for t in torques],
+    }

@@ -1,9 +1,13 @@
-"""Robot descriptions: a standard D-H table plus each link's inertial parameters, all symbolic.
+"""Robot descriptions: a D-H table plus each link's inertial parameters, symbolic or numeric.
 
 Conventions used throughout ``derive/``:
 
 * Standard (distal) Denavit-Hartenberg: ``A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``; frame ``i`` sits at
-  the distal end of link ``i``, its x axis along the link (the paper's Table 1).
+  the distal end of link ``i``, its x axis along the link (the paper's Table 1). Joint ``i`` moves about (or
+  along) ``z_{i-1}``.
+* Modified (proximal, Craig/Khalil) Denavit-Hartenberg: ``A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)``;
+  a row holds ``(a_{i-1}, alpha_{i-1}, d_i, theta_i)`` and frame ``i`` sits on joint ``i``, which moves about
+  (or along) ``z_i``.
 * Each link's centre of mass is given in its own frame ``i`` (metres) and its inertia tensor about the centre of
   mass, in the axes of frame ``i`` (kg m^2).
 * Gravity is a vector in the base frame (m/s^2); the potential energy is ``V = -sum_i m_i g . p_ci``, zero at the
@@ -17,11 +21,16 @@ cache on them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Literal
 
 import sympy as sp
 
 JointKind = Literal["revolute", "prismatic"]
+Convention = Literal["standard", "modified"]
+Method = Literal["lagrange", "newton_euler"]
+# The range each parameter must lie in, checked by the runtime: > 0, >= 0, or any finite number.
+Bound = Literal["positive", "nonnegative", "finite"]
 
 
 @dataclass(frozen=True)
@@ -54,8 +63,11 @@ class ArmModel:
     """A serial arm: D-H table, links, gravity, and the ordered list of symbolic parameters.
 
     ``params`` is the argument order of every generated function's ``params`` input; ``defaults`` gives each
-    parameter's value for the shipped default arm (SI units). ``planar`` marks an arm whose joint axes are all
-    parallel to the base z axis, for which the end-effector angle ``phi = sum of the joint angles`` is derived.
+    parameter's value for the shipped default arm (SI units), ``param_bounds`` the range the runtime enforces.
+    ``method`` chooses the derivation of the dynamics: ``"lagrange"`` (energies, the Lagrangian and the
+    Euler-Lagrange equations, expanded and simplified: the paper's method, for small arms) or
+    ``"newton_euler"`` (a customised recursive Newton-Euler, linear in the number of joints).
+    ``joint_limits`` holds ``(lower, upper)`` per joint (rad or m; infinite when unlimited).
     """
 
     name: str
@@ -66,8 +78,11 @@ class ArmModel:
     params: tuple[sp.Symbol, ...]
     defaults: tuple[tuple[str, float], ...]
     param_docs: tuple[tuple[str, str], ...]
-    planar: bool = True
     closed_form_ik: bool = False
+    convention: Convention = "standard"
+    method: Method = "lagrange"
+    param_bounds: tuple[tuple[str, Bound], ...] = ()
+    joint_limits: tuple[tuple[float, float], ...] = ()
     q: tuple[sp.Symbol, ...] = field(init=False)
     dq: tuple[sp.Symbol, ...] = field(init=False)
     ddq: tuple[sp.Symbol, ...] = field(init=False)
@@ -105,6 +120,21 @@ class ArmModel:
             raise ValueError(f"invalid model: symbols {missing} are used but not listed in params")
         if [k for k, _ in self.defaults] != names:
             raise ValueError("invalid model: defaults must list every parameter, in params order")
+        if [k for k, _ in self.param_docs] != names:
+            raise ValueError("invalid model: param_docs must list every parameter, in params order")
+        if not self.param_bounds:
+            object.__setattr__(self, "param_bounds", tuple((k, "finite") for k in names))
+        if [k for k, _ in self.param_bounds] != names:
+            raise ValueError("invalid model: param_bounds must list every parameter, in params order")
+        if not self.joint_limits:
+            inf = float("inf")
+            object.__setattr__(self, "joint_limits", tuple((-inf, inf) for _ in range(n)))
+        if len(self.joint_limits) != n or any(not lo < hi for lo, hi in self.joint_limits):
+            raise ValueError("invalid model: joint_limits needs one (lower, upper) pair per joint with lower < upper")
+        if self.convention not in ("standard", "modified"):
+            raise ValueError(f"invalid model: convention {self.convention!r}; allowed: 'standard', 'modified'")
+        if self.method not in ("lagrange", "newton_euler"):
+            raise ValueError(f"invalid model: method {self.method!r}; allowed: 'lagrange', 'newton_euler'")
 
     def _expressions_free_symbols(self) -> list[set[sp.Basic]]:
         out: list[set[sp.Basic]] = [set(self.gravity.free_symbols)]
@@ -118,6 +148,21 @@ class ArmModel:
     def n(self) -> int:
         """Number of joints."""
         return len(self.dh)
+
+    @property
+    def planar(self) -> bool:
+        """Whether the arm moves in the base xy plane: every joint revolute, every twist and offset ``d`` zero.
+
+        Then every joint axis is the base z axis direction, the end-effector angle ``phi = sum of the joint
+        angles`` is defined, and the kinematic outputs keep only their x, y (and no angular) rows. Read off
+        the D-H table, never declared.
+        """
+        return all(row.joint == "revolute" and row.alpha == 0 and row.d == 0 for row in self.dh)
+
+    @property
+    def joint_units(self) -> tuple[str, ...]:
+        """The unit of each joint variable: "rad" (revolute) or "m" (prismatic)."""
+        return tuple("rad" if row.joint == "revolute" else "m" for row in self.dh)
 
 
 def joint_symbols(prefix: str, n: int) -> tuple[sp.Symbol, ...]:
@@ -140,7 +185,7 @@ def planar_nr(n: int, name: str, title: str, defaults: dict[str, float]) -> ArmM
     inertias = joint_symbols("I", n)
     ls = tuple(sp.Symbol(str(s), positive=True) for s in ls)
     ms = tuple(sp.Symbol(str(s), positive=True) for s in ms)
-    lcs = tuple(sp.Symbol(str(s), nonnegative=True) for s in lcs)
+    lcs = tuple(sp.Symbol(str(s), real=True) for s in lcs)
     inertias = tuple(sp.Symbol(str(s), nonnegative=True) for s in inertias)
     g = sp.Symbol("g", nonnegative=True)
     dh = tuple(DHRow(a=ls[i], alpha=sp.S.Zero, d=sp.S.Zero, theta=q[i]) for i in range(n))
@@ -172,8 +217,13 @@ def planar_nr(n: int, name: str, title: str, defaults: dict[str, float]) -> ArmM
         params=params,
         defaults=tuple((str(p), float(defaults[str(p)])) for p in params),
         param_docs=tuple(docs),
-        planar=True,
         closed_form_ik=(n == 2),
+        param_bounds=tuple(
+            (str(p), "positive" if str(p)[0] in "lm" and not str(p).startswith("lc") else "nonnegative")
+            if not str(p).startswith("lc")
+            else (str(p), "finite")
+            for p in params
+        ),
     )
 
 
@@ -216,4 +266,21 @@ def planar_3r() -> ArmModel:
     return planar_nr(3, "threer", "planar 3-R arm", defaults)
 
 
-MODELS = {"twor": planar_2r, "threer": planar_3r}
+
+LIBRARY = Path(__file__).parent / "library"
+"""The shipped robot description files (TOML)."""
+
+
+def shipped_models() -> list[ArmModel]:
+    """Every model whose generated code is shipped in ``generated/``, in a fixed order.
+
+    The paper's 2-R (derived from its Lagrangian), the planar 3-R with symbolic parameters, and the arms of
+    ``derive/library/*.toml`` (PUMA 560, Stanford arm, Franka Panda), all by Newton-Euler.
+    """
+    from dataclasses import replace
+
+    from derive.description import load_description
+
+    models = [planar_2r(), replace(planar_3r(), method="newton_euler")]
+    models += [load_description(LIBRARY / f"{name}.toml") for name in ("puma560", "stanford", "panda")]
+    return models

@@ -920,14 +920,14 @@ void twor_inverse_dynamics_packed(size_t count, const double *restrict q, const 
       const double dq2 = dq[(base + i) * 2 + 1];
       const double x0 = ddq1*m2;
       const double x1 = g*tr1;
-      const double x2 = l1*m2;
-      const double x3 = ddq2*m2;
-      const double x4 = l1*lc2*tr2;
-      const double x5 = lc2*tr0*x2;
-      const double x6 = x0*x4;
+      const double x2 = ddq2*m2;
+      const double x3 = l1*lc2*tr2;
+      const double x4 = lc2*m2;
+      const double x5 = l1*tr0*x4;
+      const double x6 = x0*x3;
       const double x7 = (lc2*lc2);
-      const double x8 = I2*ddq1 + I2*ddq2 + g*lc2*m2*tr3 + x0*x7 + x3*x7;
-      tau[(base + i) * 2 + 0] = I1*ddq1 + ddq1*(lc1*lc1)*m1 - 2*dq1*dq2*x5 - (dq2*dq2)*x5 + (l1*l1)*x0 + lc1*m1*x1 + x1*x2 + x3*x4 + 2*x6 + x8;
+      const double x8 = I2*ddq1 + I2*ddq2 + g*tr3*x4 + x0*x7 + x2*x7;
+      tau[(base + i) * 2 + 0] = I1*ddq1 + ddq1*(lc1*lc1)*m1 - 2*dq1*dq2*x5 - (dq2*dq2)*x5 + (l1*l1)*x0 + l1*m2*x1 + lc1*m1*x1 + x2*x3 + 2*x6 + x8;
       tau[(base + i) * 2 + 1] = (dq1*dq1)*x5 + x6 + x8;
     }
   }
@@ -989,16 +989,16 @@ void twor_forward_dynamics_packed(size_t count, const double *restrict q, const 
       const double x4 = (lc1*lc1)*m1;
       const double x5 = (1.0/2.0)*(m2*m2)*x0*x2;
       const double x6 = 1.0/(I1*I2 + I1*x1 + I2*x3 + I2*x4 - tr3*x5 + x1*x4 + x5);
-      const double x7 = l1*m2;
-      const double x8 = lc2*x7;
+      const double x7 = lc2*m2;
+      const double x8 = l1*x7;
       const double x9 = tr2*x8;
       const double x10 = I2 + x1;
       const double x11 = -x10 - x9;
-      const double x12 = g*lc2*m2*tr4;
+      const double x12 = g*tr4*x7;
       const double x13 = tr0*x8;
       const double x14 = -(dq1*dq1)*x13 + tau2 - x12;
       const double x15 = g*tr1;
-      const double x16 = dq1*dq2*l1*lc2*m2*tr0 - dq2*(-dq1*x13 - dq2*x13) - lc1*m1*x15 + tau1 - x12 - x15*x7;
+      const double x16 = dq1*dq2*l1*lc2*m2*tr0 - dq2*(-dq1*x13 - dq2*x13) - l1*m2*x15 - lc1*m1*x15 + tau1 - x12;
       ddq[(base + i) * 2 + 0] = x6*(x10*x16 + x11*x14);
       ddq[(base + i) * 2 + 1] = x6*(x11*x16 + x14*(I1 + x10 + x3 + x4 + 2*x9));
     }

@@ -34,6 +34,23 @@ DEFAULT_PARAMS = {
     "I2": 0.0,
     "g": 9.81,
 }
+PARAM_BOUNDS = {
+    "l1": "positive",
+    "l2": "positive",
+    "m1": "positive",
+    "m2": "positive",
+    "lc1": "finite",
+    "lc2": "finite",
+    "I1": "nonnegative",
+    "I2": "nonnegative",
+    "g": "nonnegative",
+}
+TITLE = "planar 2-R arm"
+CONVENTION = "standard"
+METHOD = "lagrange"
+JOINT_TYPES = ("revolute", "revolute")
+JOINT_LIMITS = ((-float("inf"), float("inf")), (-float("inf"), float("inf")))
+PLANAR = True
 FUNCTIONS = (
     "pose",
     "link_poses",
@@ -53,6 +70,25 @@ FUNCTIONS = (
     "ik_elbow_up",
     "ik_elbow_down",
 )
+FUNCTION_INPUTS = {
+    "pose": ("q", "params"),
+    "link_poses": ("q", "params"),
+    "fk": ("q", "params"),
+    "end_effector_angle": ("q", "params"),
+    "jacobian": ("q", "params"),
+    "com_positions": ("q", "params"),
+    "com_velocities": ("q", "dq", "params"),
+    "mass_matrix": ("q", "params"),
+    "coriolis": ("q", "dq", "params"),
+    "gravity": ("q", "params"),
+    "inverse_dynamics": ("q", "dq", "ddq", "params"),
+    "forward_dynamics": ("q", "dq", "tau", "params"),
+    "kinetic_energy": ("q", "dq", "params"),
+    "potential_energy": ("q", "params"),
+    "reach_margin": ("p", "params"),
+    "ik_elbow_up": ("p", "params"),
+    "ik_elbow_down": ("p", "params"),
+}
 OUTPUT_SHAPES = {
     "pose": (4, 4),
     "link_poses": (2, 4, 4),

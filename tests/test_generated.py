@@ -11,15 +11,15 @@ from numpy.testing import assert_allclose
 from reference import newton_euler_planar
 
 from derive import codegen
-from derive.__main__ import SHIPPED
-from derive.model import planar_3r
+from derive.model import planar_3r, shipped_models
+
 
 GENERATED = codegen.REPO / "generated"
 
 
 @pytest.fixture(scope="module")
 def fresh_files():
-    return codegen.render_package([make() for make in SHIPPED])
+    return codegen.render_package(shipped_models())
 
 
 def test_generated_is_up_to_date(fresh_files):
@@ -28,7 +28,7 @@ def test_generated_is_up_to_date(fresh_files):
 
 
 def test_rendering_is_deterministic(fresh_files):
-    assert codegen.render_package([make() for make in SHIPPED]) == fresh_files
+    assert codegen.render_package(shipped_models()) == fresh_files
 
 
 def test_staleness_check_reports_a_diff(tmp_path, fresh_files):

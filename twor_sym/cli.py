@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from twor_sym._io import write_atomic
-from twor_sym.arm import TwoR
+from twor_sym.twor import TwoR
 from twor_sym.backends import DEFAULT_PARAMS
 
 

@@ -24,3 +24,7 @@ class NonFiniteInputError(TworSymError):
 
 class UnreachableTargetError(TworSymError):
     """An inverse-kinematics target lies outside the arm's reachable annulus."""
+
+
+class ConvergenceError(TworSymError):
+    """An iterative solver (numerical inverse kinematics) did not reach its tolerance; names the best it reached."""

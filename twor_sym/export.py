@@ -22,7 +22,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from twor_sym.arm import TwoR
+    from twor_sym.twor import TwoR
 
 MJCF_MIN_INERTIA = 1e-10
 FORMATS = ("urdf", "mjcf")

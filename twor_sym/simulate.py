@@ -8,14 +8,23 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from twor_sym._validate import as_array, batch_shape
 
-if TYPE_CHECKING:
-    from twor_sym.arm import TwoR
+
+class Dynamics(Protocol):
+    """What ``simulate`` needs of an arm: its number of joints and its forward dynamics on validated arrays."""
+
+    @property
+    def n(self) -> int:  # noqa: D102
+        ...
+
+    def unchecked_forward_dynamics(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:  # noqa: D102
+        ...
+
 
 TorqueLaw = Callable[[float, np.ndarray, np.ndarray], Any]
 METHODS = ("dopri5", "rk4")
@@ -41,8 +50,8 @@ class Trajectory:
     """A simulated motion, sampled at the times ``t``.
 
     t : ndarray, shape (N,), s
-    q, dq, ddq : ndarray, shape (N, ..., 2), rad, rad/s, rad/s^2
-    tau : ndarray, shape (N, ..., 2), N m, the torque applied at each sample
+    q, dq, ddq : ndarray, shape (N, ..., n), rad (or m), per s, per s^2
+    tau : ndarray, shape (N, ..., n), N m (or N), the torque applied at each sample
     steps : int, integrator steps taken (accepted)
     """
 
@@ -54,25 +63,25 @@ class Trajectory:
     steps: int
 
 
-def _torque_function(torque: TorqueLaw | Any | None, shape: tuple[int, ...]) -> Callable[..., np.ndarray]:
+def _torque_function(torque: TorqueLaw | Any | None, shape: tuple[int, ...], n: int) -> Callable[..., np.ndarray]:
     if torque is None:
-        zero = np.zeros((*shape, 2))
+        zero = np.zeros((*shape, n))
         return lambda t, q, dq: zero
     if callable(torque):
 
         def law(t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-            tau = as_array("torque(t, q, dq)", torque(t, q.copy(), dq.copy()), 2)
-            return np.broadcast_to(tau, (*shape, 2)) if tau.shape != (*shape, 2) else tau
+            tau = as_array("torque(t, q, dq)", torque(t, q.copy(), dq.copy()), n)
+            return np.broadcast_to(tau, (*shape, n)) if tau.shape != (*shape, n) else tau
 
         return law
-    constant = np.broadcast_to(as_array("torque", torque, 2), (*shape, 2))
+    constant = np.broadcast_to(as_array("torque", torque, n), (*shape, n))
     return lambda t, q, dq: constant
 
 
 def simulate(
-    arm: TwoR,
+    arm: Dynamics,
     q0: Any,
-    dq0: Any = (0.0, 0.0),
+    dq0: Any = None,
     duration: float = 1.0,
     *,
     torque: TorqueLaw | Any | None = None,
@@ -85,12 +94,13 @@ def simulate(
 
     Parameters
     ----------
-    arm : TwoR
-    q0, dq0 : array_like, shape (..., 2)
-        Initial joint angles (rad) and velocities (rad/s); a leading batch shape simulates many arms at once.
+    arm : SerialArm (any object with ``n`` and ``unchecked_forward_dynamics``)
+    q0, dq0 : array_like, shape (..., n)
+        Initial joint positions (rad or m) and velocities (default zero); a leading batch shape simulates many
+        arms at once.
     duration : float
         Length of the simulation, s, > 0.
-    torque : None, array_like (..., 2), or callable ``torque(t, q, dq) -> tau``
+    torque : None, array_like (..., n), or callable ``torque(t, q, dq) -> tau``
         The applied joint torques, N m: zero, constant, or a law of time and state.
     dt : float
         Output sample spacing, s (and the fixed step of ``"rk4"``).
@@ -107,20 +117,17 @@ def simulate(
     for name, value in (("duration", duration), ("dt", dt), ("rtol", rtol), ("atol", atol)):
         if not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
             raise ValueError(f"{name} = {value!r} must be a finite number > 0")
-    q0a, dq0a = as_array("q0", q0, 2), as_array("dq0", dq0, 2)
+    n = arm.n
+    q0a = as_array("q0", q0, n)
+    dq0a = np.zeros(n) if dq0 is None else as_array("dq0", dq0, n)
     shape = batch_shape([("q0", q0a), ("dq0", dq0a)])
-    y = np.concatenate([np.broadcast_to(q0a, (*shape, 2)), np.broadcast_to(dq0a, (*shape, 2))], axis=-1)
-    law = _torque_function(torque, shape)
+    y = np.concatenate([np.broadcast_to(q0a, (*shape, n)), np.broadcast_to(dq0a, (*shape, n))], axis=-1)
+    law = _torque_function(torque, shape, n)
     # Inputs are validated above; the inner loop calls the generated functions directly (compiled when built).
-    compiled, numpy_forward = arm._fast.forward_dynamics, arm._numpy.forward_dynamics
-    params = arm.params
-
-    def forward(q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        out = compiled(np.ascontiguousarray(q), np.ascontiguousarray(dq), np.ascontiguousarray(tau), params)
-        return numpy_forward(q, dq, tau, params) if out is NotImplemented else out
+    forward = arm.unchecked_forward_dynamics()
 
     def rhs(t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q, dq = y[..., :2], y[..., 2:]
+        q, dq = y[..., :n], y[..., n:]
         tau = law(t, q, dq)
         return np.concatenate([dq, forward(q, dq, tau)], axis=-1), tau
 
@@ -128,12 +135,12 @@ def simulate(
     if abs(count * dt - duration) > 1e-9 * duration:
         raise ValueError(f"duration {duration} s is not a whole number of output steps dt = {dt} s")
     times = np.linspace(0.0, duration, count + 1)
-    ys = np.empty((count + 1, *shape, 4))
-    taus = np.empty((count + 1, *shape, 2))
-    ddqs = np.empty((count + 1, *shape, 2))
+    ys = np.empty((count + 1, *shape, 2 * n))
+    taus = np.empty((count + 1, *shape, n))
+    ddqs = np.empty((count + 1, *shape, n))
     ys[0] = y
     f0, taus[0] = rhs(0.0, y)
-    ddqs[0] = f0[..., 2:]
+    ddqs[0] = f0[..., n:]
     steps = 0
     t = 0.0
     h = dt if method == "rk4" else min(dt, 1e-3)
@@ -152,8 +159,8 @@ def simulate(
             steps += taken
         ys[i] = y
         f, taus[i] = rhs(t, y)
-        ddqs[i] = f[..., 2:]
-    return Trajectory(t=times, q=ys[..., :2], dq=ys[..., 2:], ddq=ddqs, tau=taus, steps=steps)
+        ddqs[i] = f[..., n:]
+    return Trajectory(t=times, q=ys[..., :n], dq=ys[..., n:], ddq=ddqs, tau=taus, steps=steps)
 
 
 def _dopri5_to(

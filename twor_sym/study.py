@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from twor_sym._io import write_atomic
-from twor_sym.arm import TwoR
+from twor_sym.twor import TwoR
 from twor_sym.trajectory import JointPolynomials, paper_trajectory, quintic_rest_to_rest
 
 POSTURES = ("elbow_up", "elbow_down")

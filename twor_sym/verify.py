@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from twor_sym.arm import TwoR
+from twor_sym.twor import TwoR
 from twor_sym.export import export_mjcf, export_urdf
 from twor_sym.simulate import simulate
 from twor_sym.trajectory import PAPER_TRAJECTORIES_DEG, paper_trajectory

@@ -1,0 +1,324 @@
+"""The recursive derivation: kinematics, a customised Newton-Euler, M, G, C and forward dynamics as programs.
+
+Everything here is built in one ``Program`` per arm (``recursion(arm)``), in which each intermediate quantity of
+each link is a temporary: the sines and cosines of the joint angles, the link rotations and positions, the
+velocities and accelerations of the forward pass, the forces and moments of the backward pass. SymPy's
+arithmetic drops the zeros and ones of the D-H table as the program is built (the "customisation" of Khalil and
+Kleinfinger), and equal expressions share one temporary. Its size is linear in the number of joints for the
+inverse dynamics and the gravity torques, quadratic for the mass matrix (one pass per column) and cubic for the
+Coriolis matrix (the Christoffel symbols, by forward-mode differentiation of the mass matrix program) and the
+forward dynamics (an LDL^T solve of ``M ddq = tau - h``, never a symbolic inverse).
+
+Conventions, as in ``derive/model.py``: standard or modified D-H; each link's centre of mass in its own frame,
+its inertia about the centre of mass in that frame's axes; gravity a base-frame vector; SI units.
+
+Newton-Euler, in the frame of each link (standard D-H: Luh, Walker and Paul 1980, as in Corke's ``rne``;
+modified D-H: Craig, *Introduction to Robotics*, eqs. 6.45-6.53). ``omega``, ``domega``: angular velocity and
+acceleration of link i; ``dv``: linear acceleration of the frame-i origin; gravity enters as the base's
+acceleration ``-g``; ``f``, ``n``: force and moment on link i from link i-1, the moment taken about the point on
+the joint-i axis at the origin of frame i-1 (standard) or i (modified).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import sympy as sp
+
+from derive.model import ArmModel
+from derive.program import Program
+
+Z = sp.Matrix([0, 0, 1])
+
+
+@dataclass
+class Recursion:
+    """The program of one arm and the symbols (atoms of the program) that hold each quantity."""
+
+    program: Program
+    rotations: list[sp.Matrix]  # R_{i-1}^{i}, 3x3
+    offsets: list[sp.Matrix]  # origin of frame i in frame i-1 coordinates (modified) or in frame i (standard)
+    base_T: list[sp.Matrix]  # T_0^i, 4x4
+    known: dict[sp.Expr, sp.Expr]  # sin/cos of the joint angles -> their temporaries
+
+
+def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
+    return sp.Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@cache
+def recursion(arm: ArmModel) -> Recursion:
+    """The link transforms and poses of ``arm`` in a new program (the start of every other derivation here)."""
+    prog = Program()
+    known: dict[sp.Expr, sp.Expr] = {}
+    rotations, offsets, poses = [], [], []
+    current = sp.eye(4)
+    for row in arm.dh:
+        trig = {}
+        for f in (sp.sin(row.theta), sp.cos(row.theta)):
+            trig[f] = prog.let(f)
+            if f.free_symbols & set(arm.q):
+                known[f] = trig[f]
+        st, ct = trig[sp.sin(row.theta)], trig[sp.cos(row.theta)]
+        sa, ca = prog.let(sp.sin(row.alpha)), prog.let(sp.cos(row.alpha))
+        if arm.convention == "standard":
+            rot = sp.Matrix([[ct, -st * ca, st * sa], [st, ct * ca, -ct * sa], [0, sa, ca]])
+            origin = sp.Matrix([row.a * ct, row.a * st, row.d])  # in frame i-1
+            offset = sp.Matrix([row.a, row.d * sa, row.d * ca])  # p*_i: the same vector in frame i
+        else:
+            rot = sp.Matrix([[ct, -st, 0], [st * ca, ct * ca, -sa], [st * sa, ct * sa, ca]])
+            origin = sp.Matrix([row.a, -sa * row.d, ca * row.d])
+            offset = origin
+        rot = prog.matrix(rot)
+        origin = prog.matrix(origin)
+        offset = prog.matrix(offset)
+        local = sp.Matrix(sp.BlockMatrix([[rot, origin], [sp.zeros(1, 3), sp.ones(1, 1)]]))
+        current = prog.matrix(current * local)
+        rotations.append(rot)
+        offsets.append(offset)
+        poses.append(current)
+    return Recursion(prog, rotations, offsets, poses, known)
+
+
+def _joint_axes(arm: ArmModel, rec: Recursion) -> list[tuple[sp.Matrix, sp.Matrix]]:
+    """``(axis, point on it)`` of each joint in the base frame."""
+    frames = [sp.eye(4), *rec.base_T] if arm.convention == "standard" else rec.base_T
+    return [(f[:3, 2], f[:3, 3]) for f in frames[: arm.n]]
+
+
+def point_jacobian(arm: ArmModel, point: sp.Matrix, link: int) -> sp.Matrix:
+    """Geometric Jacobian ``[v; omega] = J dq`` of a point fixed to ``link`` (1-based), base frame, shape (6, n)."""
+    rec = recursion(arm)
+    prog = rec.program
+    cols = []
+    for j, (row, (axis, origin)) in enumerate(zip(arm.dh, _joint_axes(arm, rec)), start=1):
+        if j > link:
+            cols.append(sp.zeros(6, 1))
+        elif row.joint == "revolute":
+            cols.append(sp.Matrix([*prog.vector(_cross(axis, point - origin)), *axis]))
+        else:
+            cols.append(sp.Matrix([*axis, 0, 0, 0]))
+    return sp.Matrix.hstack(*cols)
+
+
+@cache
+def end_effector_jacobian(arm: ArmModel) -> sp.Matrix:
+    """Geometric Jacobian of the frame-n origin, base frame, shape (6, n): rows vx, vy, vz, wx, wy, wz."""
+    return point_jacobian(arm, recursion(arm).base_T[-1][:3, 3], arm.n)
+
+
+@cache
+def com_positions(arm: ArmModel) -> tuple[sp.Matrix, ...]:
+    """Each link's centre of mass in the base frame, each shape (3, 1), m."""
+    rec = recursion(arm)
+    return tuple(
+        rec.program.vector(t[:3, :3] * link.com + t[:3, 3]) for t, link in zip(rec.base_T, arm.links)
+    )
+
+
+@cache
+def com_velocities(arm: ArmModel) -> tuple[sp.Matrix, ...]:
+    """Each link's centre-of-mass velocity in the base frame, each shape (3, 1), m/s."""
+    prog = recursion(arm).program
+    dq = sp.Matrix(arm.dq)
+    return tuple(
+        prog.vector(point_jacobian(arm, p, i)[:3, :] * dq) for i, p in enumerate(com_positions(arm), start=1)
+    )
+
+
+def _link_velocities(arm: ArmModel) -> list[sp.Matrix]:
+    """Angular velocity of each link in its own frame, rad/s."""
+    rec = recursion(arm)
+    prog = rec.program
+    omega = sp.zeros(3, 1)
+    out = []
+    for row, rot, dq in zip(arm.dh, rec.rotations, arm.dq):
+        turn = dq if row.joint == "revolute" else 0
+        if arm.convention == "standard":
+            omega = prog.vector(rot.T * (omega + Z * turn))
+        else:
+            omega = prog.vector(rot.T * omega + Z * turn)
+        out.append(omega)
+    return out
+
+
+@cache
+def kinetic_energy(arm: ArmModel) -> sp.Expr:
+    """``K = sum_i 1/2 m_i |v_ci|^2 + 1/2 omega_i^T I_i omega_i`` (omega_i in link i's frame), J."""
+    prog = recursion(arm).program
+    terms = []
+    for link, v, w in zip(arm.links, com_velocities(arm), _link_velocities(arm)):
+        terms.append(prog.let(link.mass * (v.T * v)[0, 0] / 2))
+        terms.append(prog.let((w.T * link.inertia * w)[0, 0] / 2))
+    return prog.let(sp.Add(*terms))
+
+
+@cache
+def potential_energy(arm: ArmModel) -> sp.Expr:
+    """``V = -sum_i m_i g . p_ci``, zero at the base origin, J."""
+    prog = recursion(arm).program
+    return prog.let(sp.Add(*[-link.mass * (arm.gravity.T * p)[0, 0] for link, p in zip(arm.links, com_positions(arm))]))
+
+
+def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) -> list[sp.Expr]:
+    """Joint torques (N m) or forces (N) by the recursive Newton-Euler algorithm, in the arm's program.
+
+    ``dq`` and ``ddq`` may hold zeros (the recursion then drops every term they would feed); ``gravity``
+    includes the base acceleration ``-g``.
+    """
+    rec = recursion(arm)
+    prog = rec.program
+    n = arm.n
+    omega, domega = sp.zeros(3, 1), sp.zeros(3, 1)
+    dv = prog.vector(-arm.gravity) if gravity else sp.zeros(3, 1)
+    forces, moments = [], []
+    for i in range(n):
+        row, link, rot, p = arm.dh[i], arm.links[i], rec.rotations[i], rec.offsets[i]
+        rt = rot.T
+        revolute = row.joint == "revolute"
+        if arm.convention == "standard":
+            if revolute:
+                w_new = prog.vector(rt * (omega + Z * dq[i]))
+                dw_new = prog.vector(rt * (domega + Z * ddq[i] + _cross(omega, Z * dq[i])))
+                dv = prog.vector(rt * dv + _cross(dw_new, p) + _cross(w_new, prog.vector(_cross(w_new, p))))
+            else:
+                w_new = prog.vector(rt * omega)
+                dw_new = prog.vector(rt * domega)
+                slide = prog.vector(rt * Z * dq[i])
+                dv = prog.vector(
+                    rt * (dv + Z * ddq[i])
+                    + _cross(dw_new, p)
+                    + 2 * _cross(w_new, slide)
+                    + _cross(w_new, prog.vector(_cross(w_new, p)))
+                )
+        else:
+            carried = prog.vector(rt * (_cross(domega, p) + _cross(omega, prog.vector(_cross(omega, p))) + dv))
+            w_rot = prog.vector(rt * omega)
+            if revolute:
+                w_new = prog.vector(w_rot + Z * dq[i])
+                dw_new = prog.vector(rt * domega + _cross(w_rot, Z * dq[i]) + Z * ddq[i])
+                dv = carried
+            else:
+                w_new, dw_new = w_rot, prog.vector(rt * domega)
+                dv = prog.vector(carried + 2 * _cross(w_new, Z * dq[i]) + Z * ddq[i])
+        omega, domega = w_new, dw_new
+        r = link.com
+        dvc = prog.vector(dv + _cross(domega, r) + _cross(omega, prog.vector(_cross(omega, r))))
+        inertia = link.inertia
+        forces.append(prog.vector(link.mass * dvc))
+        moments.append(prog.vector(inertia * domega + _cross(omega, prog.vector(inertia * omega))))
+    tau: list[sp.Expr] = [sp.S.Zero] * n
+    f_next, n_next = sp.zeros(3, 1), sp.zeros(3, 1)
+    for i in reversed(range(n)):
+        row, link, p = arm.dh[i], arm.links[i], rec.offsets[i]
+        rot_next = rec.rotations[i + 1] if i + 1 < n else sp.eye(3)
+        f_carried = prog.vector(rot_next * f_next)
+        n_carried = prog.vector(rot_next * n_next)
+        if arm.convention == "standard":
+            moment = n_carried + _cross(p, f_carried) + _cross(p + link.com, forces[i]) + moments[i]
+            axis = rec.rotations[i].T * Z
+        else:
+            p_next = rec.offsets[i + 1] if i + 1 < n else sp.zeros(3, 1)
+            moment = moments[i] + n_carried + _cross(link.com, forces[i]) + _cross(p_next, f_carried)
+            axis = Z
+        f_next = prog.vector(f_carried + forces[i])
+        n_next = prog.vector(moment)
+        carrier = n_next if row.joint == "revolute" else f_next
+        tau[i] = prog.let((carrier.T * axis)[0, 0])
+    return tau
+
+
+@cache
+def inverse_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``tau = M(q) ddq + C(q, dq) dq + G(q)`` by Newton-Euler, shape (n,), N m (revolute) or N (prismatic)."""
+    return tuple(rnea(arm, list(arm.dq), list(arm.ddq), gravity=True))
+
+
+@cache
+def gravity_torques(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``G(q)``: Newton-Euler at rest with no acceleration, shape (n,), N m."""
+    zero = [sp.S.Zero] * arm.n
+    return tuple(rnea(arm, zero, zero, gravity=True))
+
+
+@cache
+def bias_torques(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``h(q, dq) = C dq + G``: Newton-Euler with no acceleration, shape (n,), N m."""
+    return tuple(rnea(arm, list(arm.dq), [sp.S.Zero] * arm.n, gravity=True))
+
+
+@cache
+def mass_matrix(arm: ArmModel) -> sp.Matrix:
+    """``M(q)``: column j is Newton-Euler at rest, without gravity, with ``ddq = e_j``; shape (n, n), kg m^2.
+
+    Only the upper triangle is computed (``M[i, j]`` for ``i <= j``); the lower is its mirror.
+    """
+    n = arm.n
+    m = sp.zeros(n, n)
+    zero = [sp.S.Zero] * n
+    for j in range(n):
+        unit = [sp.S.One if k == j else sp.S.Zero for k in range(n)]
+        column = rnea(arm, zero, unit, gravity=False)
+        for i in range(j + 1):
+            m[i, j] = m[j, i] = column[i]
+    return m
+
+
+@cache
+def coriolis_matrix(arm: ArmModel) -> sp.Matrix:
+    """``C(q, dq)`` from the Christoffel symbols of ``M`` (so ``dM/dt - 2C`` is skew-symmetric), shape (n, n).
+
+    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) dq_k``; each ``dM/dq_k`` is the forward-mode
+    derivative of the mass-matrix program.
+    """
+    rec = recursion(arm)
+    prog = rec.program
+    n = arm.n
+    m = mass_matrix(arm)
+    entries = [m[i, j] for i in range(n) for j in range(i, n)]
+    derivs = []
+    for k in range(n):
+        flat = prog.derivative(entries, arm.q[k], rec.known)
+        dk = sp.zeros(n, n)
+        it = iter(flat)
+        for i in range(n):
+            for j in range(i, n):
+                dk[i, j] = dk[j, i] = next(it)
+        derivs.append(dk)
+    c = sp.zeros(n, n)
+    half = sp.Rational(1, 2)
+    for i in range(n):
+        for j in range(n):
+            c[i, j] = prog.let(
+                sp.Add(*[half * (derivs[k][i, j] + derivs[j][i, k] - derivs[i][j, k]) * arm.dq[k] for k in range(n)])
+            )
+    return c
+
+
+@cache
+def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``ddq`` solving ``M ddq = tau - h`` by a generated LDL^T factorisation of ``M``, shape (n,), rad/s^2.
+
+    ``M`` is symmetric positive definite for a physical arm, so the factorisation needs no pivoting; the
+    runtime refuses models whose ``M`` is not positive definite.
+    """
+    prog = recursion(arm).program
+    n = arm.n
+    m = mass_matrix(arm)
+    h = bias_torques(arm)
+    rhs = [prog.let(t - b) for t, b in zip(arm.tau, h)]
+    lower = [[sp.S.Zero] * n for _ in range(n)]
+    diag: list[sp.Expr] = [sp.S.Zero] * n
+    for j in range(n):
+        diag[j] = prog.let(m[j, j] - sp.Add(*[lower[j][k] ** 2 * diag[k] for k in range(j)]))
+        inv = prog.let(1 / diag[j])
+        for i in range(j + 1, n):
+            lower[i][j] = prog.let((m[i, j] - sp.Add(*[lower[i][k] * lower[j][k] * diag[k] for k in range(j)])) * inv)
+    y: list[sp.Expr] = [sp.S.Zero] * n
+    for i in range(n):
+        y[i] = prog.let(rhs[i] - sp.Add(*[lower[i][k] * y[k] for k in range(i)]))
+    x: list[sp.Expr] = [sp.S.Zero] * n
+    for i in reversed(range(n)):
+        x[i] = prog.let(y[i] / diag[i] - sp.Add(*[lower[k][i] * x[k] for k in range(i + 1, n)]))
+    return tuple(x)

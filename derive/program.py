@@ -1,0 +1,127 @@
+"""Straight-line programs: the representation that keeps a recursive derivation linear in the number of joints.
+
+A ``Program`` is an ordered list of assignments ``t = expr`` in which every ``expr`` is small and reads only
+the inputs and earlier temporaries. ``let`` adds one, unless the expression is an atom (a number or a symbol,
+which is returned as it is: zeros and ones propagate through the recursion by SymPy's own arithmetic) or an
+expression already assigned (hash-consing: the same expression is computed once). Nothing is ever expanded, so
+the size of a program grows with the number of joints as the recursion does, never with the size of the
+expanded closed form.
+
+``derivative`` differentiates a program in forward mode (one new assignment per temporary that depends on the
+variable), which gives the Christoffel symbols of a mass matrix computed by a recursion.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import sympy as sp
+
+Assignment = tuple[sp.Symbol, sp.Expr]
+
+
+class Program:
+    """An ordered list of assignments ``(temporary, expression)``; see the module docstring."""
+
+    def __init__(self) -> None:
+        self.assignments: list[Assignment] = []
+        self._memo: dict[sp.Expr, sp.Symbol] = {}
+        self._defs: dict[sp.Symbol, sp.Expr] = {}
+
+    def let(self, expr: sp.Expr | float | int) -> sp.Expr:
+        """``expr`` as an atom: itself when it is a number, a symbol or minus one, else its temporary."""
+        e = sp.sympify(expr)
+        if e.is_Atom:
+            return e
+        if isinstance(e, sp.Mul) and len(e.args) == 2 and e.args[0].is_Number and e.args[1].is_Atom:
+            return e  # -t, 2*t: no temporary for a scaled atom
+        if e in self._memo:
+            return self._memo[e]
+        coeff, rest = e.as_coeff_Mul()
+        if coeff == -1 and rest in self._memo:
+            return -self._memo[rest]
+        sym = sp.Symbol(f"t{len(self.assignments)}")  # no assumptions: they cost more than they help here
+        self.assignments.append((sym, e))
+        self._memo[e] = sym
+        self._defs[sym] = e
+        return sym
+
+    def vector(self, entries: Iterable[sp.Expr]) -> sp.Matrix:
+        """A column vector whose entries are ``let`` of ``entries``."""
+        return sp.Matrix([self.let(e) for e in entries])
+
+    def matrix(self, m: sp.MatrixBase) -> sp.Matrix:
+        """``let`` of every entry of ``m``, same shape."""
+        return sp.Matrix(m.rows, m.cols, [self.let(e) for e in m])
+
+    def definition(self, sym: sp.Symbol) -> sp.Expr | None:
+        """The expression assigned to the temporary ``sym`` (``None`` for an input)."""
+        return self._defs.get(sym)
+
+    def derivative(self, outputs: Sequence[sp.Expr], variable: sp.Symbol, known: dict[sp.Expr, sp.Expr]) -> list[sp.Expr]:
+        """``d outputs / d variable``, adding the assignments it needs (forward mode).
+
+        ``known`` maps functions of the variable to the atoms that already hold them (``cos(q1) -> t3``), so
+        that the derivative of ``sin(q1)`` reads the existing ``cos(q1)``.
+        """
+        tangent: dict[sp.Basic, sp.Expr] = {variable: sp.S.One}
+        for sym, expr in list(self.assignments):
+            if not any(s in tangent for s in expr.free_symbols):
+                continue
+            value = self.let(_forward(expr, tangent, known))
+            if value != 0:
+                tangent[sym] = value
+        return [self.let(_forward(sp.sympify(e), tangent, known)) for e in outputs]
+
+
+def _forward(expr: sp.Expr, tangent: dict[sp.Basic, sp.Expr], known: dict[sp.Expr, sp.Expr]) -> sp.Expr:
+    """The directional derivative of one small expression, given the tangents of its atoms (chain rule).
+
+    Written out for the forms a program holds (sums, products, integer powers, sines and cosines), because
+    SymPy's general ``diff`` costs a hundred times more on them.
+    """
+    if expr.is_Atom:
+        return tangent.get(expr, sp.S.Zero)
+    if isinstance(expr, sp.Add):
+        return sp.Add(*[_forward(a, tangent, known) for a in expr.args])
+    if isinstance(expr, sp.Mul):
+        args = expr.args
+        terms = []
+        for i, a in enumerate(args):
+            d = _forward(a, tangent, known)
+            if d != 0:
+                terms.append(sp.Mul(*args[:i], d, *args[i + 1 :]))
+        return sp.Add(*terms)
+    if isinstance(expr, sp.Pow) and expr.exp.is_Number:
+        d = _forward(expr.base, tangent, known)
+        return expr.exp * expr.base ** (expr.exp - 1) * d if d != 0 else sp.S.Zero
+    if isinstance(expr, (sp.sin, sp.cos)):
+        d = _forward(expr.args[0], tangent, known)
+        if d == 0:
+            return sp.S.Zero
+        other = sp.cos(expr.args[0]) if isinstance(expr, sp.sin) else -sp.sin(expr.args[0])
+        return other.xreplace(known) * d
+    d = sp.S.Zero  # any other form: SymPy's rule, through a stand-in symbol per atom
+    for s in expr.free_symbols:
+        if s in tangent:
+            d += sp.diff(expr, s) * tangent[s]
+    return d.xreplace(known)
+
+
+def prune(assignments: Sequence[Assignment], outputs: Sequence[sp.Expr]) -> list[Assignment]:
+    """The assignments ``outputs`` need (dead-code elimination), in their order."""
+    needed: set[sp.Basic] = set()
+    for e in outputs:
+        needed |= sp.sympify(e).free_symbols
+    keep: list[Assignment] = []
+    for sym, expr in reversed(assignments):
+        if sym in needed:
+            keep.append((sym, expr))
+            needed |= expr.free_symbols
+    keep.reverse()
+    return keep
+
+
+def operation_count(assignments: Sequence[Assignment], outputs: Sequence[sp.Expr]) -> int:
+    """Arithmetic operations of a program (SymPy's ``count_ops`` of every right-hand side and output)."""
+    return int(sum(sp.count_ops(e) for _, e in assignments) + sum(sp.count_ops(sp.sympify(e)) for e in outputs))
