@@ -13,7 +13,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -162,6 +162,33 @@ def _docstring_paragraph(text: str) -> str:
     return " ".join(text.split("\n\n")[0].split())
 
 
+def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
+    """The D-H table (joint offsets at q = 0), inertial parameters and gravity of ``arm``, printed as code of
+    ``params``: the numbers an exporter (URDF, MJCF) needs for any parameter values."""
+    at_zero = {q: 0 for q in arm.q}
+
+    def code(e: sp.Expr) -> str:
+        return str(printer.doprint(sp.sympify(e).xreplace(at_zero)))
+
+    inertia_keys = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+    return {
+        "a": [code(r.a) for r in arm.dh],
+        "alpha": [code(r.alpha) for r in arm.dh],
+        "d": [code(r.d) for r in arm.dh],
+        "theta": [code(r.theta) for r in arm.dh],
+        "mass": [code(link.mass) for link in arm.links],
+        "com": [[code(c) for c in link.com] for link in arm.links],
+        "inertia": [[code(link.inertia[i, j]) for i, j in inertia_keys] for link in arm.links],
+        "gravity": [code(g) for g in arm.gravity],
+        "uses": sorted(
+            {str(s) for s in arm.params}
+            & {str(s) for r in arm.dh for e in (r.a, r.alpha, r.d, r.theta) for s in sp.sympify(e).free_symbols}
+            | {str(s) for link in arm.links for s in link.mass.free_symbols | link.com.free_symbols | link.inertia.free_symbols}
+            | {str(s) for s in arm.gravity.free_symbols}
+        ),
+    }
+
+
 def render_model(arm: ArmModel) -> dict[str, str]:
     """Every generated file of ``arm``: ``{path relative to the output directory: text}``.
 
@@ -182,6 +209,8 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         "joint_limits": repr(tuple((float(lo), float(hi)) for lo, hi in arm.joint_limits)).replace("inf", 'float("inf")'),
         "paragraph": _docstring_paragraph,
     }
+
+    common["table"] = _model_table(arm, NumpyPrinter())
 
     def render(template: str, **extra: Any) -> str:
         return env.get_template(template).render(template=template, **common, **extra)
@@ -241,11 +270,13 @@ def _materialise(files: Mapping[str, str], directory: Path) -> None:
     format_python(directory)
 
 
-def write_tree(files: Mapping[str, str], dest: Path) -> None:
+def write_tree(files: Mapping[str, str], dest: Path, finish: Callable[[Path], None] | None = None) -> None:
     """Replace ``dest`` by exactly ``files``, whole or not at all.
 
-    The files are written and formatted in a temporary sibling directory, which is then swapped in with two
-    renames; an interruption before the swap leaves ``dest`` as it was.
+    The files are written and formatted in a temporary sibling directory (where ``finish``, if given, may add
+    more, such as a compiled extension), which then takes the place of ``dest``: the old ``dest`` is first
+    renamed aside, and restored if the second rename fails, so an interruption at any point leaves either the
+    old tree or the new one at ``dest``, never a mix (between the two renames ``dest`` is briefly absent).
     """
     dest = dest.resolve()
     dest.parent.mkdir(parents=True, exist_ok=True)
@@ -253,11 +284,18 @@ def write_tree(files: Mapping[str, str], dest: Path) -> None:
     old: Path | None = None
     try:
         _materialise(files, tmp)
+        if finish is not None:
+            finish(tmp)
         tmp.chmod(0o755)
         if dest.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{dest.name}-old-", dir=dest.parent))
             os.rename(dest, old / dest.name)
-        os.rename(tmp, dest)
+        try:
+            os.rename(tmp, dest)
+        except BaseException:
+            if old is not None and not dest.exists():
+                os.rename(old / dest.name, dest)
+            raise
     finally:
         if tmp.exists():
             shutil.rmtree(tmp)

@@ -75,6 +75,49 @@ OUTPUT_SHAPES = {
 }
 
 
+def model_table(params):
+    """The D-H table, inertial parameters and gravity of the arm for the parameter vector ``params`` (shape (p,)).
+
+    Returns a dict of float arrays: ``a``, ``alpha``, ``d``, ``theta`` (n,) (m, rad; the joint variable at 0, so
+    ``d`` of a prismatic joint and ``theta`` of a revolute one are its offsets), ``mass`` (n,) kg, ``com`` (n, 3)
+    m in each link's D-H frame, ``inertia`` (n, 6) kg m^2 about the centre of mass in the link's axes, in the
+    order xx, yy, zz, xy, xz, yz, and ``gravity`` (3,) m/s^2 in the base frame.
+    """
+    return {
+        "a": np.array([0, 0.431800000000000, 0.0203000000000000, 0, 0, 0], dtype=float),
+        "alpha": np.array([(1 / 2) * np.pi, 0, -1 / 2 * np.pi, (1 / 2) * np.pi, -1 / 2 * np.pi, 0], dtype=float),
+        "d": np.array([0.672000000000000, 0, 0.150050000000000, 0.431800000000000, 0, 0], dtype=float),
+        "theta": np.array([0, 0, 0, 0, 0, 0], dtype=float),
+        "mass": np.array(
+            [0, 17.4000000000000, 4.80000000000000, 0.820000000000000, 0.340000000000000, 0.0900000000000000],
+            dtype=float,
+        ),
+        "com": np.array(
+            [
+                [0, 0, 0],
+                [-0.363800000000000, 0.00600000000000000, 0.227500000000000],
+                [-0.0203000000000000, -0.0141000000000000, 0.0700000000000000],
+                [0, 0.0190000000000000, 0],
+                [0, 0, 0],
+                [0, 0, 0.0320000000000000],
+            ],
+            dtype=float,
+        ),
+        "inertia": np.array(
+            [
+                [0, 0.350000000000000, 0, 0, 0, 0],
+                [0.130000000000000, 0.524000000000000, 0.539000000000000, 0, 0, 0],
+                [0.0660000000000000, 0.0860000000000000, 0.0125000000000000, 0, 0, 0],
+                [0.00180000000000000, 0.00130000000000000, 0.00180000000000000, 0, 0, 0],
+                [0.000300000000000000, 0.000400000000000000, 0.000300000000000000, 0, 0, 0],
+                [0.000150000000000000, 0.000150000000000000, 4.00000000000000e-5, 0, 0, 0],
+            ],
+            dtype=float,
+        ),
+        "gravity": np.array([0, 0, -9.81000000000000], dtype=float),
+    }
+
+
 def pose(q, params):
     """Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).
 

@@ -75,6 +75,56 @@ OUTPUT_SHAPES = {
 }
 
 
+def model_table(params):
+    """The D-H table, inertial parameters and gravity of the arm for the parameter vector ``params`` (shape (p,)).
+
+    Returns a dict of float arrays: ``a``, ``alpha``, ``d``, ``theta`` (n,) (m, rad; the joint variable at 0, so
+    ``d`` of a prismatic joint and ``theta`` of a revolute one are its offsets), ``mass`` (n,) kg, ``com`` (n, 3)
+    m in each link's D-H frame, ``inertia`` (n, 6) kg m^2 about the centre of mass in the link's axes, in the
+    order xx, yy, zz, xy, xz, yz, and ``gravity`` (3,) m/s^2 in the base frame.
+    """
+    return {
+        "a": np.array([0, 0, 0.0203000000000000, 0, 0, 0], dtype=float),
+        "alpha": np.array([-1 / 2 * np.pi, (1 / 2) * np.pi, 0, -1 / 2 * np.pi, (1 / 2) * np.pi, 0], dtype=float),
+        "d": np.array([0.412000000000000, 0.154000000000000, 0, 0, 0, 0], dtype=float),
+        "theta": np.array([0, 0, -1 / 2 * np.pi, 0, 0, 0], dtype=float),
+        "mass": np.array(
+            [
+                9.29000000000000,
+                5.01000000000000,
+                4.25000000000000,
+                1.08000000000000,
+                0.630000000000000,
+                0.510000000000000,
+            ],
+            dtype=float,
+        ),
+        "com": np.array(
+            [
+                [0, 0.0175000000000000, -0.110500000000000],
+                [0, -1.05400000000000, 0],
+                [0, 0, -6.44700000000000],
+                [0, 0.0920000000000000, -0.0540000000000000],
+                [0, 0.566000000000000, 0.00300000000000000],
+                [0, 0, 1.55400000000000],
+            ],
+            dtype=float,
+        ),
+        "inertia": np.array(
+            [
+                [0.276000000000000, 0.255000000000000, 0.0710000000000000, 0, 0, 0],
+                [0.108000000000000, 0.0180000000000000, 0.100000000000000, 0, 0, 0],
+                [2.51000000000000, 2.51000000000000, 0.00600000000000000, 0, 0, 0],
+                [0.00200000000000000, 0.00100000000000000, 0.00100000000000000, 0, 0, 0],
+                [0.00300000000000000, 0.000400000000000000, 0, 0, 0, 0],
+                [0.0130000000000000, 0.0130000000000000, 0.000300000000000000, 0, 0, 0],
+            ],
+            dtype=float,
+        ),
+        "gravity": np.array([0, 0, -9.81000000000000], dtype=float),
+    }
+
+
 def pose(q, params):
     """Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).
 

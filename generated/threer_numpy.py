@@ -113,6 +113,39 @@ OUTPUT_SHAPES = {
 }
 
 
+def model_table(params):
+    """The D-H table, inertial parameters and gravity of the arm for the parameter vector ``params`` (shape (p,)).
+
+    Returns a dict of float arrays: ``a``, ``alpha``, ``d``, ``theta`` (n,) (m, rad; the joint variable at 0, so
+    ``d`` of a prismatic joint and ``theta`` of a revolute one are its offsets), ``mass`` (n,) kg, ``com`` (n, 3)
+    m in each link's D-H frame, ``inertia`` (n, 6) kg m^2 about the centre of mass in the link's axes, in the
+    order xx, yy, zz, xy, xz, yz, and ``gravity`` (3,) m/s^2 in the base frame.
+    """
+    I1 = float(params[9])
+    I2 = float(params[10])
+    I3 = float(params[11])
+    g = float(params[12])
+    l1 = float(params[0])
+    l2 = float(params[1])
+    l3 = float(params[2])
+    lc1 = float(params[6])
+    lc2 = float(params[7])
+    lc3 = float(params[8])
+    m1 = float(params[3])
+    m2 = float(params[4])
+    m3 = float(params[5])
+    return {
+        "a": np.array([l1, l2, l3], dtype=float),
+        "alpha": np.array([0, 0, 0], dtype=float),
+        "d": np.array([0, 0, 0], dtype=float),
+        "theta": np.array([0, 0, 0], dtype=float),
+        "mass": np.array([m1, m2, m3], dtype=float),
+        "com": np.array([[-l1 + lc1, 0, 0], [-l2 + lc2, 0, 0], [-l3 + lc3, 0, 0]], dtype=float),
+        "inertia": np.array([[0, 0, I1, 0, 0, 0], [0, 0, I2, 0, 0, 0], [0, 0, I3, 0, 0, 0]], dtype=float),
+        "gravity": np.array([0, -g, 0], dtype=float),
+    }
+
+
 def pose(q, params):
     """Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).
 

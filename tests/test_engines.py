@@ -32,7 +32,8 @@ def test_exports_are_well_formed_xml_with_the_model_inertias():
     assert mjcf.find("option").get("gravity") == "0 -9.81 0"
     body = mjcf.find(".//body[@name='link2']")
     assert body.get("pos") == "0.8 0 0"
-    assert body.find("inertial").get("diaginertia").split()[2] == "0.02"
+    # fullinertia xx yy zz xy xz yz: the planar link's Izz, with the 1e-10 floor MuJoCo needs
+    assert float(body.find("inertial").get("fullinertia").split()[2]) == pytest.approx(0.02, abs=2e-10)
 
 
 @pytest.mark.parametrize("arm", _arms(), ids=["paper", "random1", "random2"])
@@ -91,5 +92,5 @@ def test_verify_command_prints_its_table(capsys, tmp_path):
     assert main(["verify", "--samples", "20", "--l1", "0.7", "--I2", "0.3", "-o", str(tmp_path / "v.md")]) == 0
     out = capsys.readouterr().out
     assert "| inverse dynamics (rnea) | Pinocchio |" in out and "| mass matrix (mj_fullM) | MuJoCo |" in out
-    assert "13 of 13 checks passed." in out
+    assert "16 of 16 checks passed." in out
     assert (tmp_path / "v.md").read_text().strip() == out.strip()

@@ -1,130 +1,216 @@
-"""Export a ``TwoR`` arm as URDF (for Pinocchio, ROS, ...) and as MuJoCo MJCF.
+"""Export any ``SerialArm`` as URDF (for Pinocchio, ROS, ...) and as MuJoCo MJCF, built with ElementTree.
 
-Both files hold the same kinematic tree: a fixed ``base_link``; ``link1`` turning about z at the base origin
-(joint ``joint1``); ``link2`` turning about z at ``(l1, 0, 0)`` of ``link1`` (``joint2``); and a massless
-end-effector frame ``tool0`` at ``(l2, 0, 0)`` of ``link2``. Link frames are at the joints (not the D-H frames
-at the distal ends); each link's centre of mass is at ``(lc_i, 0, 0)`` in its frame, and its inertia about the
-centre of mass is the thin rod ``diag(Ixx, Iyy, Izz) = (0, I_i, I_i)``. Only ``Izz`` enters the planar dynamics.
+Both files hold the same kinematic tree: a fixed ``base_link``; ``link1 .. linkn``, each moved by ``joint<i>``
+about (revolute) or along (prismatic) its frame's z axis; and a massless end-effector frame ``tool0`` at the
+origin of D-H frame n (the frame that ``fk`` and ``pose`` give). A link's frame is its joint's frame: for a
+modified D-H table that is D-H frame i itself; for a standard table it is frame i-1 carried by the joint
+(``Rz(theta_i) Tz(d_i)``), and D-H frame i is ``Tx(a_i) Rx(alpha_i)`` beyond it. Centres of mass and inertia
+tensors (about the centre of mass) are transformed into the link frames; the URDF keeps the exact values.
 
-Gravity: URDF has no gravity element, so a consumer must set it to ``(0, -g, 0)`` itself (Pinocchio:
-``model.gravity.linear = [0, -g, 0]``); the value is written in a comment in the file. MJCF sets it in
-``<option gravity="0 -g 0">``.
+Gravity: URDF has no gravity element, so a consumer must set it itself (Pinocchio: ``model.gravity.linear =
+g``); the vector is written in a comment in the file. MJCF sets it in ``<option gravity>``.
 
-Zero inertia: MuJoCo refuses a moving body whose inertia is not above ``mjMINVAL`` and checks the triangle
-inequality, so the MJCF floors each principal inertia at ``MJCF_MIN_INERTIA`` = 1e-10 kg m^2. For the paper's
-point masses this adds 1e-10 kg m^2 to each link's ``Izz``: the mass matrix changes by at most 2e-10 kg m^2 in
-entries of about 17 to 85 kg m^2 (about 1e-11 relative), far below every tolerance in the cross-checks. The URDF
-keeps the exact values (Pinocchio accepts zero inertia).
+MuJoCo refuses a moving body whose mass or inertia is not above ``mjMINVAL`` and checks the triangle inequality
+of the principal moments. So the MJCF floors each mass at ``MJCF_MIN_INERTIA`` kg and adds that much to each
+principal moment (the mass matrix moves by about 1e-10). A link that only ever turns about its joint axis (link
+1, and every link of a planar arm) feels only the moment about that axis, so where its tensor breaks the triangle
+inequality (a point mass, the PUMA 560's link 1) the MJCF gives it the moments ``(Izz/2, Izz/2, Izz)`` about
+the same axis, which change no joint torque. Any other link that breaks it cannot be written for MuJoCo, and
+``export_mjcf`` says which (``InvalidModelError``).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import xml.etree.ElementTree as ET
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from twor_sym.errors import InvalidModelError
 
 if TYPE_CHECKING:
-    from twor_sym.twor import TwoR
+    from twor_sym.arm import SerialArm
 
 MJCF_MIN_INERTIA = 1e-10
-FORMATS = ("urdf", "mjcf")
 
 
 def _f(x: float) -> str:
-    return repr(float(x))
+    return repr(float(x)) if float(x) != 0 else "0"
 
 
-def _rod_inertia(izz: float, floor: float) -> tuple[float, float, float]:
-    izz = max(izz, floor)
-    return (floor, izz, izz)
+def _vec(v: Any) -> str:
+    return " ".join(_f(x) for x in v)
 
 
-def export_urdf(arm: TwoR) -> str:
-    """The arm as a URDF document (a string). Set gravity to ``(0, -g, 0)`` in the consumer."""
-    p = arm.parameters()
-    lines = [
-        '<?xml version="1.0"?>',
-        "<!-- The planar 2-R arm exported by twor-sym. -->",
-        f"<!-- Gravity is not part of URDF: set it to (0, -{_f(p['g'])}, 0) m/s^2 (along the base -y axis). -->",
-        f"<!-- Parameters: {', '.join(f'{k}={_f(v)}' for k, v in p.items())} -->",
-        '<robot name="twor">',
-        '  <material name="link"><color rgba="0.2 0.4 0.8 1"/></material>',
-        '  <link name="base_link">',
-        '    <visual><geometry><cylinder radius="0.05" length="0.05"/></geometry></visual>',
-        "  </link>",
-    ]
-    parent, origin = "base_link", "0 0 0"
-    for i in (1, 2):
-        length, mass, lc, izz = p[f"l{i}"], p[f"m{i}"], p[f"lc{i}"], p[f"I{i}"]
-        ixx, iyy, izz = _rod_inertia(izz, 0.0)
-        lines += [
-            f'  <joint name="joint{i}" type="revolute">',
-            f'    <parent link="{parent}"/>',
-            f'    <child link="link{i}"/>',
-            f'    <origin xyz="{origin}" rpy="0 0 0"/>',
-            '    <axis xyz="0 0 1"/>',
-            '    <limit lower="-3.141592653589793" upper="3.141592653589793" effort="10000" velocity="100"/>',
-            "  </joint>",
-            f'  <link name="link{i}">',
-            "    <inertial>",
-            f'      <origin xyz="{_f(lc)} 0 0" rpy="0 0 0"/>',
-            f'      <mass value="{_f(mass)}"/>',
-            f'      <inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(iyy)}" iyz="0" izz="{_f(izz)}"/>',
-            "    </inertial>",
-            "    <visual>",
-            f'      <origin xyz="{_f(length / 2)} 0 0" rpy="0 1.5707963267948966 0"/>',
-            f'      <geometry><cylinder radius="0.03" length="{_f(length)}"/></geometry>',
-            '      <material name="link"/>',
-            "    </visual>",
-            "  </link>",
-        ]
-        parent, origin = f"link{i}", f"{_f(length)} 0 0"
-    lines += [
-        '  <joint name="tool0_joint" type="fixed">',
-        '    <parent link="link2"/>',
-        '    <child link="tool0"/>',
-        f'    <origin xyz="{origin}" rpy="0 0 0"/>',
-        "  </joint>",
-        '  <link name="tool0"/>',
-        "</robot>",
-        "",
-    ]
-    return "\n".join(lines)
+def _rz(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    out = np.eye(4)
+    out[:2, :2] = [[c, -s], [s, c]]
+    return out
 
 
-def export_mjcf(arm: TwoR, timestep: float = 0.001, integrator: str = "RK4") -> str:
-    """The arm as a MuJoCo MJCF document (a string), gravity ``(0, -g, 0)`` and contacts disabled."""
-    p = arm.parameters()
-    bodies = []
-    indent = "    "
-    pos = "0 0 0"
-    for i in (1, 2):
-        length, mass, lc = p[f"l{i}"], p[f"m{i}"], p[f"lc{i}"]
-        ixx, iyy, izz = _rod_inertia(p[f"I{i}"], MJCF_MIN_INERTIA)
-        bodies += [
-            f'{indent}<body name="link{i}" pos="{pos}">',
-            f'{indent}  <joint name="joint{i}" type="hinge" axis="0 0 1" pos="0 0 0"/>',
-            f'{indent}  <inertial pos="{_f(lc)} 0 0" mass="{_f(mass)}" diaginertia="{_f(ixx)} {_f(iyy)} {_f(izz)}"/>',
-            f'{indent}  <geom type="capsule" fromto="0 0 0 {_f(length)} 0 0" size="0.03" rgba="0.2 0.4 0.8 1"/>',
-        ]
-        indent += "  "
-        pos = f"{_f(length)} 0 0"
-    bodies.append(f'{indent}<site name="tool0" pos="{pos}" size="0.02"/>')
-    for _ in (2, 1):
-        indent = indent[:-2]
-        bodies.append(f"{indent}</body>")
-    return "\n".join(
-        [
-            '<mujoco model="twor">',
-            "  <!-- The planar 2-R arm exported by twor-sym; gravity along the base -y axis. -->",
-            f"  <!-- Parameters: {', '.join(f'{k}={_f(v)}' for k, v in p.items())} -->",
-            '  <compiler angle="radian" inertiafromgeom="false"/>',
-            f'  <option gravity="0 {_f(-p["g"])} 0" timestep="{_f(timestep)}" integrator="{integrator}">',
-            '    <flag contact="disable"/>',
-            "  </option>",
-            "  <worldbody>",
-            '    <geom name="base" type="cylinder" size="0.05 0.025" rgba="0.3 0.3 0.3 1"/>',
-            *bodies,
-            "  </worldbody>",
-            "</mujoco>",
-            "",
-        ]
+def _rx(t: float) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    out = np.eye(4)
+    out[1:3, 1:3] = [[c, -s], [s, c]]
+    return out
+
+
+def _translate(x: float, y: float, z: float) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, 3] = (x, y, z)
+    return out
+
+
+def _rpy(rot: np.ndarray) -> tuple[float, float, float]:
+    """URDF roll-pitch-yaw of ``rot = Rz(yaw) Ry(pitch) Rx(roll)``."""
+    pitch = float(np.arctan2(-rot[2, 0], np.hypot(rot[0, 0], rot[1, 0])))
+    if abs(np.cos(pitch)) < 1e-12:  # gimbal lock: put the whole rotation about z into yaw
+        return 0.0, pitch, float(np.arctan2(-rot[0, 1], rot[1, 1]))
+    return float(np.arctan2(rot[2, 1], rot[2, 2])), pitch, float(np.arctan2(rot[1, 0], rot[0, 0]))
+
+
+def _quat(rot: np.ndarray) -> tuple[float, float, float, float]:
+    """Unit quaternion (w, x, y, z) of a rotation matrix (MuJoCo's order)."""
+    w = np.sqrt(max(0.0, 1 + rot[0, 0] + rot[1, 1] + rot[2, 2])) / 2
+    x = np.copysign(np.sqrt(max(0.0, 1 + rot[0, 0] - rot[1, 1] - rot[2, 2])) / 2, rot[2, 1] - rot[1, 2])
+    y = np.copysign(np.sqrt(max(0.0, 1 - rot[0, 0] + rot[1, 1] - rot[2, 2])) / 2, rot[0, 2] - rot[2, 0])
+    z = np.copysign(np.sqrt(max(0.0, 1 - rot[0, 0] - rot[1, 1] + rot[2, 2])) / 2, rot[1, 0] - rot[0, 1])
+    q = np.array([w, x, y, z])
+    return tuple(float(v) for v in q / np.linalg.norm(q))  # type: ignore[return-value]
+
+
+def chain(arm: SerialArm) -> dict[str, Any]:
+    """The numbers both formats are built from: joint placements, link inertias in the link frames, tool0.
+
+    Returns ``placements`` (n, 4, 4): each joint frame in its parent link frame; ``masses`` (n,); ``coms``
+    (n, 3) and ``inertias`` (n, 3, 3) in the link frames; ``tool`` (4, 4): D-H frame n in link n's frame;
+    ``gravity`` (3,).
+    """
+    t = arm.model.numpy.model_table(arm.params)
+    n = arm.n
+    placements, coms, inertias = [], [], []
+    trailing = np.eye(4)  # standard D-H: Tx(a_{i-1}) Rx(alpha_{i-1}) of the previous row
+    for i in range(n):
+        offset = _rz(t["theta"][i]) @ _translate(0.0, 0.0, t["d"][i])
+        xx, yy, zz, xy, xz, yz = t["inertia"][i]
+        tensor = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        if arm.model.convention == "standard":
+            placements.append(trailing @ offset)
+            to_link = _translate(t["a"][i], 0.0, 0.0) @ _rx(t["alpha"][i])
+            trailing = to_link
+        else:
+            placements.append(_rx(t["alpha"][i]) @ _translate(t["a"][i], 0.0, 0.0) @ offset)
+            to_link = np.eye(4)
+        rot = to_link[:3, :3]
+        coms.append(rot @ t["com"][i] + to_link[:3, 3])
+        inertias.append(rot @ tensor @ rot.T)
+    return {
+        "placements": np.array(placements),
+        "masses": t["mass"],
+        "coms": np.array(coms),
+        "inertias": np.array(inertias),
+        "tool": trailing if arm.model.convention == "standard" else np.eye(4),
+        "gravity": t["gravity"],
+    }
+
+
+def _origin(parent: ET.Element, transform: np.ndarray) -> None:
+    ET.SubElement(parent, "origin", xyz=_vec(transform[:3, 3]), rpy=_vec(_rpy(transform[:3, :3])))
+
+
+def _limits(arm: SerialArm, i: int) -> tuple[float, float]:
+    lo, hi = arm.joint_limits[i]
+    wide = np.pi if arm.joint_types[i] == "revolute" else 1e3
+    return (lo if np.isfinite(lo) else -wide, hi if np.isfinite(hi) else wide)
+
+
+def _parameters_comment(arm: SerialArm) -> str:
+    return f" Parameters: {', '.join(f'{k}={_f(v)}' for k, v in arm.parameters().items()) or 'none (all fixed)'} "
+
+
+def _xml(root: ET.Element) -> str:
+    ET.indent(root, space="  ")
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def export_urdf(arm: SerialArm) -> str:
+    """The arm as a URDF document (a string). Set gravity (written in a comment) in the consumer."""
+    c = chain(arm)
+    robot = ET.Element("robot", name=arm.name)
+    robot.append(ET.Comment(f" {arm.model.title}, exported by twor-sym. "))
+    robot.append(ET.Comment(f" Gravity is not part of URDF: set it to ({_vec(c['gravity'])}) m/s^2 in the base frame. "))
+    robot.append(ET.Comment(_parameters_comment(arm)))
+    ET.SubElement(robot, "link", name="base_link")
+    parent = "base_link"
+    for i in range(arm.n):
+        kind = arm.joint_types[i]
+        joint = ET.SubElement(robot, "joint", name=f"joint{i + 1}", type=kind)
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=f"link{i + 1}")
+        _origin(joint, c["placements"][i])
+        ET.SubElement(joint, "axis", xyz="0 0 1")
+        lo, hi = _limits(arm, i)
+        ET.SubElement(joint, "limit", lower=_f(lo), upper=_f(hi), effort="10000", velocity="100")
+        link = ET.SubElement(robot, "link", name=f"link{i + 1}")
+        inertial = ET.SubElement(link, "inertial")
+        ET.SubElement(inertial, "origin", xyz=_vec(c["coms"][i]), rpy="0 0 0")
+        ET.SubElement(inertial, "mass", value=_f(c["masses"][i]))
+        m = c["inertias"][i]
+        ET.SubElement(
+            inertial, "inertia", ixx=_f(m[0, 0]), ixy=_f(m[0, 1]), ixz=_f(m[0, 2]), iyy=_f(m[1, 1]), iyz=_f(m[1, 2]),
+            izz=_f(m[2, 2]),
+        )
+        parent = f"link{i + 1}"
+    tool = ET.SubElement(robot, "joint", name="tool0_joint", type="fixed")
+    ET.SubElement(tool, "parent", link=parent)
+    ET.SubElement(tool, "child", link="tool0")
+    _origin(tool, c["tool"])
+    ET.SubElement(robot, "link", name="tool0")
+    return '<?xml version="1.0"?>\n' + _xml(robot)
+
+
+def _mjcf_inertia(arm: SerialArm, i: int, tensor: np.ndarray) -> np.ndarray:
+    """The tensor MuJoCo accepts for link ``i`` (see the module docstring)."""
+    eig = np.linalg.eigvalsh(tensor)
+    tol = 1e-12 * max(1.0, float(eig.max()))
+    if eig[2] <= eig[0] + eig[1] + tol:
+        return tensor + MJCF_MIN_INERTIA * np.eye(3)
+    if i == 0 or arm.model.planar:
+        izz = tensor[2, 2]
+        return np.diag([izz / 2, izz / 2, izz]) + MJCF_MIN_INERTIA * np.eye(3)
+    raise InvalidModelError(
+        f"{arm.name}: link {i + 1}'s inertia (principal moments {', '.join(f'{v:.6g}' for v in eig)} kg m^2) breaks "
+        "the triangle inequality (the largest must not exceed the sum of the others), which MuJoCo refuses; "
+        "Pinocchio (URDF) takes it as it is"
     )
+
+
+def export_mjcf(arm: SerialArm, timestep: float = 0.001, integrator: str = "RK4") -> str:
+    """The arm as a MuJoCo MJCF document (a string), with its gravity and contacts disabled."""
+    c = chain(arm)
+    root = ET.Element("mujoco", model=arm.name)
+    root.append(ET.Comment(f" {arm.model.title}, exported by twor-sym. "))
+    root.append(ET.Comment(_parameters_comment(arm)))
+    ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false")
+    option = ET.SubElement(root, "option", gravity=_vec(c["gravity"]), timestep=_f(timestep), integrator=integrator)
+    ET.SubElement(option, "flag", contact="disable")
+    parent = ET.SubElement(root, "worldbody")
+    ET.SubElement(parent, "geom", name="base", type="cylinder", size="0.05 0.025", rgba="0.3 0.3 0.3 1")
+    for i in range(arm.n):
+        place = c["placements"][i]
+        body = ET.SubElement(parent, "body", name=f"link{i + 1}", pos=_vec(place[:3, 3]), quat=_vec(_quat(place[:3, :3])))
+        ET.SubElement(body, "joint", name=f"joint{i + 1}", type="hinge" if arm.joint_types[i] == "revolute" else "slide",
+                      axis="0 0 1", pos="0 0 0")
+        m = _mjcf_inertia(arm, i, c["inertias"][i])
+        ET.SubElement(
+            body, "inertial", pos=_vec(c["coms"][i]), mass=_f(max(c["masses"][i], MJCF_MIN_INERTIA)),
+            fullinertia=_vec([m[0, 0], m[1, 1], m[2, 2], m[0, 1], m[0, 2], m[1, 2]]),
+        )
+        tip = c["placements"][i + 1][:3, 3] if i + 1 < arm.n else c["tool"][:3, 3]
+        if np.linalg.norm(tip) > 1e-9:
+            ET.SubElement(body, "geom", type="capsule", fromto=f"0 0 0 {_vec(tip)}", size="0.02", rgba="0.2 0.4 0.8 1")
+        parent = body
+    tool = c["tool"]
+    ET.SubElement(parent, "site", name="tool0", pos=_vec(tool[:3, 3]), quat=_vec(_quat(tool[:3, :3])), size="0.02")
+    return _xml(root)

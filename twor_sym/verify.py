@@ -1,4 +1,4 @@
-"""Cross-checks of a ``TwoR`` arm against two independent engines, Pinocchio and MuJoCo.
+"""Cross-checks of any ``SerialArm`` against two independent engines, Pinocchio and MuJoCo.
 
 Pinocchio loads the exported URDF and MuJoCo the exported MJCF, as the paper checked its model with SolidWorks and
 Simulink.
@@ -15,10 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from twor_sym.twor import TwoR
-from twor_sym.export import export_mjcf, export_urdf
+from twor_sym.arm import SerialArm
+from twor_sym.export import chain, export_mjcf, export_urdf
 from twor_sym.simulate import simulate
 from twor_sym.trajectory import PAPER_TRAJECTORIES_DEG, paper_trajectory
+from twor_sym.twor import TwoR
 
 STUDY_NAMES = {"section_5_1": "Section 5.1 trajectory", "appendix": "Appendix trajectory"}
 PINOCCHIO_TOL = 1e-10
@@ -57,71 +58,75 @@ def _import(name: str) -> Any:
         ) from None
 
 
-def random_states(arm: TwoR, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Seeded random ``(q, dq, ddq, tau)``, each shape (samples, 2), in rad, rad/s, rad/s^2, N m."""
+def random_states(arm: SerialArm, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Seeded random ``(q, dq, ddq, tau)``, each shape (samples, n), SI units; ``q`` within the joint limits."""
     rng = np.random.default_rng(seed)
-    q = rng.uniform(-np.pi, np.pi, (samples, 2))
-    dq = rng.uniform(-4.0, 4.0, (samples, 2))
-    ddq = rng.uniform(-20.0, 20.0, (samples, 2))
-    tau = arm.inverse_dynamics(q, dq, rng.uniform(-20.0, 20.0, (samples, 2)))
+    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
+    q = rng.uniform(np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi), (samples, arm.n))
+    dq = rng.uniform(-4.0, 4.0, (samples, arm.n))
+    ddq = rng.uniform(-20.0, 20.0, (samples, arm.n))
+    tau = arm.inverse_dynamics(q, dq, rng.uniform(-20.0, 20.0, (samples, arm.n)))
     return q, dq, ddq, tau
 
 
-def pinocchio_model(arm: TwoR) -> Any:
-    """The exported URDF loaded in Pinocchio, with gravity set to (0, -g, 0)."""
+def pinocchio_model(arm: SerialArm) -> Any:
+    """The exported URDF loaded in Pinocchio, with the arm's gravity."""
     pin = _import("pinocchio")
     model = pin.buildModelFromXML(export_urdf(arm))
-    model.gravity.linear = np.array([0.0, -arm.g, 0.0])
+    model.gravity.linear = np.array(chain(arm)["gravity"], dtype=float)
     return model
 
 
-def pinocchio_checks(arm: TwoR, samples: int = 100, seed: int = 0) -> list[Check]:
-    """rnea, crba, aba, forward kinematics and the Jacobian of the URDF in Pinocchio, against twor-sym."""
+def pinocchio_checks(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[Check]:
+    """rnea, crba, aba, gravity, Coriolis, the tool pose and the Jacobian of the URDF in Pinocchio."""
     pin = _import("pinocchio")
     model = pinocchio_model(arm)
     data = model.createData()
     tool = model.getFrameId("tool0")
     q, dq, ddq, tau = random_states(arm, samples, seed)
-    rnea, crba, aba, pos, jac = [], [], [], [], []
+    rows = [0, 1] if arm.model.planar else list(range(6))
+    rnea, crba, aba, grav, cdq, csym, pose, jac = [], [], [], [], [], [], [], []
     for i in range(samples):
         rnea.append(pin.rnea(model, data, q[i], dq[i], ddq[i]).copy())
         m = pin.crba(model, data, q[i]).copy()
         crba.append(np.triu(m) + np.triu(m, 1).T)
         aba.append(pin.aba(model, data, q[i], dq[i], tau[i]).copy())
+        grav.append(pin.computeGeneralizedGravity(model, data, q[i]).copy())
+        c = pin.computeCoriolisMatrix(model, data, q[i], dq[i]).copy()
+        cdq.append(c @ dq[i])
+        csym.append(c + c.T)  # = dM/dt for Pinocchio's C: ours must have the same symmetric part
         pin.framesForwardKinematics(model, data, q[i])
-        pos.append(data.oMf[tool].translation[:2].copy())
+        pose.append(data.oMf[tool].homogeneous.copy())
         j = pin.computeFrameJacobian(model, data, q[i], tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        jac.append(j[:2, :].copy())
+        jac.append(j[rows, :].copy())
+    ours_c = arm.coriolis(q, dq)
     what = f"{samples} random states, seed {seed}"
     return [
-        Check(
-            "inverse dynamics (rnea)",
-            "Pinocchio",
-            _relative(arm.inverse_dynamics(q, dq, ddq), rnea),
-            PINOCCHIO_TOL,
-            what,
-        ),
+        Check("inverse dynamics (rnea)", "Pinocchio", _relative(arm.inverse_dynamics(q, dq, ddq), rnea), PINOCCHIO_TOL, what),
         Check("mass matrix (crba)", "Pinocchio", _relative(arm.mass_matrix(q), crba), PINOCCHIO_TOL, what),
-        Check(
-            "forward dynamics (aba)", "Pinocchio", _relative(arm.forward_dynamics(q, dq, tau), aba), PINOCCHIO_TOL, what
-        ),
-        Check("end-effector position", "Pinocchio", _relative(arm.fk(q), pos), PINOCCHIO_TOL, what),
+        Check("forward dynamics (aba)", "Pinocchio", _relative(arm.forward_dynamics(q, dq, tau), aba), PINOCCHIO_TOL, what),
+        Check("gravity (computeGeneralizedGravity)", "Pinocchio", _relative(arm.gravity(q), grav), PINOCCHIO_TOL, what),
+        Check("Coriolis C dq (computeCoriolisMatrix)", "Pinocchio", _relative(np.einsum("...ij,...j->...i", ours_c, dq), cdq),
+              PINOCCHIO_TOL, what),
+        Check("C + C^T = dM/dt (computeCoriolisMatrix)", "Pinocchio",
+              _relative(ours_c + np.swapaxes(ours_c, -1, -2), csym), PINOCCHIO_TOL, what),
+        Check("end-effector pose", "Pinocchio", _relative(arm.pose(q), pose), PINOCCHIO_TOL, what),
         Check("end-effector Jacobian", "Pinocchio", _relative(arm.jacobian(q), jac), PINOCCHIO_TOL, what),
     ]
 
 
-def mujoco_model(arm: TwoR, timestep: float = 0.001) -> Any:
+def mujoco_model(arm: SerialArm, timestep: float = 0.001) -> Any:
     """The exported MJCF loaded in MuJoCo (RK4 integrator)."""
     mujoco = _import("mujoco")
     return mujoco.MjModel.from_xml_string(export_mjcf(arm, timestep=timestep))
 
 
-def mujoco_inverse(arm: TwoR, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
-    """MuJoCo's ``mj_inverse`` torques for each row of ``(q, dq, ddq)``, shape (N, 2)."""
+def mujoco_inverse(arm: SerialArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+    """MuJoCo's ``mj_inverse`` torques for each row of ``(q, dq, ddq)``, shape (N, n)."""
     mujoco = _import("mujoco")
     model = mujoco_model(arm)
     data = mujoco.MjData(model)
-    out = np.empty((len(q), 2))
+    out = np.empty((len(q), arm.n))
     for i in range(len(q)):
         data.qpos[:], data.qvel[:], data.qacc[:] = q[i], dq[i], ddq[i]
         mujoco.mj_inverse(model, data)
@@ -129,27 +134,25 @@ def mujoco_inverse(arm: TwoR, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) ->
     return out
 
 
-def mujoco_checks(arm: TwoR, samples: int = 100, seed: int = 0) -> list[Check]:
-    """mj_inverse, mj_fullM and body positions of the MJCF in MuJoCo, against twor-sym."""
+def mujoco_checks(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[Check]:
+    """mj_inverse, mj_fullM and body positions (centres of mass, tool) of the MJCF in MuJoCo, against twor-sym."""
     mujoco = _import("mujoco")
     model = mujoco_model(arm)
     data = mujoco.MjData(model)
     q, dq, ddq, _ = random_states(arm, samples, seed)
-    mass, joint2, coms, tool = [], [], [], []
+    k = 2 if arm.model.planar else 3
+    mass, coms, tool = [], [], []
     for i in range(samples):
         data.qpos[:], data.qvel[:] = q[i], dq[i]
         mujoco.mj_forward(model, data)
-        m = np.zeros((2, 2))
+        m = np.zeros((arm.n, arm.n))
         mujoco.mj_fullM(model, data, m)
         mass.append(m)
-        joint2.append(data.xpos[2, :2].copy())
-        coms.append(data.xipos[1:, :2].copy())
-        tool.append(data.site_xpos[0, :2].copy())
+        coms.append(data.xipos[1:, :k].copy())
+        tool.append(data.site_xpos[0, :k].copy())
     what = f"{samples} random states, seed {seed}"
-    positions_ours = np.concatenate(
-        [arm.link_poses(q)[:, 0, :2, 3], arm.com_positions(q).reshape(samples, 4), arm.fk(q)], axis=1
-    )
-    positions_mj = np.concatenate([np.array(joint2), np.array(coms).reshape(samples, 4), np.array(tool)], axis=1)
+    positions_ours = np.concatenate([arm.com_positions(q).reshape(samples, -1), arm.fk(q)], axis=1)
+    positions_mj = np.concatenate([np.array(coms).reshape(samples, -1), np.array(tool)], axis=1)
     return [
         Check(
             "inverse dynamics (mj_inverse)",
@@ -159,17 +162,11 @@ def mujoco_checks(arm: TwoR, samples: int = 100, seed: int = 0) -> list[Check]:
             what,
         ),
         Check("mass matrix (mj_fullM)", "MuJoCo", _relative(arm.mass_matrix(q), mass), MUJOCO_TOL, what),
-        Check(
-            "body positions (joint 2, centres of mass, tool)",
-            "MuJoCo",
-            _relative(positions_ours, positions_mj),
-            MUJOCO_TOL,
-            what,
-        ),
+        Check("body positions (centres of mass, tool)", "MuJoCo", _relative(positions_ours, positions_mj), MUJOCO_TOL, what),
     ]
 
 
-def _mujoco_passive(arm: TwoR, q0: np.ndarray, duration: float, timestep: float, every: float) -> np.ndarray:
+def _mujoco_passive(arm: SerialArm, q0: np.ndarray, duration: float, timestep: float, every: float) -> np.ndarray:
     mujoco = _import("mujoco")
     model = mujoco_model(arm, timestep)
     data = mujoco.MjData(model)
@@ -183,7 +180,7 @@ def _mujoco_passive(arm: TwoR, q0: np.ndarray, duration: float, timestep: float,
     return np.array(out)
 
 
-def simulation_check(arm: TwoR, duration: float = 2.0, q0: Any = (0.0, 0.0), timestep: float = 5e-4) -> Check:
+def simulation_check(arm: SerialArm, duration: float = 2.0, q0: Any = None, timestep: float = 5e-4) -> Check:
     """A passive fall from rest, MuJoCo's RK4 against twor-sym's Dormand-Prince, over ``duration`` s.
 
     The tolerance comes from the integrators: MuJoCo's RK4 has global error ``C h^4``; running it at ``2h`` and
@@ -191,15 +188,15 @@ def simulation_check(arm: TwoR, duration: float = 2.0, q0: Any = (0.0, 0.0), tim
     rtol = 1e-12, far below that, so the two must agree within ``3 e(h)`` (a factor 3 for the error estimate
     itself), plus 1e-9 rad for the floor of both.
     """
-    q0 = np.asarray(q0, dtype=float)
+    q0 = np.zeros(arm.n) if q0 is None else np.asarray(q0, dtype=float)
     every = 0.01
     coarse = _mujoco_passive(arm, q0, duration, 2 * timestep, every)
     fine = _mujoco_passive(arm, q0, duration, timestep, every)
-    ours = simulate(arm, q0, (0.0, 0.0), duration, dt=every, rtol=1e-12, atol=1e-13).q
+    ours = simulate(arm, q0, np.zeros(arm.n), duration, dt=every, rtol=1e-12, atol=1e-13).q
     estimate = float(np.abs(coarse - fine).max()) / 15.0
     error = float(np.abs(ours - fine).max())
     return Check(
-        f"passive simulation, {duration:g} s from rest at q = ({q0[0]:g}, {q0[1]:g})",
+        f"passive simulation, {duration:g} s from rest at q = ({', '.join(f'{v:g}' for v in q0)})",
         "MuJoCo",
         error,
         3 * estimate + 1e-9,
@@ -208,7 +205,7 @@ def simulation_check(arm: TwoR, duration: float = 2.0, q0: Any = (0.0, 0.0), tim
     )
 
 
-def trajectory_checks(arm: TwoR, step: float = 0.001) -> list[Check]:
+def trajectory_checks(arm: SerialArm, step: float = 0.001) -> list[Check]:
     """The paper's trajectories (Section 5.1 and the Appendix) through MuJoCo's inverse dynamics."""
     t = np.linspace(0.0, 1.0, int(round(1.0 / step)) + 1)
     out = []
@@ -228,21 +225,23 @@ def trajectory_checks(arm: TwoR, step: float = 0.001) -> list[Check]:
     return out
 
 
-def run_all(arm: TwoR, samples: int = 100, seed: int = 0) -> list[Check]:
-    """Every check, Pinocchio first."""
+def run_all(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[Check]:
+    """Every check, Pinocchio first; the paper's trajectories for the paper's arm."""
     return [
         *pinocchio_checks(arm, samples, seed),
         *mujoco_checks(arm, samples, seed),
-        simulation_check(arm),
-        *trajectory_checks(arm),
+        # A 2 s fall of the 2-R; 1 s of the others, whose falls are chaotic enough (a triple pendulum) that the
+        # difference of two accurate integrations grows past the Richardson estimate within 2 s.
+        simulation_check(arm, duration=2.0 if isinstance(arm, TwoR) else 1.0),
+        *(trajectory_checks(arm) if isinstance(arm, TwoR) else []),
     ]
 
 
-def format_table(arm: TwoR, checks: list[Check]) -> str:
+def format_table(arm: SerialArm, checks: list[Check]) -> str:
     """A Markdown table of the checks, with the parameters used."""
-    params = ", ".join(f"{k} = {v:g}" for k, v in arm.parameters().items())
+    params = ", ".join(f"{k} = {v:g}" for k, v in arm.parameters().items()) or "no named parameters"
     lines = [
-        f"twor-sym verify: {params}",
+        f"twor-sym verify: {arm.name}, {params}",
         "",
         "| check | engine | error | tolerance | result |",
         "| --- | --- | ---: | ---: | --- |",
