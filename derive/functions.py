@@ -107,6 +107,7 @@ def _lagrange_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> di
 def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> dict[str, _Derived]:
     """Every function's outputs as atoms of the arm's Newton-Euler program (``derive.newton_euler``)."""
     ne = newton_euler
+    ne.clear_caches()
     n = arm.n
     poses = ne.recursion(arm).base_T
     jac = ne.end_effector_jacobian(arm)

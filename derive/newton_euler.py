@@ -312,6 +312,12 @@ def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
     diag: list[sp.Expr] = [sp.S.Zero] * n
     for j in range(n):
         diag[j] = prog.let(m[j, j] - sp.Add(*[lower[j][k] ** 2 * diag[k] for k in range(j)]))
+        if diag[j] == 0:
+            raise ValueError(
+                f"invalid model: {arm.name}: the mass matrix is singular for every q (pivot {j + 1} of its LDL^T "
+                f"factorisation is 0): joint {j + 1} moves no mass or inertia that the other joints do not; give "
+                "the links beyond it a mass off its axis or an inertia about it"
+            )
         inv = prog.let(1 / diag[j])
         for i in range(j + 1, n):
             lower[i][j] = prog.let((m[i, j] - sp.Add(*[lower[i][k] * lower[j][k] * diag[k] for k in range(j)])) * inv)
@@ -322,3 +328,29 @@ def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
     for i in reversed(range(n)):
         x[i] = prog.let(y[i] / diag[i] - sp.Add(*[lower[k][i] * x[k] for k in range(i + 1, n)]))
     return tuple(x)
+
+
+_CACHED = (
+    recursion,
+    end_effector_jacobian,
+    com_positions,
+    com_velocities,
+    kinetic_energy,
+    potential_energy,
+    inverse_dynamics,
+    gravity_torques,
+    bias_torques,
+    mass_matrix,
+    coriolis_matrix,
+    forward_dynamics,
+)
+
+
+def clear_caches() -> None:
+    """Forget every derived program, so that the next derivation builds its program afresh, in its own order.
+
+    The temporaries are numbered in the order quantities are first asked for, so code generation starts from
+    a clear cache: the generated text then never depends on what was derived before in the same process.
+    """
+    for fn in _CACHED:
+        fn.cache_clear()

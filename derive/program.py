@@ -30,7 +30,7 @@ class Program:
 
     def let(self, expr: sp.Expr | float | int) -> sp.Expr:
         """``expr`` as an atom: itself when it is a number, a symbol or minus one, else its temporary."""
-        e = sp.sympify(expr)
+        e = factor_coefficients(sp.sympify(expr))
         if e.is_Atom:
             return e
         if isinstance(e, sp.Mul) and len(e.args) == 2 and e.args[0].is_Number and e.args[1].is_Atom:
@@ -108,6 +108,35 @@ def _forward(expr: sp.Expr, tangent: dict[sp.Basic, sp.Expr], known: dict[sp.Exp
     return d.xreplace(known)
 
 
+def factor_coefficients(expr: sp.Expr) -> sp.Expr:
+    """A sum with terms of a common numeric coefficient written as that coefficient times their sum.
+
+    ``0.43 a + 0.43 b + c`` becomes ``0.43 (a + b) + c``: one multiplication fewer per repeated coefficient.
+    SymPy keeps ``c (a + b)`` unexpanded (a number times a sum is distributed only when the sum holds numbers,
+    which these never do, having no two terms of one symbol part). Only the top level of ``expr`` is changed.
+    """
+    if not isinstance(expr, sp.Add):
+        return expr
+    groups: dict[sp.Expr, list[sp.Expr]] = {}
+    for term in expr.args:
+        coeff, rest = term.as_coeff_Mul()
+        if coeff.is_Number and coeff not in (1, -1) and not rest.is_Number:
+            groups.setdefault(abs(coeff), []).append(term)
+    repeated = {c: terms for c, terms in groups.items() if len(terms) > 1}
+    if not repeated:
+        return expr
+    taken = {t for terms in repeated.values() for t in terms}
+    rest = [t for t in expr.args if t not in taken]
+    factored = []
+    for c, terms in sorted(repeated.items(), key=lambda kv: sp.default_sort_key(kv[0])):
+        inner = []
+        for t in terms:
+            coeff, part = t.as_coeff_Mul()
+            inner.append(part if coeff > 0 else -part)
+        factored.append(sp.Mul(c, sp.Add(*inner), evaluate=False))
+    return sp.Add(*rest, *factored)
+
+
 def prune(assignments: Sequence[Assignment], outputs: Sequence[sp.Expr]) -> list[Assignment]:
     """The assignments ``outputs`` need (dead-code elimination), in their order."""
     needed: set[sp.Basic] = set()
@@ -125,3 +154,36 @@ def prune(assignments: Sequence[Assignment], outputs: Sequence[sp.Expr]) -> list
 def operation_count(assignments: Sequence[Assignment], outputs: Sequence[sp.Expr]) -> int:
     """Arithmetic operations of a program (SymPy's ``count_ops`` of every right-hand side and output)."""
     return int(sum(sp.count_ops(e) for _, e in assignments) + sum(sp.count_ops(sp.sympify(e)) for e in outputs))
+
+
+def arithmetic_count(assignments: Sequence[Assignment], outputs: Sequence[sp.Expr]) -> tuple[int, int, int]:
+    """``(multiplications, additions, other)`` of a program, counted as a compiler would execute it.
+
+    A sum of k terms is k - 1 additions (a subtraction is an addition); a product of k factors is k - 1
+    multiplications, a factor -1 is not one (it turns the enclosing addition into a subtraction, or is a sign
+    flip); ``x**2`` is one multiplication; divisions, square roots, sines and cosines are ``other``. This is the
+    convention of the published operation counts of inverse dynamics (multiplications + additions).
+    """
+    muls = adds = other = 0
+
+    def walk(e: sp.Basic) -> None:
+        nonlocal muls, adds, other
+        if e.is_Atom:
+            return
+        if isinstance(e, sp.Add):
+            adds += len(e.args) - 1
+        elif isinstance(e, sp.Mul):
+            factors = [a for a in e.args if a != -1]
+            muls += max(len(factors) - 1, 0)
+        elif isinstance(e, sp.Pow) and e.exp.is_Integer and 2 <= e.exp <= 4:
+            muls += int(e.exp) - 1
+        else:
+            other += 1
+        for a in e.args:
+            walk(a)
+
+    for _, e in assignments:
+        walk(e)
+    for e in outputs:
+        walk(sp.sympify(e))
+    return muls, adds, other

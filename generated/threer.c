@@ -529,7 +529,7 @@ void threer_coriolis(const double *q, const double *dq, const double *params, do
   const double t187 = t184 + t186*l1;
   const double t188 = t82*l2;
   const double t189 = t188 + t85*l1;
-  const double t213 = (1.0/2.0)*t141*dq2 + (1.0/2.0)*t178*dq3;
+  const double t213 = (1.0/2.0)*(t141*dq2 + t178*dq3);
   const double t214 = t143*dq2 + dq3*((1.0/2.0)*t145 + (1.0/2.0)*t187) + (1.0/2.0)*t141*dq1;
   const double t215 = t189*dq3 + dq2*((1.0/2.0)*t145 + (1.0/2.0)*t187) + (1.0/2.0)*t178*dq1;
   const double t216 = dq3*((1.0/2.0)*t187 - 1.0/2.0*t145) - 1.0/2.0*t141*dq1;
@@ -1691,7 +1691,7 @@ void threer_coriolis_packed(size_t count, const double *restrict q, const double
       const double t187 = t184 + t186*l1;
       const double t188 = t82*l2;
       const double t189 = t188 + t85*l1;
-      const double t213 = (1.0/2.0)*t141*dq2 + (1.0/2.0)*t178*dq3;
+      const double t213 = (1.0/2.0)*(t141*dq2 + t178*dq3);
       const double t214 = t143*dq2 + dq3*((1.0/2.0)*t145 + (1.0/2.0)*t187) + (1.0/2.0)*t141*dq1;
       const double t215 = t189*dq3 + dq2*((1.0/2.0)*t145 + (1.0/2.0)*t187) + (1.0/2.0)*t178*dq1;
       const double t216 = dq3*((1.0/2.0)*t187 - 1.0/2.0*t145) - 1.0/2.0*t141*dq1;

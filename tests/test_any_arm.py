@@ -1,0 +1,318 @@
+"""Any serial arm: the shipped models and a user's description file, against Pinocchio, MuJoCo and identities."""
+
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+from numpy.testing import assert_allclose
+
+from derive import dynamics, newton_euler
+from derive.description import DescriptionError, load_description, parse_description
+from derive.kinematics import simplify_trig
+from derive.model import planar_2r, planar_3r, planar_nr
+from twor_sym import ConvergenceError, InvalidModelError, SerialArm, load, models, verify
+from twor_sym.arm import STATE_ARGUMENTS
+from twor_sym.backends import GeneratedModel
+from twor_sym.cli import main
+from twor_sym.export import export_mjcf
+
+pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
+mujoco = pytest.importorskip("mujoco", reason="MuJoCo is a test dependency")
+
+SPATIAL = ("threer", "puma560", "stanford", "panda")
+
+
+def numpy_only(arm: SerialArm) -> SerialArm:
+    """The same arm on the NumPy path, as a machine without a compiler runs it (no compiled extension)."""
+    m = arm.model
+    model = GeneratedModel(m.numpy, lambda: m.casadi, None, m.directory)
+    return SerialArm(model, **arm.parameters())
+
+
+@pytest.fixture(params=[(name, path) for name in SPATIAL for path in ("compiled", "numpy")], ids=lambda p: "-".join(p))
+def any_arm(request):
+    name, path = request.param
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        arm = models.by_name(name)
+    if path == "compiled":
+        if not arm.compiled:
+            pytest.fail("the compiled extension is not built (pip install -e . with a C compiler)")
+        return arm
+    return numpy_only(arm)
+
+
+def _states(arm, count, seed):
+    return verify.random_states(arm, count, seed)
+
+
+@pytest.mark.parametrize("name", ("twor", *SPATIAL))
+def test_pinocchio_from_the_exported_urdf_agrees(name):
+    """rnea, crba, aba, gravity, Coriolis (C dq and C + C^T = dM/dt), tool pose and Jacobian, 1e-10."""
+    for check in verify.pinocchio_checks(models.by_name(name), samples=40, seed=5):
+        assert check.passed, check
+
+
+@pytest.mark.parametrize("name", ("threer", "panda"))
+def test_mujoco_from_the_exported_mjcf_agrees(name):
+    arm = models.by_name(name)
+    for check in [*verify.mujoco_checks(arm, samples=30, seed=6), verify.simulation_check(arm, duration=1.0)]:
+        assert check.passed, check
+
+
+@pytest.mark.parametrize(("name", "link"), (("puma560", 3), ("stanford", 5)))
+def test_mjcf_refuses_an_inertia_mujoco_cannot_hold(name, link):
+    with pytest.raises(InvalidModelError, match=f"link {link}'s inertia .* triangle inequality"):
+        export_mjcf(models.by_name(name))
+
+
+def test_identities(any_arm):
+    """M symmetric positive definite; tau = M ddq + C dq + G; forward(inverse) = identity; dM/dt - 2C skew;
+    K = dq M dq / 2; power balance d(K + V)/dt = tau . dq along a motion."""
+    arm = any_arm
+    q, dq, ddq, _ = _states(arm, 25, 7)
+    m, c, g = arm.mass_matrix(q), arm.coriolis(q, dq), arm.gravity(q)
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    scale = np.abs(tau).max()
+    assert_allclose(m, np.swapaxes(m, -1, -2), atol=0)
+    assert np.linalg.eigvalsh(m).min() > 0
+    assert_allclose(np.einsum("...ij,...j->...i", m, ddq) + np.einsum("...ij,...j->...i", c, dq) + g, tau,
+                    rtol=1e-11, atol=1e-11 * scale)
+    assert_allclose(arm.forward_dynamics(q, dq, tau), ddq, rtol=1e-8, atol=1e-8 * np.abs(ddq).max())
+    assert_allclose(arm.kinetic_energy(q, dq), 0.5 * np.einsum("...i,...ij,...j->...", dq, m, dq), rtol=1e-11)
+    h = 1e-6
+    mdot = (arm.mass_matrix(q + h * dq) - arm.mass_matrix(q - h * dq)) / (2 * h)
+    skew = mdot - 2 * c
+    assert_allclose(skew + np.swapaxes(skew, -1, -2), 0, atol=1e-6 * np.abs(m).max())
+
+    def energy(s):
+        qs = q + s * dq + s * s / 2 * ddq
+        return arm.kinetic_energy(qs, dq + s * ddq) + arm.potential_energy(qs)
+
+    rate = (energy(h) - energy(-h)) / (2 * h)
+    power = np.einsum("...i,...i->...", tau, dq)
+    assert_allclose(rate, power, rtol=1e-5, atol=1e-6 * np.abs(power).max())
+
+
+def test_every_method_agrees_between_the_compiled_and_numpy_paths():
+    rng = np.random.default_rng(8)
+    for name in SPATIAL:
+        arm = models.by_name(name)
+        slow = numpy_only(arm)
+        for fn, inputs in STATE_ARGUMENTS.items():
+            if fn not in arm.model.functions:
+                continue
+            args = [rng.uniform(-1, 1, (5, arm.n)) for _ in inputs]
+            ours, ref = getattr(arm, fn)(*args), getattr(slow, fn)(*args)
+            assert_allclose(ours, ref, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(ref).max()), err_msg=f"{name}.{fn}")
+            single = getattr(arm, fn)(*(a[0] for a in args))
+            assert_allclose(single, ref[0], rtol=1e-12, atol=1e-12 * max(1.0, np.abs(ref).max()))
+
+
+@pytest.mark.parametrize("name", ("puma560", "panda"))
+def test_numerical_ik_reaches_poses_within_the_limits(name):
+    arm = models.by_name(name)
+    rng = np.random.default_rng(9)
+    lo, hi = np.array(arm.joint_limits).T
+    for _ in range(4):
+        q_true = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
+        target = arm.pose(q_true)
+        q = arm.ik_numerical(target, seeds=12)
+        assert np.all(q >= lo) and np.all(q <= hi)
+        assert_allclose(arm.pose(q), target, atol=1e-9)
+
+
+def test_numerical_ik_position_only_and_unreachable_targets():
+    arm = models.stanford()
+    q_true = np.array([0.3, -0.4, 0.8, 0.2, 0.5, -0.1])
+    p = arm.fk(q_true)
+    q = arm.ik_numerical(p)
+    assert_allclose(arm.fk(q), p, atol=1e-9)
+    with pytest.raises(ConvergenceError, match="did not converge .* smallest error"):
+        arm.ik_numerical([10.0, 0.0, 0.0], seeds=2)
+
+
+def _inline(program, outputs):
+    """The program's outputs as closed-form expressions of the inputs (temporaries substituted back)."""
+    values = {}
+    for sym, expr in program:
+        values[sym] = expr.xreplace(values)
+    return [sp.sympify(e).xreplace(values) for e in outputs]
+
+
+SYMBOLIC_SPATIAL = {
+    "name": "spatial3",
+    "convention": "standard",
+    "gravity": [0.0, 0.0, {"symbol": "g", "value": -9.81}],
+    "joint": [
+        {"a": 0.0, "alpha": {"deg": 90}, "d": {"symbol": "d1", "value": 0.5}, "mass": {"symbol": "m1", "value": 2.0},
+         "com": [0.0, {"symbol": "cy1", "value": 0.1}, 0.0], "inertia": {"yy": {"symbol": "iyy1", "value": 0.2}}},
+        {"a": {"symbol": "a2", "value": 0.4}, "mass": {"symbol": "m2", "value": 3.0},
+         "com": [{"symbol": "cx2", "value": -0.2}, 0.0, {"symbol": "cz2", "value": 0.05}],
+         "inertia": {"xx": {"symbol": "ixx2", "value": 0.01}, "zz": {"symbol": "izz2", "value": 0.05},
+                     "xz": {"symbol": "ixz2", "value": 0.001}}},
+        {"type": "prismatic", "alpha": {"deg": -90}, "theta": {"deg": 90}, "mass": {"symbol": "m3", "value": 1.0},
+         "com": [0.0, 0.0, {"symbol": "cz3", "value": -0.1}], "inertia": {"xx": {"symbol": "ixx3", "value": 0.02}}},
+    ],
+}
+
+
+@pytest.mark.parametrize(
+    "arm",
+    [
+        planar_2r(),
+        planar_3r(),
+        parse_description(SYMBOLIC_SPATIAL),
+        replace(parse_description(SYMBOLIC_SPATIAL), convention="modified", name="spatial3m"),
+    ],
+    ids=["2R", "3R", "spatial-standard", "spatial-modified"],
+)
+def test_newton_euler_equals_euler_lagrange_symbolically(arm):
+    """The two derivations of the inverse dynamics are the same expression (symbolic parameters throughout)."""
+    lagrange = replace(arm, method="lagrange")
+    recursive = replace(arm, method="newton_euler")
+    ne = _inline(newton_euler.recursion(recursive).program.assignments, newton_euler.inverse_dynamics(recursive))
+    el = dynamics.euler_lagrange_torques(lagrange)
+    for a, b in zip(ne, el):
+        assert simplify_trig(a - b) == 0
+
+
+def test_newton_euler_equals_euler_lagrange_on_a_planar_4r_numerically():
+    """Four joints: the expanded Lagrangian is checked at random points (exact expansion would take minutes)."""
+    arm = planar_nr(4, "fourr", "planar 4-R", {**{f"{k}{i}": 1.0 + 0.1 * i for k in ("l", "m", "lc", "I")
+                                                  for i in range(1, 5)}, "g": 9.81})
+    ne_arm = replace(arm, method="newton_euler")
+    ne = _inline(newton_euler.recursion(ne_arm).program.assignments, newton_euler.inverse_dynamics(ne_arm))
+    el = dynamics.euler_lagrange_torques(arm)
+    rng = np.random.default_rng(10)
+    symbols = [*arm.q, *arm.dq, *arm.ddq, *arm.params]
+    for _ in range(5):
+        values = dict(zip(symbols, rng.uniform(0.2, 1.5, len(symbols))))
+        for a, b in zip(ne, el):
+            assert abs(float(a.xreplace(values)) - float(b.xreplace(values))) < 1e-10
+
+
+USER_ARM = """
+name = "mine"
+title = "a test arm"
+convention = "modified"
+gravity = [0.0, 0.0, -9.81]
+
+[[joint]]
+d = 0.3
+mass = 2.0
+com = [0.0, 0.05, 0.1]
+inertia = { xx = 0.02, yy = 0.02, zz = 0.01 }
+
+[[joint]]
+alpha = { deg = -90 }
+a = 0.05
+mass = { symbol = "m2", value = 1.5 }
+com = [0.2, 0.0, 0.0]
+inertia = { xx = 0.001, yy = 0.02, zz = 0.02 }
+limits = [{ deg = -120 }, { deg = 120 }]
+
+[[joint]]
+type = "prismatic"
+alpha = { deg = 90 }
+mass = 0.5
+com = [0.0, 0.0, -0.05]
+inertia = { xx = 0.003, yy = 0.003, zz = 0.0005 }
+limits = [0.0, 0.4]
+"""
+
+
+def test_derive_command_end_to_end(tmp_path, capsys):
+    """twor-sym derive: description -> generated code (compiled) -> load -> Pinocchio agrees; deterministic."""
+    description = tmp_path / "mine.toml"
+    description.write_text(USER_ARM)
+    out = tmp_path / "mine"
+    assert main(["derive", str(description), "--out", str(out)]) == 0
+    assert "compiled _fast_mine" in capsys.readouterr().err
+    arm = load(out, m2=2.5)
+    assert arm.compiled and arm.n == 3 and arm.joint_types == ("revolute", "revolute", "prismatic")
+    assert arm.parameters() == {"m2": 2.5}
+    for check in verify.pinocchio_checks(arm, samples=30, seed=11):
+        assert check.passed, check
+    texts = {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")}
+    assert main(["derive", str(description), "--out", str(out), "--no-compile"]) == 0
+    again = {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")}
+    assert again == texts
+    import pickle
+
+    restored = pickle.loads(pickle.dumps(arm))
+    assert restored == arm and restored.parameters() == {"m2": 2.5}
+
+
+def test_models_that_cannot_move_are_refused(tmp_path, capsys):
+    """A joint that moves nothing: refused by the derivation (numbers) or when the arm is built (parameters)."""
+    frozen = USER_ARM.replace('name = "mine"', 'name = "frozen"')
+    numeric = tmp_path / "numeric.toml"
+    numeric.write_text(frozen.replace("mass = 0.5\n", "mass = 0.0\n"))
+    assert main(["derive", str(numeric), "--out", str(tmp_path / "numeric")]) == 2
+    err = capsys.readouterr().err
+    assert "the mass matrix is singular for every q" in err and "joint 3" in err and err.count("\n") == 1
+    named = tmp_path / "named.toml"
+    named.write_text(frozen.replace("mass = 0.5\n", 'mass = { symbol = "m3", value = 0.5 }\n'))
+    out = tmp_path / "named"
+    assert main(["derive", str(named), "--out", str(out), "--no-compile"]) == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        assert load(out).n == 3
+        with pytest.raises(InvalidModelError, match="not positive definite"):
+            load(out, m3=0.0)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (('name = "mine"', 'name = "Mine!"'), "name: 'Mine!' must be a lower-case identifier"),
+        (('convention = "modified"', 'convention = "craig"'), "convention: 'craig'; allowed"),
+        (("d = 0.3", "d = 'x'"), "joint[1].d: expected a number, got str"),
+        (("d = 0.3", "d = nan"), "joint[1].d: nan is not finite"),
+        (("d = 0.3", "d = 1e300"), "outside the supported magnitudes"),
+        (("d = 0.3", "dd = 0.3"), "joint[1].dd: unknown key; allowed"),
+        (("mass = 2.0", "mass = -2.0"), "joint[1].mass: -2.0 must be >= 0"),
+        (('symbol = "m2"', 'symbol = "q1"'), "symbol 'q1' is not allowed"),
+        (('symbol = "m2"', 'symbol = "__import__"'), "symbol '__import__' is not allowed"),
+        (("xx = 0.02, yy = 0.02, zz = 0.01", "xx = 0.02, yy = 0.02, zz = 0.05"), "triangle inequality"),
+        (("xx = 0.02, yy = 0.02, zz = 0.01", "xx = 0.02, yy = 0.02, zz = 0.01, xy = 0.5"), "not positive semi-definite"),
+        (("limits = [0.0, 0.4]", "limits = [0.4, 0.0]"), "lower 0.4 must be below upper 0.0"),
+        (('type = "prismatic"', 'type = "spherical"'), "joint[3].type: 'spherical'; allowed"),
+        (("alpha = { deg = 90 }", "alpha = { deg = 90, value = 1 }"), "give value (SI) or deg, not both"),
+        (("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]"), "gravity: must be a list of 3 numbers"),
+        (("[[joint]]\nd = 0.3", "[[joint]\nd = 0.3"), "not valid TOML"),
+    ],
+)
+def test_malformed_descriptions_name_the_file_and_key(tmp_path, change, message):
+    path = tmp_path / "arm.toml"
+    old, new = change
+    assert old in USER_ARM
+    path.write_text(USER_ARM.replace(old, new, 1))
+    with pytest.raises(DescriptionError) as err:
+        load_description(path)
+    assert str(err.value).startswith(f"{path}: ") and message in str(err.value), str(err.value)
+
+
+def test_too_many_joints_and_the_command_line_error(tmp_path, capsys):
+    path = tmp_path / "big.toml"
+    path.write_text('name = "big"\n' + "[[joint]]\nmass = 1.0\n" * 8)
+    with pytest.raises(DescriptionError, match="needs 1 to 7"):
+        load_description(path)
+    assert main(["derive", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "needs 1 to 7 [[joint]] tables" in err and not (tmp_path / "out").exists()
+    assert main(["derive", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "out")]) == 2
+    assert "cannot read the description file" in capsys.readouterr().err
+
+
+def test_shipped_descriptions_match_the_toolbox_tables():
+    """The PUMA 560 file holds Corke's table (the Robotics Toolbox's Puma560): spot values, SI units."""
+    arm = load_description(Path(__file__).resolve().parent.parent / "derive" / "library" / "puma560.toml")
+    assert [float(r.a) for r in arm.dh] == [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0]
+    assert [float(r.d) for r in arm.dh] == [0.672, 0.0, 0.15005, 0.4318, 0.0, 0.0]
+    assert [r.alpha for r in arm.dh] == [sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, -sp.pi / 2, 0]
+    assert [float(link.mass) for link in arm.links] == [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]
