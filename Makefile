@@ -5,10 +5,11 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
+EXT    := $(VENV)/.extensions-stamp
 OUT    ?= paper-out
 
 .DEFAULT_GOAL := help
-.PHONY: help setup derive check-generated latex test lint paper verify bench wheel clean
+.PHONY: help setup derive check-generated test lint paper verify bench wheel clean
 
 ## ---- setup ---------------------------------------------------------------------------------------------
 
@@ -17,26 +18,28 @@ help: ## List the targets.
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet --upgrade pip "setuptools>=77" wheel
 	$(PY) -m pip install --quiet -e ".[derive,paper,verify,test,dev]"
 	touch $(STAMP)
 
-setup: $(STAMP) ## Create .venv and install twor-sym with every extra (derive, paper, verify, test, dev).
+setup: $(EXT) ## Create .venv and install twor-sym with every extra (derive, paper, verify, test, dev).
+
+# The compiled extensions are built from the generated C: rebuilt in place whenever make derive changed it.
+$(EXT): $(STAMP) setup.py $(wildcard generated/*.c generated/*.h)
+	$(PY) setup.py --quiet build_ext --inplace
+	touch $(EXT)
 
 ## ---- derivation ----------------------------------------------------------------------------------------
 
-derive: $(STAMP) ## Derive the equations and regenerate generated/ (NumPy, CasADi, C, LaTeX).
+derive: $(STAMP) ## Derive every shipped model and regenerate generated/ (NumPy, CasADi, C, LaTeX for each).
 	$(PY) -m derive
 
 check-generated: $(STAMP) ## Fail with a diff if generated/ is stale.
 	$(PY) -m derive --check
 
-latex: derive ## Write the derivation as LaTeX into generated/latex (made with the rest by make derive).
-	@echo "LaTeX: generated/latex/twor_equations.tex (fragments), generated/latex/twor_document.tex (standalone)"
-
 ## ---- checks --------------------------------------------------------------------------------------------
 
-test: $(STAMP) ## Run the test suite.
+test: $(EXT) ## Run the test suite.
 	$(PY) -m pytest
 
 lint: $(STAMP) ## Lint and type-check (ruff, mypy).
@@ -46,13 +49,13 @@ lint: $(STAMP) ## Lint and type-check (ruff, mypy).
 
 ## ---- the paper and the engines -------------------------------------------------------------------------
 
-paper: $(STAMP) ## Reproduce the paper's study on its arm into $(OUT)/ (report.md, summary.json, figures).
+paper: $(EXT) ## Reproduce the paper's study on its arm into $(OUT)/ (report.md, summary.json, figures).
 	$(VENV)/bin/twor-sym paper --out $(OUT)
 
-verify: $(STAMP) ## Check the model against Pinocchio and MuJoCo and print the table.
+verify: $(EXT) ## Check the model against Pinocchio and MuJoCo and print the table.
 	$(VENV)/bin/twor-sym verify
 
-bench: $(STAMP) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
+bench: $(EXT) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
 	$(PY) -m pip install --quiet roboticstoolbox-python || echo "Robotics Toolbox does not install here; benchmarking without it"
 	$(PY) -m benchmarks.run
 

@@ -27,6 +27,10 @@ class BuildGenerated(build_ext):
         """Compile ``ext``: the fast flags first, then plain ones; give up with a message, not an error."""
         import numpy
 
+        target = Path(self.get_ext_fullpath(ext.name))
+        newest = max(Path(s).stat().st_mtime for s in ext.sources)
+        if not self.force and target.exists() and target.stat().st_mtime >= newest:
+            return  # up to date with its generated C
         kernels = [s for s in ext.sources if not s.endswith("_fast.c")]
         glue = [s for s in ext.sources if s.endswith("_fast.c")]
         include = [numpy.get_include(), "generated"]

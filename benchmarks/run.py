@@ -267,11 +267,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=REPO / "bench-out")
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no 10^7 batch")
     args = parser.parse_args(argv)
-    results = run(args.quick)
+    from benchmarks import serial_arms
     from twor_sym._io import write_atomic
 
+    results = run(args.quick)
+    results["serial_arms"] = serial_arms.run(args.quick)
     write_atomic(args.out / "bench.json", (json.dumps(results, indent=2) + "\n").encode())
-    table = markdown(results)
+    table = markdown(results) + "\n" + serial_arms.markdown(results["serial_arms"])
     write_atomic(args.out / "bench.md", table.encode())
     print(table)
     return 0

@@ -163,8 +163,10 @@ def _docstring_paragraph(text: str) -> str:
 
 
 def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
-    """The D-H table (joint offsets at q = 0), inertial parameters and gravity of ``arm``, printed as code of
-    ``params``: the numbers an exporter (URDF, MJCF) needs for any parameter values."""
+    """The D-H table (joint offsets at q = 0), inertial parameters and gravity of ``arm``, printed as code.
+
+    These are the numbers an exporter (URDF, MJCF) needs, as expressions of ``params``.
+    """
     at_zero = {q: 0 for q in arm.q}
 
     def code(e: sp.Expr) -> str:
@@ -183,7 +185,11 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
         "uses": sorted(
             {str(s) for s in arm.params}
             & {str(s) for r in arm.dh for e in (r.a, r.alpha, r.d, r.theta) for s in sp.sympify(e).free_symbols}
-            | {str(s) for link in arm.links for s in link.mass.free_symbols | link.com.free_symbols | link.inertia.free_symbols}
+            | {
+                str(s)
+                for link in arm.links
+                for s in link.mass.free_symbols | link.com.free_symbols | link.inertia.free_symbols
+            }
             | {str(s) for s in arm.gravity.free_symbols}
         ),
     }
@@ -206,7 +212,9 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         "params": [(str(p), doc, value) for p, (_, doc), value in zip(arm.params, arm.param_docs, defaults)],
         "n": arm.n,
         "param_names": tuple(str(p) for p in arm.params),
-        "joint_limits": repr(tuple((float(lo), float(hi)) for lo, hi in arm.joint_limits)).replace("inf", 'float("inf")'),
+        "joint_limits": repr(tuple((float(lo), float(hi)) for lo, hi in arm.joint_limits)).replace(
+            "inf", 'float("inf")'
+        ),
         "paragraph": _docstring_paragraph,
     }
 

@@ -64,7 +64,7 @@ class _Reader:
 
     def number(self, key: str, raw: Any, unit: str, bound: Bound = "finite", angle: bool = False) -> sp.Expr:
         """One number of the file as a SymPy expression (a folded constant, or a declared symbol)."""
-        allowed = "a number, { deg = ... } for an angle, or { symbol = \"name\", value = ... }"
+        allowed = 'a number, { deg = ... } for an angle, or { symbol = "name", value = ... }'
         if isinstance(raw, dict):
             extra = set(raw) - {"symbol", "value", "deg", "doc"}
             if extra:
@@ -177,23 +177,30 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
         raise r.fail("title", "must be a printable string of at most 200 characters")
     convention = data.get("convention", "standard")
     if convention not in ("standard", "modified"):
-        raise r.fail("convention", f"{convention!r}; allowed: \"standard\" or \"modified\" (Craig/Khalil)")
+        raise r.fail("convention", f'{convention!r}; allowed: "standard" or "modified" (Craig/Khalil)')
     method = data.get("method", "newton_euler")
     if method not in ("newton_euler", "lagrange"):
-        raise r.fail("method", f"{method!r}; allowed: \"newton_euler\" (default) or \"lagrange\" (up to 4 joints)")
+        raise r.fail("method", f'{method!r}; allowed: "newton_euler" (default) or "lagrange" (up to 4 joints)')
     inertia_check = data.get("inertia_check", "physical")
     if inertia_check not in ("physical", "psd"):
-        raise r.fail("inertia_check", f"{inertia_check!r}; allowed: \"physical\" (default: positive semi-definite and "
-                     "the triangle inequalities) or \"psd\" (positive semi-definite only)")
+        raise r.fail(
+            "inertia_check",
+            f'{inertia_check!r}; allowed: "physical" (default: positive semi-definite and '
+            'the triangle inequalities) or "psd" (positive semi-definite only)',
+        )
     gravity_raw = data.get("gravity", [0.0, 0.0, -9.81])
     if not isinstance(gravity_raw, list) or len(gravity_raw) != 3:
         raise r.fail("gravity", "must be a list of 3 numbers, m/s^2, in the base frame")
     gravity = [r.number(f"gravity[{k}]", v, "m/s^2") for k, v in enumerate(gravity_raw)]
     joints = data.get("joint")
-    if not isinstance(joints, list) or not 1 <= len(joints) <= MAX_JOINTS or not all(isinstance(j, dict) for j in joints):
+    if (
+        not isinstance(joints, list)
+        or not 1 <= len(joints) <= MAX_JOINTS
+        or not all(isinstance(j, dict) for j in joints)
+    ):
         raise r.fail("joint", f"needs 1 to {MAX_JOINTS} [[joint]] tables")
     if method == "lagrange" and len(joints) > 4:
-        raise r.fail("method", "\"lagrange\" grows exponentially with the joints; it is allowed up to 4 joints")
+        raise r.fail("method", '"lagrange" grows exponentially with the joints; it is allowed up to 4 joints')
     q = [sp.Symbol(f"q{i}", real=True) for i in range(1, len(joints) + 1)]
     rows, links, limits = [], [], []
     for i, joint in enumerate(joints):
@@ -203,7 +210,7 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
             raise r.fail(f"{key}.{sorted(extra)[0]}", f"unknown key; allowed: {', '.join(sorted(JOINT_KEYS))}")
         kind = joint.get("type", "revolute")
         if kind not in ("revolute", "prismatic"):
-            raise r.fail(f"{key}.type", f"{kind!r}; allowed: \"revolute\" or \"prismatic\"")
+            raise r.fail(f"{key}.type", f'{kind!r}; allowed: "revolute" or "prismatic"')
         a = r.number(f"{key}.a", joint.get("a", 0.0), "m")
         alpha = r.number(f"{key}.alpha", joint.get("alpha", 0.0), "rad", angle=True)
         d = r.number(f"{key}.d", joint.get("d", 0.0), "m")
@@ -222,7 +229,9 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
         if not isinstance(inertia_raw, dict) or set(inertia_raw) - set(INERTIA_KEYS):
             raise r.fail(f"{key}.inertia", f"must be a table with keys among {', '.join(INERTIA_KEYS)} (kg m^2)")
         entries = {
-            k: r.number(f"{key}.inertia.{k}", inertia_raw.get(k, 0.0), "kg m^2", "nonnegative" if k[0] == k[1] else "finite")
+            k: r.number(
+                f"{key}.inertia.{k}", inertia_raw.get(k, 0.0), "kg m^2", "nonnegative" if k[0] == k[1] else "finite"
+            )
             for k in INERTIA_KEYS
         }
         tensor = sp.ImmutableMatrix(
@@ -268,7 +277,7 @@ def _check_inertia(r: _Reader, key: str, tensor: sp.ImmutableMatrix, triangle: b
         raise r.fail(
             f"{key}.inertia",
             f"violates the triangle inequality (principal moments {a:.6g}, {b:.6g}, {c:.6g}: the largest must not "
-            "exceed the sum of the other two); set inertia_check = \"psd\" at the top to accept such a model",
+            'exceed the sum of the other two); set inertia_check = "psd" at the top to accept such a model',
         )
 
 

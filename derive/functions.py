@@ -109,7 +109,7 @@ def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> d
     ne = newton_euler
     ne.clear_caches()
     n = arm.n
-    poses = ne.recursion(arm).base_T
+    poses = ne.recursion(arm).base_t
     jac = ne.end_effector_jacobian(arm)
     out = {
         "pose": _Derived(_flat(poses[-1]), ne.recursion),
@@ -151,46 +151,114 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
     program = tuple(newton_euler.recursion(arm).program.assignments) if recursive else ()
     how = "Newton-Euler" if recursive else "Euler-Lagrange equations"
 
-    def spec(name: str, summary: str, inputs: tuple[Argument, ...], out: str, doc: str, shape: tuple[int, ...]) -> FunctionSpec:
+    def spec(
+        name: str, summary: str, inputs: tuple[Argument, ...], out: str, doc: str, shape: tuple[int, ...]
+    ) -> FunctionSpec:
         d = src[name]
         return FunctionSpec(name, summary, _doc_of(d.source), inputs, out, doc, shape, d.exprs, program=program)
 
     specs = [
-        spec("pose", "Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).",
-             (q, params), "base_T_ee", "homogeneous transform", (4, 4)),
-        spec("link_poses", "Pose of every link frame i in the base frame, T_0^i, stacked over i.",
-             (q, params), "base_T_links", "homogeneous transforms", (n, 4, 4)),
-        spec("fk", f"End-effector position ({', '.join(axes)}) in the base frame, m.",
-             (q, params), "p", "position, m", (k,)),
+        spec(
+            "pose",
+            "Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).",
+            (q, params),
+            "base_T_ee",
+            "homogeneous transform",
+            (4, 4),
+        ),
+        spec(
+            "link_poses",
+            "Pose of every link frame i in the base frame, T_0^i, stacked over i.",
+            (q, params),
+            "base_T_links",
+            "homogeneous transforms",
+            (n, 4, 4),
+        ),
+        spec(
+            "fk",
+            f"End-effector position ({', '.join(axes)}) in the base frame, m.",
+            (q, params),
+            "p",
+            "position, m",
+            (k,),
+        ),
     ]
     if arm.planar:
         specs.append(
-            spec("end_effector_angle",
-                 "Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.",
-                 (q, params), "phi", "angle, rad", ())
+            spec(
+                "end_effector_angle",
+                "Orientation of the end-effector frame about z, phi = sum of the joint angles (not wrapped), rad.",
+                (q, params),
+                "phi",
+                "angle, rad",
+                (),
+            )
         )
     specs += [
-        spec("jacobian", "End-effector Jacobian: linear velocity = J(q) dq"
-             + (" (x, y rows)." if arm.planar else "; rows vx, vy, vz, wx, wy, wz."),
-             (q, params), "J", "Jacobian, m/rad", (len(jac_rows), n)),
-        spec("com_positions", f"Centre of mass of every link in the base frame, ({', '.join(axes)}), m.",
-             (q, params), "p_com", "positions, m, one row per link", (n, k)),
-        spec("com_velocities", f"Velocity of every link's centre of mass, ({', '.join(axes)}), m/s.",
-             (q, dq, params), "v_com", "velocities, m/s, one row per link", (n, k)),
-        spec("mass_matrix", "Joint-space mass matrix M(q), kg m^2.",
-             (q, params), "M", "symmetric positive definite matrix", (n, n)),
-        spec("coriolis", "Coriolis matrix C(q, dq) from the Christoffel symbols: tau = M ddq + C dq + G.",
-             (q, dq, params), "C", "matrix, kg m^2/s", (n, n)),
+        spec(
+            "jacobian",
+            "End-effector Jacobian: linear velocity = J(q) dq"
+            + (" (x, y rows)." if arm.planar else "; rows vx, vy, vz, wx, wy, wz."),
+            (q, params),
+            "J",
+            "Jacobian, m/rad",
+            (len(jac_rows), n),
+        ),
+        spec(
+            "com_positions",
+            f"Centre of mass of every link in the base frame, ({', '.join(axes)}), m.",
+            (q, params),
+            "p_com",
+            "positions, m, one row per link",
+            (n, k),
+        ),
+        spec(
+            "com_velocities",
+            f"Velocity of every link's centre of mass, ({', '.join(axes)}), m/s.",
+            (q, dq, params),
+            "v_com",
+            "velocities, m/s, one row per link",
+            (n, k),
+        ),
+        spec(
+            "mass_matrix",
+            "Joint-space mass matrix M(q), kg m^2.",
+            (q, params),
+            "M",
+            "symmetric positive definite matrix",
+            (n, n),
+        ),
+        spec(
+            "coriolis",
+            "Coriolis matrix C(q, dq) from the Christoffel symbols: tau = M ddq + C dq + G.",
+            (q, dq, params),
+            "C",
+            "matrix, kg m^2/s",
+            (n, n),
+        ),
         spec("gravity", "Gravity torques G(q) = dV/dq, N m.", (q, params), "G", "torques, N m", (n,)),
-        spec("inverse_dynamics", f"Joint torques from the {how}, N m.",
-             (q, dq, ddq, params), "tau", "torques, N m", (n,)),
-        spec("forward_dynamics", "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2.",
-             (q, dq, tau, params), "ddq", "accelerations, rad/s^2", (n,)),
+        spec(
+            "inverse_dynamics", f"Joint torques from the {how}, N m.", (q, dq, ddq, params), "tau", "torques, N m", (n,)
+        ),
+        spec(
+            "forward_dynamics",
+            "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2.",
+            (q, dq, tau, params),
+            "ddq",
+            "accelerations, rad/s^2",
+            (n,),
+        ),
         spec("kinetic_energy", "Total kinetic energy K = sum K_i, J.", (q, dq, params), "K", "energy, J", ()),
-        spec("potential_energy",
-             "Total potential energy V = sum m_i g y_ci (zero at y = 0), J." if arm.planar
-             else "Total potential energy V = -sum m_i g . p_ci (zero at the base origin), J.",
-             (q, params), "V", "energy, J", ()),
+        spec(
+            "potential_energy",
+            "Total potential energy V = sum m_i g y_ci (zero at y = 0), J."
+            if arm.planar
+            else "Total potential energy V = -sum m_i g . p_ci (zero at the base origin), J.",
+            (q, params),
+            "V",
+            "energy, J",
+            (),
+        ),
     ]
     if arm.closed_form_ik:
         target = Argument("p", ik.ik_target_symbols(), "end-effector target (x, y) in the base frame, m")
@@ -220,7 +288,7 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
                     guard="reach_margin",
                 )
             )
-    for spec in specs:
-        if len(spec.exprs) != spec.size:
-            raise AssertionError(f"{spec.name}: {len(spec.exprs)} expressions for shape {spec.shape}")
+    for made in specs:
+        if len(made.exprs) != made.size:
+            raise AssertionError(f"{made.name}: {len(made.exprs)} expressions for shape {made.shape}")
     return tuple(specs)

@@ -266,7 +266,6 @@ def planar_3r() -> ArmModel:
     return planar_nr(3, "threer", "planar 3-R arm", defaults)
 
 
-
 LIBRARY = Path(__file__).parent / "library"
 """The shipped robot description files (TOML)."""
 

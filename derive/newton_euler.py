@@ -39,7 +39,7 @@ class Recursion:
     program: Program
     rotations: list[sp.Matrix]  # R_{i-1}^{i}, 3x3
     offsets: list[sp.Matrix]  # origin of frame i in frame i-1 coordinates (modified) or in frame i (standard)
-    base_T: list[sp.Matrix]  # T_0^i, 4x4
+    base_t: list[sp.Matrix]  # T_0^i, 4x4
     known: dict[sp.Expr, sp.Expr]  # sin/cos of the joint angles -> their temporaries
 
 
@@ -83,7 +83,7 @@ def recursion(arm: ArmModel) -> Recursion:
 
 def _joint_axes(arm: ArmModel, rec: Recursion) -> list[tuple[sp.Matrix, sp.Matrix]]:
     """``(axis, point on it)`` of each joint in the base frame."""
-    frames = [sp.eye(4), *rec.base_T] if arm.convention == "standard" else rec.base_T
+    frames = [sp.eye(4), *rec.base_t] if arm.convention == "standard" else rec.base_t
     return [(f[:3, 2], f[:3, 3]) for f in frames[: arm.n]]
 
 
@@ -105,16 +105,14 @@ def point_jacobian(arm: ArmModel, point: sp.Matrix, link: int) -> sp.Matrix:
 @cache
 def end_effector_jacobian(arm: ArmModel) -> sp.Matrix:
     """Geometric Jacobian of the frame-n origin, base frame, shape (6, n): rows vx, vy, vz, wx, wy, wz."""
-    return point_jacobian(arm, recursion(arm).base_T[-1][:3, 3], arm.n)
+    return point_jacobian(arm, recursion(arm).base_t[-1][:3, 3], arm.n)
 
 
 @cache
 def com_positions(arm: ArmModel) -> tuple[sp.Matrix, ...]:
     """Each link's centre of mass in the base frame, each shape (3, 1), m."""
     rec = recursion(arm)
-    return tuple(
-        rec.program.vector(t[:3, :3] * link.com + t[:3, 3]) for t, link in zip(rec.base_T, arm.links)
-    )
+    return tuple(rec.program.vector(t[:3, :3] * link.com + t[:3, 3]) for t, link in zip(rec.base_t, arm.links))
 
 
 @cache
@@ -122,9 +120,7 @@ def com_velocities(arm: ArmModel) -> tuple[sp.Matrix, ...]:
     """Each link's centre-of-mass velocity in the base frame, each shape (3, 1), m/s."""
     prog = recursion(arm).program
     dq = sp.Matrix(arm.dq)
-    return tuple(
-        prog.vector(point_jacobian(arm, p, i)[:3, :] * dq) for i, p in enumerate(com_positions(arm), start=1)
-    )
+    return tuple(prog.vector(point_jacobian(arm, p, i)[:3, :] * dq) for i, p in enumerate(com_positions(arm), start=1))
 
 
 def _link_velocities(arm: ArmModel) -> list[sp.Matrix]:

@@ -58,7 +58,9 @@ class Program:
         """The expression assigned to the temporary ``sym`` (``None`` for an input)."""
         return self._defs.get(sym)
 
-    def derivative(self, outputs: Sequence[sp.Expr], variable: sp.Symbol, known: dict[sp.Expr, sp.Expr]) -> list[sp.Expr]:
+    def derivative(
+        self, outputs: Sequence[sp.Expr], variable: sp.Symbol, known: dict[sp.Expr, sp.Expr]
+    ) -> list[sp.Expr]:
         """``d outputs / d variable``, adding the assignments it needs (forward mode).
 
         ``known`` maps functions of the variable to the atoms that already hold them (``cos(q1) -> t3``), so

@@ -79,8 +79,12 @@ def test_identities(any_arm):
     scale = np.abs(tau).max()
     assert_allclose(m, np.swapaxes(m, -1, -2), atol=0)
     assert np.linalg.eigvalsh(m).min() > 0
-    assert_allclose(np.einsum("...ij,...j->...i", m, ddq) + np.einsum("...ij,...j->...i", c, dq) + g, tau,
-                    rtol=1e-11, atol=1e-11 * scale)
+    assert_allclose(
+        np.einsum("...ij,...j->...i", m, ddq) + np.einsum("...ij,...j->...i", c, dq) + g,
+        tau,
+        rtol=1e-11,
+        atol=1e-11 * scale,
+    )
     assert_allclose(arm.forward_dynamics(q, dq, tau), ddq, rtol=1e-8, atol=1e-8 * np.abs(ddq).max())
     assert_allclose(arm.kinetic_energy(q, dq), 0.5 * np.einsum("...i,...ij,...j->...", dq, m, dq), rtol=1e-11)
     h = 1e-6
@@ -148,14 +152,32 @@ SYMBOLIC_SPATIAL = {
     "convention": "standard",
     "gravity": [0.0, 0.0, {"symbol": "g", "value": -9.81}],
     "joint": [
-        {"a": 0.0, "alpha": {"deg": 90}, "d": {"symbol": "d1", "value": 0.5}, "mass": {"symbol": "m1", "value": 2.0},
-         "com": [0.0, {"symbol": "cy1", "value": 0.1}, 0.0], "inertia": {"yy": {"symbol": "iyy1", "value": 0.2}}},
-        {"a": {"symbol": "a2", "value": 0.4}, "mass": {"symbol": "m2", "value": 3.0},
-         "com": [{"symbol": "cx2", "value": -0.2}, 0.0, {"symbol": "cz2", "value": 0.05}],
-         "inertia": {"xx": {"symbol": "ixx2", "value": 0.01}, "zz": {"symbol": "izz2", "value": 0.05},
-                     "xz": {"symbol": "ixz2", "value": 0.001}}},
-        {"type": "prismatic", "alpha": {"deg": -90}, "theta": {"deg": 90}, "mass": {"symbol": "m3", "value": 1.0},
-         "com": [0.0, 0.0, {"symbol": "cz3", "value": -0.1}], "inertia": {"xx": {"symbol": "ixx3", "value": 0.02}}},
+        {
+            "a": 0.0,
+            "alpha": {"deg": 90},
+            "d": {"symbol": "d1", "value": 0.5},
+            "mass": {"symbol": "m1", "value": 2.0},
+            "com": [0.0, {"symbol": "cy1", "value": 0.1}, 0.0],
+            "inertia": {"yy": {"symbol": "iyy1", "value": 0.2}},
+        },
+        {
+            "a": {"symbol": "a2", "value": 0.4},
+            "mass": {"symbol": "m2", "value": 3.0},
+            "com": [{"symbol": "cx2", "value": -0.2}, 0.0, {"symbol": "cz2", "value": 0.05}],
+            "inertia": {
+                "xx": {"symbol": "ixx2", "value": 0.01},
+                "zz": {"symbol": "izz2", "value": 0.05},
+                "xz": {"symbol": "ixz2", "value": 0.001},
+            },
+        },
+        {
+            "type": "prismatic",
+            "alpha": {"deg": -90},
+            "theta": {"deg": 90},
+            "mass": {"symbol": "m3", "value": 1.0},
+            "com": [0.0, 0.0, {"symbol": "cz3", "value": -0.1}],
+            "inertia": {"xx": {"symbol": "ixx3", "value": 0.02}},
+        },
     ],
 }
 
@@ -182,8 +204,12 @@ def test_newton_euler_equals_euler_lagrange_symbolically(arm):
 
 def test_newton_euler_equals_euler_lagrange_on_a_planar_4r_numerically():
     """Four joints: the expanded Lagrangian is checked at random points (exact expansion would take minutes)."""
-    arm = planar_nr(4, "fourr", "planar 4-R", {**{f"{k}{i}": 1.0 + 0.1 * i for k in ("l", "m", "lc", "I")
-                                                  for i in range(1, 5)}, "g": 9.81})
+    arm = planar_nr(
+        4,
+        "fourr",
+        "planar 4-R",
+        {**{f"{k}{i}": 1.0 + 0.1 * i for k in ("l", "m", "lc", "I") for i in range(1, 5)}, "g": 9.81},
+    )
     ne_arm = replace(arm, method="newton_euler")
     ne = _inline(newton_euler.recursion(ne_arm).program.assignments, newton_euler.inverse_dynamics(ne_arm))
     el = dynamics.euler_lagrange_torques(arm)
@@ -279,7 +305,10 @@ def test_models_that_cannot_move_are_refused(tmp_path, capsys):
         (('symbol = "m2"', 'symbol = "q1"'), "symbol 'q1' is not allowed"),
         (('symbol = "m2"', 'symbol = "__import__"'), "symbol '__import__' is not allowed"),
         (("xx = 0.02, yy = 0.02, zz = 0.01", "xx = 0.02, yy = 0.02, zz = 0.05"), "triangle inequality"),
-        (("xx = 0.02, yy = 0.02, zz = 0.01", "xx = 0.02, yy = 0.02, zz = 0.01, xy = 0.5"), "not positive semi-definite"),
+        (
+            ("xx = 0.02, yy = 0.02, zz = 0.01", "xx = 0.02, yy = 0.02, zz = 0.01, xy = 0.5"),
+            "not positive semi-definite",
+        ),
         (("limits = [0.0, 0.4]", "limits = [0.4, 0.0]"), "lower 0.4 must be below upper 0.0"),
         (('type = "prismatic"', 'type = "spherical"'), "joint[3].type: 'spherical'; allowed"),
         (("alpha = { deg = 90 }", "alpha = { deg = 90, value = 1 }"), "give value (SI) or deg, not both"),

@@ -13,7 +13,6 @@ from reference import newton_euler_planar
 from derive import codegen
 from derive.model import planar_3r, shipped_models
 
-
 GENERATED = codegen.REPO / "generated"
 
 

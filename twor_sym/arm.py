@@ -52,6 +52,10 @@ class SerialArm:
         Values of the arm's named parameters (``model.param_names``), SI units; the others keep their defaults.
     """
 
+    _model: GeneratedModel
+    _values: dict[str, float]
+    _params: np.ndarray
+
     def __init__(self, model: GeneratedModel, **params: Any) -> None:
         unknown = sorted(set(params) - set(model.param_names))
         if unknown:
@@ -118,7 +122,7 @@ class SerialArm:
 
     @property
     def joint_types(self) -> tuple[str, ...]:
-        """"revolute" or "prismatic" for each joint."""
+        """The kind of each joint: "revolute" or "prismatic"."""
         return self._model.joint_types
 
     @property
@@ -203,7 +207,10 @@ class SerialArm:
         return self._call("end_effector_angle", q)
 
     def jacobian(self, q: Any) -> np.ndarray:
-        """Geometric Jacobian of the frame-n origin, base frame: (..., 6, n) rows vx vy vz wx wy wz; planar (..., 2, n)."""
+        """Geometric Jacobian of the frame-n origin in the base frame, (..., 6, n): rows vx vy vz wx wy wz.
+
+        Planar arms: (..., 2, n), the rows vx, vy.
+        """
         return self._call("jacobian", q)
 
     def com_positions(self, q: Any) -> np.ndarray:
@@ -244,7 +251,11 @@ class SerialArm:
 
     def unchecked_forward_dynamics(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
         """``f(q, dq, tau) -> ddq`` for inputs already validated (finite float64, one shape): for integrators."""
-        compiled, numpy_forward, params = self._model.fast.forward_dynamics, self._model.numpy.forward_dynamics, self._params
+        compiled, numpy_forward, params = (
+            self._model.fast.forward_dynamics,
+            self._model.numpy.forward_dynamics,
+            self._params,
+        )
 
         def forward(q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
             out = compiled(np.ascontiguousarray(q), np.ascontiguousarray(dq), np.ascontiguousarray(tau), params)
@@ -275,7 +286,8 @@ class SerialArm:
         raw = np.asarray(target, dtype=np.float64) if not isinstance(target, str) else None
         if raw is None or raw.shape not in ((k,), (4, 4)) or (raw.shape == (4, 4) and k == 2):
             raise InputShapeError(
-                f"target must be a position of shape ({k},)" + ("" if k == 2 else " or a pose of shape (4, 4)")
+                f"target must be a position of shape ({k},)"
+                + ("" if k == 2 else " or a pose of shape (4, 4)")
                 + f", got {getattr(raw, 'shape', type(target).__name__)}"
             )
         goal = as_array("target", raw, raw.shape[-1])
@@ -359,7 +371,7 @@ def _source_of(model: GeneratedModel) -> tuple[str, str]:
     return ("directory", str(directory)) if directory is not None else ("shipped", model.name)
 
 
-def _restore(cls: type, source: tuple[str, str], values: dict[str, float]) -> SerialArm:
+def _restore(cls: type[SerialArm], source: tuple[str, str], values: dict[str, float]) -> SerialArm:
     """Unpickle an arm: the same class, model and parameters."""
     kind, where = source
     model = GeneratedModel.from_directory(Path(where)) if kind == "directory" else GeneratedModel.shipped(where)

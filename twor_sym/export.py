@@ -139,7 +139,9 @@ def export_urdf(arm: SerialArm) -> str:
     c = chain(arm)
     robot = ET.Element("robot", name=arm.name)
     robot.append(ET.Comment(f" {arm.model.title}, exported by twor-sym. "))
-    robot.append(ET.Comment(f" Gravity is not part of URDF: set it to ({_vec(c['gravity'])}) m/s^2 in the base frame. "))
+    robot.append(
+        ET.Comment(f" Gravity is not part of URDF: set it to ({_vec(c['gravity'])}) m/s^2 in the base frame. ")
+    )
     robot.append(ET.Comment(_parameters_comment(arm)))
     ET.SubElement(robot, "link", name="base_link")
     parent = "base_link"
@@ -158,7 +160,13 @@ def export_urdf(arm: SerialArm) -> str:
         ET.SubElement(inertial, "mass", value=_f(c["masses"][i]))
         m = c["inertias"][i]
         ET.SubElement(
-            inertial, "inertia", ixx=_f(m[0, 0]), ixy=_f(m[0, 1]), ixz=_f(m[0, 2]), iyy=_f(m[1, 1]), iyz=_f(m[1, 2]),
+            inertial,
+            "inertia",
+            ixx=_f(m[0, 0]),
+            ixy=_f(m[0, 1]),
+            ixz=_f(m[0, 2]),
+            iyy=_f(m[1, 1]),
+            iyz=_f(m[1, 2]),
             izz=_f(m[2, 2]),
         )
         parent = f"link{i + 1}"
@@ -199,12 +207,23 @@ def export_mjcf(arm: SerialArm, timestep: float = 0.001, integrator: str = "RK4"
     ET.SubElement(parent, "geom", name="base", type="cylinder", size="0.05 0.025", rgba="0.3 0.3 0.3 1")
     for i in range(arm.n):
         place = c["placements"][i]
-        body = ET.SubElement(parent, "body", name=f"link{i + 1}", pos=_vec(place[:3, 3]), quat=_vec(_quat(place[:3, :3])))
-        ET.SubElement(body, "joint", name=f"joint{i + 1}", type="hinge" if arm.joint_types[i] == "revolute" else "slide",
-                      axis="0 0 1", pos="0 0 0")
+        body = ET.SubElement(
+            parent, "body", name=f"link{i + 1}", pos=_vec(place[:3, 3]), quat=_vec(_quat(place[:3, :3]))
+        )
+        ET.SubElement(
+            body,
+            "joint",
+            name=f"joint{i + 1}",
+            type="hinge" if arm.joint_types[i] == "revolute" else "slide",
+            axis="0 0 1",
+            pos="0 0 0",
+        )
         m = _mjcf_inertia(arm, i, c["inertias"][i])
         ET.SubElement(
-            body, "inertial", pos=_vec(c["coms"][i]), mass=_f(max(c["masses"][i], MJCF_MIN_INERTIA)),
+            body,
+            "inertial",
+            pos=_vec(c["coms"][i]),
+            mass=_f(max(c["masses"][i], MJCF_MIN_INERTIA)),
             fullinertia=_vec([m[0, 0], m[1, 1], m[2, 2], m[0, 1], m[0, 2], m[1, 2]]),
         )
         tip = c["placements"][i + 1][:3, 3] if i + 1 < arm.n else c["tool"][:3, 3]

@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from twor_sym._io import write_atomic
-from twor_sym.twor import TwoR
 from twor_sym.trajectory import JointPolynomials, paper_trajectory, quintic_rest_to_rest
+from twor_sym.twor import TwoR
 
 POSTURES = ("elbow_up", "elbow_down")
 HOME = (2.0, 0.0)
@@ -604,12 +604,12 @@ def _study(
 
 def run_paper_study(args: argparse.Namespace) -> dict[str, Any]:
     """Run the study and write every output into ``args.out``; returns the summary."""
-    from twor_sym.cli import _arm
+    from twor_sym.cli import _paper_arm
 
     if not np.isfinite(args.step) or not 0 < args.step <= 0.05:
         raise ValueError(f"--step {args.step} must be in (0, 0.05] s")
     out = Path(args.out)
-    arm = _arm(args)
+    arm = _paper_arm(args)
     files: dict[str, bytes] = {}
     lines: list[str] = ["# twor-sym: elbow up against elbow down", ""]
     custom = args.trajectory is not None or args.target is not None

@@ -63,9 +63,18 @@ class TwoR(SerialArm):
     ) -> None:
         super().__init__(
             _model(),
-            l1=l1, l2=l2, m1=m1, m2=m2, lc1=l1 if lc1 is None else lc1, lc2=l2 if lc2 is None else lc2, I1=I1, I2=I2,
+            l1=l1,
+            l2=l2,
+            m1=m1,
+            m2=m2,
+            lc1=l1 if lc1 is None else lc1,
+            lc2=l2 if lc2 is None else lc2,
+            I1=I1,
+            I2=I2,
             g=g,
         )
+
+    _ik_kernels: dict[str, Any]
 
     def _setup(self, model: GeneratedModel, values: dict[str, float]) -> None:
         super()._setup(model, values)

@@ -102,14 +102,32 @@ def pinocchio_checks(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[
     ours_c = arm.coriolis(q, dq)
     what = f"{samples} random states, seed {seed}"
     return [
-        Check("inverse dynamics (rnea)", "Pinocchio", _relative(arm.inverse_dynamics(q, dq, ddq), rnea), PINOCCHIO_TOL, what),
+        Check(
+            "inverse dynamics (rnea)",
+            "Pinocchio",
+            _relative(arm.inverse_dynamics(q, dq, ddq), rnea),
+            PINOCCHIO_TOL,
+            what,
+        ),
         Check("mass matrix (crba)", "Pinocchio", _relative(arm.mass_matrix(q), crba), PINOCCHIO_TOL, what),
-        Check("forward dynamics (aba)", "Pinocchio", _relative(arm.forward_dynamics(q, dq, tau), aba), PINOCCHIO_TOL, what),
+        Check(
+            "forward dynamics (aba)", "Pinocchio", _relative(arm.forward_dynamics(q, dq, tau), aba), PINOCCHIO_TOL, what
+        ),
         Check("gravity (computeGeneralizedGravity)", "Pinocchio", _relative(arm.gravity(q), grav), PINOCCHIO_TOL, what),
-        Check("Coriolis C dq (computeCoriolisMatrix)", "Pinocchio", _relative(np.einsum("...ij,...j->...i", ours_c, dq), cdq),
-              PINOCCHIO_TOL, what),
-        Check("C + C^T = dM/dt (computeCoriolisMatrix)", "Pinocchio",
-              _relative(ours_c + np.swapaxes(ours_c, -1, -2), csym), PINOCCHIO_TOL, what),
+        Check(
+            "Coriolis C dq (computeCoriolisMatrix)",
+            "Pinocchio",
+            _relative(np.einsum("...ij,...j->...i", ours_c, dq), cdq),
+            PINOCCHIO_TOL,
+            what,
+        ),
+        Check(
+            "C + C^T = dM/dt (computeCoriolisMatrix)",
+            "Pinocchio",
+            _relative(ours_c + np.swapaxes(ours_c, -1, -2), csym),
+            PINOCCHIO_TOL,
+            what,
+        ),
         Check("end-effector pose", "Pinocchio", _relative(arm.pose(q), pose), PINOCCHIO_TOL, what),
         Check("end-effector Jacobian", "Pinocchio", _relative(arm.jacobian(q), jac), PINOCCHIO_TOL, what),
     ]
@@ -162,7 +180,13 @@ def mujoco_checks(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[Che
             what,
         ),
         Check("mass matrix (mj_fullM)", "MuJoCo", _relative(arm.mass_matrix(q), mass), MUJOCO_TOL, what),
-        Check("body positions (centres of mass, tool)", "MuJoCo", _relative(positions_ours, positions_mj), MUJOCO_TOL, what),
+        Check(
+            "body positions (centres of mass, tool)",
+            "MuJoCo",
+            _relative(positions_ours, positions_mj),
+            MUJOCO_TOL,
+            what,
+        ),
     ]
 
 
