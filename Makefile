@@ -56,7 +56,6 @@ verify: $(EXT) ## Check the model against Pinocchio and MuJoCo and print the tab
 	$(VENV)/bin/twor-sym verify
 
 bench: $(EXT) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
-	$(PY) -m pip install --quiet roboticstoolbox-python || echo "Robotics Toolbox does not install here; benchmarking without it"
 	$(PY) -m benchmarks.run
 
 wheel: $(STAMP) ## Build the wheel into dist/.
