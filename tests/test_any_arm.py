@@ -56,6 +56,17 @@ def test_pinocchio_from_the_exported_urdf_agrees(name):
         assert check.passed, check
 
 
+def test_pinocchio_agrees_at_random_parameters():
+    rng = np.random.default_rng(13)
+    for _ in range(3):
+        lengths, masses = rng.uniform(0.3, 1.5, 3), rng.uniform(0.5, 10, 3)
+        params = {f"l{i + 1}": v for i, v in enumerate(lengths)} | {f"m{i + 1}": v for i, v in enumerate(masses)}
+        params |= {f"lc{i + 1}": v * rng.uniform(-0.2, 1.0) for i, v in enumerate(lengths)}
+        params |= {f"I{i + 1}": rng.uniform(0.0, 1.0) for i in range(3)} | {"g": rng.uniform(0.0, 12.0)}
+        for check in verify.pinocchio_checks(models.threer(**params), samples=20, seed=14):
+            assert check.passed, check
+
+
 @pytest.mark.parametrize("name", ("threer", "panda"))
 def test_mujoco_from_the_exported_mjcf_agrees(name):
     arm = models.by_name(name)
@@ -267,6 +278,10 @@ def test_derive_command_end_to_end(tmp_path, capsys):
     assert main(["derive", str(description), "--out", str(out), "--no-compile"]) == 0
     again = {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")}
     assert again == texts
+    assert main(["derive", str(description), "--out", str(out), "--check"]) == 0
+    (out / "mine_numpy.py").write_text((out / "mine_numpy.py").read_text().replace("def fk(", "def fk_edited("))
+    assert main(["derive", str(description), "--out", str(out), "--check"]) == 1
+    assert "is stale" in capsys.readouterr().err
     import pickle
 
     restored = pickle.loads(pickle.dumps(arm))
@@ -342,6 +357,6 @@ def test_shipped_descriptions_match_the_toolbox_tables():
     """The PUMA 560 file holds Corke's table (the Robotics Toolbox's Puma560): spot values, SI units."""
     arm = load_description(Path(__file__).resolve().parent.parent / "derive" / "library" / "puma560.toml")
     assert [float(r.a) for r in arm.dh] == [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0]
-    assert [float(r.d) for r in arm.dh] == [0.672, 0.0, 0.15005, 0.4318, 0.0, 0.0]
+    assert [float(r.d) for r in arm.dh] == [0.67183, 0.0, 0.15005, 0.4318, 0.0, 0.0]
     assert [r.alpha for r in arm.dh] == [sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, -sp.pi / 2, 0]
     assert [float(link.mass) for link in arm.links] == [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]

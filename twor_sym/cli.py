@@ -91,6 +91,19 @@ def _cmd_derive(args: argparse.Namespace) -> int:
 
     arm = load_description(args.description)
     files = render_model(arm)
+    if args.check:
+        from derive.codegen import compare_or_update_directory
+
+        diff = compare_or_update_directory(files, args.out, update=False)
+        if diff:
+            sys.stdout.write(diff)
+            print(
+                f"twor-sym derive: {args.out} is stale: run twor-sym derive {args.description} --out {args.out}",
+                file=sys.stderr,
+            )
+            return 1
+        print(f"{args.out} is up to date with {args.description}", file=sys.stderr)
+        return 0
     built: list[str] = []
 
     def compile_into(directory: Path) -> None:
@@ -126,6 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
     derive.add_argument("description", type=Path, help="the robot description file (TOML; see the README)")
     derive.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
     derive.add_argument("--no-compile", action="store_true", help="do not compile the generated C")
+    derive.add_argument("--check", action="store_true", help="compare DIR with a fresh derivation; exit 1 if stale")
     derive.set_defaults(func=_cmd_derive)
 
     paper = sub.add_parser("paper", help="reproduce the paper's elbow-up/elbow-down study and write a report")
