@@ -8,8 +8,6 @@ header, and the LaTeX export. ``write_tree`` writes such a set into a directory 
 from __future__ import annotations
 
 import difflib
-import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -25,6 +23,7 @@ from derive.functions import FunctionSpec, function_specs
 from derive.model import ArmModel
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
 from derive.program import prune
+from twor_sym._io import write_directory
 
 TEMPLATES = Path(__file__).parent / "templates"
 REPO = Path(__file__).resolve().parent.parent
@@ -279,36 +278,17 @@ def _materialise(files: Mapping[str, str], directory: Path) -> None:
 
 
 def write_tree(files: Mapping[str, str], dest: Path, finish: Callable[[Path], None] | None = None) -> None:
-    """Replace ``dest`` by exactly ``files``, whole or not at all.
+    """Replace ``dest`` by exactly ``files``, formatted, whole or not at all (``twor_sym._io.write_directory``).
 
-    The files are written and formatted in a temporary sibling directory (where ``finish``, if given, may add
-    more, such as a compiled extension), which then takes the place of ``dest``: the old ``dest`` is first
-    renamed aside, and restored if the second rename fails, so an interruption at any point leaves either the
-    old tree or the new one at ``dest``, never a mix (between the two renames ``dest`` is briefly absent).
+    ``finish``, if given, runs on the new tree before it takes the place of ``dest`` (to compile an extension).
     """
-    dest = dest.resolve()
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}-new-", dir=dest.parent))
-    old: Path | None = None
-    try:
-        _materialise(files, tmp)
+
+    def format_then_finish(directory: Path) -> None:
+        format_python(directory)
         if finish is not None:
-            finish(tmp)
-        tmp.chmod(0o755)
-        if dest.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{dest.name}-old-", dir=dest.parent))
-            os.rename(dest, old / dest.name)
-        try:
-            os.rename(tmp, dest)
-        except BaseException:
-            if old is not None and not dest.exists():
-                os.rename(old / dest.name, dest)
-            raise
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
-        if old is not None:
-            shutil.rmtree(old)
+            finish(directory)
+
+    write_directory({k: v.encode("utf-8") for k, v in files.items()}, dest, format_then_finish)
 
 
 def diff_trees(expected: Path, actual: Path) -> str:

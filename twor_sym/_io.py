@@ -1,9 +1,11 @@
-"""File output: every file is written whole or not at all."""
+"""File output: every file, and every output directory, is written whole or not at all."""
 
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 
@@ -20,3 +22,43 @@ def write_atomic(path: Path, data: bytes) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_directory(files: Mapping[str, bytes], dest: Path, finish: Callable[[Path], None] | None = None) -> None:
+    """Replace the directory ``dest`` by exactly ``files`` (relative path -> bytes), whole or not at all.
+
+    The files are written in a temporary sibling directory (where ``finish``, if given, may add or change
+    files), which then takes the place of ``dest``: the old tree is renamed aside first and restored if the
+    second rename fails, so an interruption leaves the old tree or the new one, never a mix of two runs and no
+    stale file of an earlier run. A ``dest`` that exists and is not a directory is refused before anything is
+    written.
+    """
+    dest = Path(dest)
+    if dest.exists() and not dest.is_dir():
+        raise NotADirectoryError(f"{dest} exists and is not a directory; give a directory to write into")
+    dest = dest.resolve()
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}-new-", dir=dest.parent))
+    old: Path | None = None
+    try:
+        for rel, data in sorted(files.items()):
+            path = tmp / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+        if finish is not None:
+            finish(tmp)
+        tmp.chmod(0o755)
+        if dest.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{dest.name}-old-", dir=dest.parent))
+            os.rename(dest, old / dest.name)
+        try:
+            os.rename(tmp, dest)
+        except BaseException:
+            if old is not None and not dest.exists():
+                os.rename(old / dest.name, dest)
+            raise
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        if old is not None:
+            shutil.rmtree(old)

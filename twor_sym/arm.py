@@ -345,8 +345,8 @@ class SerialArm:
 
     # ----------------------------------------------------------------- simulation
     def simulate(self, *args: Any, **kwargs: Any) -> Any:
-        """Integrate the forward dynamics; see ``twor_sym.simulate.simulate`` for the arguments."""
-        from twor_sym.simulate import simulate
+        """Integrate the forward dynamics; see ``twor_sym.integrate.simulate`` for the arguments."""
+        from twor_sym.integrate import simulate
 
         return simulate(self, *args, **kwargs)
 

@@ -7,13 +7,17 @@ MJCF, ``verify`` checks an arm against Pinocchio and MuJoCo.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from twor_sym._io import write_atomic
 from twor_sym.arm import SerialArm
 from twor_sym.backends import PARAM_NAMES, GeneratedModel
 from twor_sym.models import SHIPPED, by_name, load
+from twor_sym.motion import JointPolynomials
 from twor_sym.twor import TwoR
 
 
@@ -119,10 +123,103 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_paper(args: argparse.Namespace) -> int:
-    from twor_sym.study import run_paper_study
+def _add_paper_options(parser: argparse.ArgumentParser) -> None:
+    """Options of ``twor-sym paper``."""
+    from twor_sym.paper.data import HOME
 
-    run_paper_study(args)
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (replaced whole)")
+    parser.add_argument(
+        "--step", type=float, default=1e-3, metavar="S", help="sampling step of the trajectories, s (default 0.001)"
+    )
+    parser.add_argument(
+        "--trajectory",
+        type=Path,
+        metavar="FILE",
+        help="run the study on your own joint polynomials: a JSON file "
+        '{"duration": 1.0, "elbow_up": [[theta1 coeffs], [theta2 coeffs]], "elbow_down": ...}, '
+        "ascending powers of t, in rad (or deg with --deg)",
+    )
+    parser.add_argument("--deg", action="store_true", help="the --trajectory coefficients are in degrees")
+    parser.add_argument(
+        "--target",
+        nargs=2,
+        type=float,
+        metavar=("X", "Y"),
+        help="run the study on a quintic rest-to-rest move to this point (m) for each elbow",
+    )
+    parser.add_argument(
+        "--start",
+        nargs=2,
+        type=float,
+        metavar=("X", "Y"),
+        default=list(HOME),
+        help="start point of the --target move, m (default: the home position 2 0)",
+    )
+    parser.add_argument(
+        "--duration", type=float, default=1.0, metavar="S", help="duration of the --target move, s (default 1)"
+    )
+    parser.add_argument("--no-animation", action="store_true", help="skip the GIF animation")
+
+
+def _trajectory_file(path: Path, degrees: bool) -> dict[str, JointPolynomials]:
+    """The joint polynomials of a ``--trajectory`` JSON file, checked; errors name the file."""
+    from twor_sym.paper.data import POSTURES
+
+    try:
+        spec = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, RecursionError, json.JSONDecodeError) as exc:
+        raise ValueError(f"--trajectory {path}: cannot read a JSON trajectory file: {exc}") from None
+    if not isinstance(spec, dict) or not all(p in spec for p in POSTURES):
+        raise ValueError(f"--trajectory {path}: needs keys 'elbow_up' and 'elbow_down', each [[theta1], [theta2]]")
+    duration = spec.get("duration", 1.0)
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not 1e-3 <= duration <= 1e3:
+        raise ValueError(f"--trajectory {path}: duration {duration!r} must be a number of seconds from 0.001 to 1000")
+    make = JointPolynomials.from_degrees if degrees else JointPolynomials
+    out = {}
+    for p in POSTURES:
+        coeffs = spec[p]
+        if not (
+            isinstance(coeffs, list)
+            and len(coeffs) == 2
+            and all(isinstance(r, list) and 1 <= len(r) <= 20 for r in coeffs)
+            and all(isinstance(c, (int, float)) and not isinstance(c, bool) for r in coeffs for c in r)
+        ):
+            raise ValueError(
+                f"--trajectory {path}: '{p}' must be [[theta1 coefficients], [theta2 coefficients]], "
+                "1 to 20 numbers each"
+            )
+        width = max(len(r) for r in coeffs)
+        padded = np.array([list(r) + [0.0] * (width - len(r)) for r in coeffs], dtype=float)
+        if not np.isfinite(padded).all():
+            raise ValueError(f"--trajectory {path}: '{p}' holds a coefficient that is not finite")
+        out[p] = make(padded, float(duration), f"{path.name} {p}")
+    return out
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from twor_sym.paper import run_paper_study, write_paper_study
+    from twor_sym.paper.report import conclusion
+    from twor_sym.paper.study import target_trajectories
+
+    if args.trajectory is not None and args.target is not None:
+        raise ValueError("give --trajectory or --target, not both")
+    if args.deg and args.trajectory is None:
+        raise ValueError("--deg applies to the --trajectory coefficients only")
+    if not np.isfinite(args.step) or not 0 < args.step <= 0.05:
+        raise ValueError(f"--step {args.step} must be in (0, 0.05] s")
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"--out {args.out} exists and is not a directory")
+    arm = _paper_arm(args)
+    trajectories = None
+    if args.trajectory is not None:
+        trajectories = _trajectory_file(args.trajectory, args.deg)
+    elif args.target is not None:
+        if not np.isfinite(args.duration) or not 1e-3 <= args.duration <= 1e3:
+            raise ValueError(f"--duration {args.duration} must be from 0.001 to 1000 s")
+        trajectories = target_trajectories(arm, args.start, args.target, args.duration)
+    study = run_paper_study(arm, trajectories, args.step)
+    names = write_paper_study(study, args.out, animation=not args.no_animation)
+    print(f"wrote {len(names)} files to {args.out}/ (open report.html); {conclusion(study.main.comparison)}")
     return 0
 
 
@@ -143,9 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     derive.set_defaults(func=_cmd_derive)
 
     paper = sub.add_parser("paper", help="reproduce the paper's elbow-up/elbow-down study and write a report")
-    from twor_sym.study import add_paper_options
-
-    add_paper_options(paper)
+    _add_paper_options(paper)
     _add_arm_options(paper, other_models=False)
     paper.set_defaults(func=_cmd_paper)
 

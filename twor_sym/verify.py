@@ -17,8 +17,8 @@ import numpy as np
 
 from twor_sym.arm import SerialArm
 from twor_sym.export import chain, export_mjcf, export_urdf
-from twor_sym.simulate import simulate
-from twor_sym.trajectory import PAPER_TRAJECTORIES_DEG, paper_trajectory
+from twor_sym.integrate import simulate
+from twor_sym.motion import PAPER_TRAJECTORIES_DEG, paper_trajectory
 from twor_sym.twor import TwoR
 
 STUDY_NAMES = {"section_5_1": "Section 5.1 trajectory", "appendix": "Appendix trajectory"}

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from twor_sym.trajectory import JointPolynomials, paper_trajectory, quintic_rest_to_rest
+from twor_sym.motion import JointPolynomials, paper_trajectory, quintic_rest_to_rest
 
 
 @pytest.mark.parametrize("study", ["section_5_1", "appendix"])
