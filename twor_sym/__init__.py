@@ -52,8 +52,8 @@ if TYPE_CHECKING:
         UnreachableTargetError,
     )
     from twor_sym.export import export_mjcf, export_urdf
-    from twor_sym.models import load
     from twor_sym.integrate import Trajectory, simulate
+    from twor_sym.models import load
     from twor_sym.twor import ELBOWS, TwoR
 
 

@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from twor_sym.motion import paper_trajectory
 from twor_sym.paper.data import PAPER_SECTION_5_8, PAPER_TABLE_2, TABLE_2_COLUMNS, classify
 from twor_sym.paper.study import Comparison
-from twor_sym.motion import paper_trajectory
 from twor_sym.twor import TwoR
 
 

@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from twor_sym.motion import JointPolynomials, paper_trajectory
 from twor_sym.paper.comparison import StatedFigure, TableCell, section_5_8, table_2
 from twor_sym.paper.data import HOME, POSTURES, SOLIDWORKS_LINK, TARGET
 from twor_sym.paper.study import Comparison, PostureRun, compare_postures, target_trajectories
-from twor_sym.motion import JointPolynomials, paper_trajectory
 from twor_sym.twor import TwoR
 
 

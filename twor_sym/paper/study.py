@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from twor_sym.paper.data import POSTURES
 from twor_sym.motion import JointPolynomials, quintic_rest_to_rest
+from twor_sym.paper.data import POSTURES
 from twor_sym.twor import TwoR
 
 
