@@ -9,7 +9,7 @@ EXT    := $(VENV)/.extensions-stamp
 OUT    ?= paper-out
 
 .DEFAULT_GOAL := help
-.PHONY: help setup derive check-generated test lint paper verify bench wheel clean
+.PHONY: help setup tex derive check-generated test lint paper verify bench wheel clean
 
 ## ---- setup ---------------------------------------------------------------------------------------------
 
@@ -39,7 +39,19 @@ check-generated: $(STAMP) ## Fail with a diff if generated/ is stale.
 
 ## ---- checks --------------------------------------------------------------------------------------------
 
-test: $(EXT) ## Run the test suite.
+tex: ## Install pdflatex (TeX Live) with apt-get if it is missing and this runs as root; else say what skips.
+	@if ! command -v pdflatex >/dev/null 2>&1; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing TeX Live (texlive-latex-base, texlive-latex-recommended) for the LaTeX tests"; \
+	    DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+	      texlive-latex-base texlive-latex-recommended >/dev/null; \
+	  else \
+	    echo "pdflatex is missing (install TeX Live: texlive-latex-base texlive-latex-recommended); the LaTeX tests will skip"; \
+	  fi; \
+	fi
+
+test: $(EXT) tex ## Run the test suite (installs pdflatex first when it can).
 	$(PY) -m pytest
 
 lint: $(STAMP) ## Lint and type-check (ruff, mypy).

@@ -1,7 +1,7 @@
 """Build the optional compiled extensions from the C that ``make derive`` generated (``generated/``), one per model.
 
 The kernels (``generated/<model>.c``) are compiled with ``-O3 -ffast-math`` so that GCC vectorises their sine and
-cosine loops with glibc's libmvec; the Python glue (``generated/<model>_fast.c``) is compiled without it, so its
+cosine loops with glibc's libmvec; the Python glue (``generated/<model>_glue.c``) is compiled without it, so its
 finiteness checks stay, and ``-ffast-math`` is never passed to the linker (which would change the floating-point
 mode of the whole process). If the fast build fails, a plain build is tried; if that fails too, the package
 installs without the extension and runs on its NumPy path, saying so once when first used.
@@ -31,8 +31,8 @@ class BuildGenerated(build_ext):
         newest = max(Path(s).stat().st_mtime for s in ext.sources)
         if not self.force and target.exists() and target.stat().st_mtime >= newest:
             return  # up to date with its generated C
-        kernels = [s for s in ext.sources if not s.endswith("_fast.c")]
-        glue = [s for s in ext.sources if s.endswith("_fast.c")]
+        kernels = [s for s in ext.sources if not s.endswith("_glue.c")]
+        glue = [s for s in ext.sources if s.endswith("_glue.c")]
         include = [numpy.get_include(), "generated"]
         for flags, libraries in ((FAST, ["m", "mvec"]), (PLAIN, ["m"])):
             try:
@@ -51,11 +51,11 @@ class BuildGenerated(build_ext):
         print(f"twor-sym: {ext.name} not built; the package will use its NumPy path", file=sys.stderr)
 
 
-MODELS = sorted(p.name[: -len("_fast.c")] for p in Path("generated").glob("*_fast.c"))
+MODELS = sorted(p.name[: -len("_glue.c")] for p in Path("generated").glob("*_glue.c"))
 
 setup(
     ext_modules=[
-        Extension(f"twor_sym._fast_{m}", sources=[f"generated/{m}.c", f"generated/{m}_fast.c"]) for m in MODELS
+        Extension(f"twor_sym._fast_{m}", sources=[f"generated/{m}.c", f"generated/{m}_glue.c"]) for m in MODELS
     ],
     cmdclass={"build_ext": BuildGenerated},
 )

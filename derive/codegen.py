@@ -43,7 +43,14 @@ def environment() -> jinja2.Environment:
     )
     env.filters["tuple_repr"] = lambda items: repr(tuple(items))
     env.filters["pyrepr"] = repr
+    env.filters["tex"] = tex_text
     return env
+
+
+def tex_text(text: str) -> str:
+    """Plain text (a parameter's documentation) for a LaTeX document: special characters escaped, powers raised."""
+    special = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "#": r"\#", "_": r"\_", "{": r"\{", "}": r"\}"}
+    return "".join(special.get(ch, ch) for ch in text).replace("$", r"\$").replace("^2", r"$^2$")
 
 
 @dataclass(frozen=True)
@@ -237,7 +244,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         ),
         f"{arm.name}.h": render("functions.h.jinja", functions=c_functions, packed=c_packed),
         f"{arm.name}.c": render("functions.c.jinja", functions=c_functions, packed=c_packed),
-        f"{arm.name}_fast.c": render("fast_module.c.jinja", functions=c_functions),
+        f"{arm.name}_glue.c": render("glue.c.jinja", functions=c_functions),
     }
     if arm.method == "lagrange":
         latex = latex_context(arm)

@@ -84,6 +84,22 @@ def latex_context(arm: ArmModel) -> dict[str, Any]:
         "torques": [to_latex(arm, t, state) for t in torques],
         "ik": [],
     }
+    lag = dynamics.lagrangian(arm)
+    steps = []
+    for qi, dqi in zip(arm.q, arm.dq):
+        momentum = kinematics.simplify_trig(sp.diff(lag, dqi))
+        steps.append(
+            (
+                to_latex(arm, momentum, tuple(arm.dq)),
+                to_latex(arm, kinematics.simplify_trig(dynamics.time_derivative(momentum, arm)), state),
+                to_latex(arm, kinematics.simplify_trig(sp.diff(lag, qi)), state),
+            )
+        )
+    ctx["lagrange_steps"] = steps
+    ctx["values"] = [
+        (sp.latex(p, symbol_names=names), f"{value:g}", doc.rpartition(", ")[0], doc.rpartition(", ")[2])
+        for p, value, (_, doc) in zip(arm.params, (v for _, v in arm.defaults), arm.param_docs)
+    ]
     ctx["ik_intermediates"] = []
     if arm.closed_form_ik:
         ctx["ik_intermediates"] = [

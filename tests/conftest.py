@@ -1,3 +1,5 @@
+import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -10,6 +12,17 @@ if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))  # derive/ is used from the source tree, never installed
 
 from twor_sym import TwoR  # noqa: E402
+
+
+def require_tool(name: str, how: str) -> str:
+    """The path of the system tool ``name``; else skip saying ``how`` to get it (under CI=true, fail instead)."""
+    path = shutil.which(name)
+    if path is None:
+        message = f"{name} is not installed: {how}"
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(f"{message} (CI=true: a missing tool is a failure, not a skip)")
+        pytest.skip(message)
+    return path
 
 
 def random_parameters(rng: np.random.Generator) -> dict:

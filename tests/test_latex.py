@@ -6,26 +6,48 @@ import subprocess
 
 import pytest
 import sympy as sp
+from conftest import require_tool
 from sympy.parsing.latex import parse_latex
 
 from derive import dynamics
 from derive.model import planar_2r
 from twor_sym import backends
 
+TEX = "apt-get install texlive-latex-base texlive-latex-recommended (make test does it when run as root)"
 
-def test_document_compiles_with_pdflatex(tmp_path):
-    assert shutil.which("pdflatex"), "pdflatex is required (.ci/run installs texlive-latex-base)"
-    equations, document = backends.latex_files()
+
+@pytest.mark.parametrize("model", ["twor", "threer", "puma560", "stanford", "panda"])
+def test_document_compiles_with_pdflatex_without_overfull_boxes(tmp_path, model):
+    pdflatex = require_tool("pdflatex", TEX)
+    equations, document = backends.latex_files(model)
     shutil.copy(equations, tmp_path)
     shutil.copy(document, tmp_path)
     run = subprocess.run(
-        ["pdflatex", "-interaction=nonstopmode", "-halt-on-error", document.name],
+        [pdflatex, "-interaction=nonstopmode", "-halt-on-error", document.name],
         cwd=tmp_path,
         capture_output=True,
         text=True,
     )
     assert run.returncode == 0, run.stdout[-3000:]
-    assert (tmp_path / "twor_document.pdf").stat().st_size > 10_000
+    assert (tmp_path / f"{model}_document.pdf").stat().st_size > 10_000
+    log = (tmp_path / f"{model}_document.log").read_text(errors="replace")
+    overfull = [line for line in log.splitlines() if line.startswith("Overfull")]
+    assert not overfull, overfull[:5]
+
+
+def test_document_has_sections_and_the_derivation_steps():
+    text = backends.latex_files()[1].read_text()
+    for heading in (
+        "The model",
+        "Forward kinematics",
+        "Inverse kinematics",
+        "Energies and the Lagrangian",
+        "The Euler--Lagrange equations",
+    ):
+        assert f"\\section{{{heading}}}" in text
+    assert "Elbow up" in text and "Elbow down" in text
+    assert "[paper, eq.~(3)]" in text and "[paper, eqs.~(28) and (29)]" in text
+    assert text.count("\\frac{d}{dt}\\frac{\\partial L}") >= 2 and "16.92" in text
 
 
 def _equation(name: str) -> str:

@@ -35,3 +35,31 @@ def test_torque_law_and_batch():
     assert traj.q.shape == (11, 2, 2)
     assert_allclose(traj.q[-1], traj.q[0], atol=1e-9)
     assert_allclose(traj.tau[0], arm.gravity(traj.q[0]), rtol=1e-14)
+
+
+def test_integrators_agree_with_scipy_solve_ivp():
+    """Both hand-written steppers against SciPy's DOP853 at tight tolerance, on the 2-R and the PUMA 560."""
+    from scipy.integrate import solve_ivp
+
+    from twor_sym import models
+
+    for arm, q0 in ((TwoR(), np.array([0.3, 0.2])), (models.puma560(), np.array([0.1, 0.4, -0.2, 0.3, 0.5, 0.0]))):
+        n = arm.n
+
+        def rhs(t, y, arm=arm, n=n):
+            return np.concatenate([y[n:], arm.forward_dynamics(y[:n], y[n:], np.zeros(n))])
+
+        ref = solve_ivp(
+            rhs,
+            (0.0, 1.0),
+            np.concatenate([q0, np.zeros(n)]),
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-12,
+            t_eval=np.linspace(0.0, 1.0, 11),
+        )
+        assert ref.success
+        dopri = simulate(arm, q0, None, 1.0, dt=0.1, rtol=1e-11, atol=1e-12)
+        assert_allclose(dopri.q, ref.y[:n].T, atol=1e-8)
+        rk4 = simulate(arm, q0, None, 1.0, dt=0.001, method="rk4")
+        assert_allclose(rk4.q[::100], ref.y[:n].T, atol=1e-6)

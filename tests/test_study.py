@@ -154,3 +154,31 @@ def test_bad_options_give_clear_errors(tmp_path, capsys):
     bad.write_text("{not json")
     assert main(["paper", "--out", str(tmp_path), "--trajectory", str(bad)]) == 2
     assert "cannot read a JSON trajectory file" in capsys.readouterr().err
+
+
+def test_a_missing_extra_is_named(tmp_path):
+    """Without matplotlib, twor-sym paper says which extra to install, in one line, before writing anything."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['matplotlib'] = None\n"
+        "from twor_sym.cli import main\n"
+        f"raise SystemExit(main(['paper', '--out', {str(tmp_path / 'o')!r}, '--no-animation']))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 2
+    assert "pip install 'twor-sym[paper]'" in run.stderr and run.stderr.count("\n") == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_source_folder_shadowing_the_installed_package_says_what_to_do():
+    """Without its generated code (the source folder shadowing a `pip install .`), the error says what to do."""
+    import subprocess
+    import sys
+
+    code = "import sys; sys.modules['twor_sym._generated'] = None\nimport twor_sym\ntwor_sym.TwoR()\n"
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode != 0
+    assert "this twor_sym is the source folder, not an installed package" in run.stderr
+    assert "make setup" in run.stderr

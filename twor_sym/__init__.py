@@ -40,7 +40,8 @@ _EXPORTS = {
 }
 
 if TYPE_CHECKING:
-    from twor_sym import models, verify
+    import twor_sym.models as models
+    import twor_sym.verify as verify
     from twor_sym.arm import SerialArm
     from twor_sym.backends import DEFAULT_PARAMS, PARAM_NAMES, casadi_function
     from twor_sym.errors import (

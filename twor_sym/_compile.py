@@ -33,7 +33,7 @@ def compiler() -> list[str] | None:
 
 
 def build_extension(directory: Path, name: str) -> tuple[Path | None, str]:
-    """Compile ``directory/<name>.c`` and ``<name>_fast.c`` into the extension; returns (path or None, log)."""
+    """Compile ``directory/<name>.c`` and ``<name>_glue.c`` into the extension; returns (path or None, log)."""
     import numpy
 
     cc = compiler()
@@ -47,7 +47,7 @@ def build_extension(directory: Path, name: str) -> tuple[Path | None, str]:
             kernels, glue = Path(tmp) / "kernels.o", Path(tmp) / "glue.o"
             steps = [
                 [*cc, "-fPIC", *flags, *include, "-c", str(directory / f"{name}.c"), "-o", str(kernels)],
-                [*cc, "-fPIC", *GLUE, *include, "-c", str(directory / f"{name}_fast.c"), "-o", str(glue)],
+                [*cc, "-fPIC", *GLUE, *include, "-c", str(directory / f"{name}_glue.c"), "-o", str(glue)],
                 [*cc, "-shared", str(kernels), str(glue), *libraries, "-o", str(out)],
             ]
             try:

@@ -45,6 +45,17 @@ def batch_shape(named: Sequence[tuple[str, np.ndarray]]) -> tuple[int, ...]:
         ) from None
 
 
+def positive_number(name: str, value: object, upper: float = float("inf")) -> float:
+    """A finite number in (0, ``upper``], as a float (durations, steps, tolerances); else a clear error."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
+    x = float(value)
+    if not np.isfinite(x) or not 0 < x <= upper:
+        bound = "" if upper == float("inf") else f" and at most {upper:g}"
+        raise ValueError(f"{name} = {value!r} must be a finite number > 0{bound}")
+    return x
+
+
 def check_parameter(name: str, value: object, kind: str) -> float:
     """A physical parameter as a float: ``kind`` is "positive", "nonnegative" or "finite"."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):

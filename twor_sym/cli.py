@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from twor_sym._io import write_atomic
+from twor_sym._validate import positive_number
 from twor_sym.arm import SerialArm
 from twor_sym.backends import PARAM_NAMES, GeneratedModel
 from twor_sym.models import SHIPPED, by_name, load
@@ -205,8 +206,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         raise ValueError("give --trajectory or --target, not both")
     if args.deg and args.trajectory is None:
         raise ValueError("--deg applies to the --trajectory coefficients only")
-    if not np.isfinite(args.step) or not 0 < args.step <= 0.05:
-        raise ValueError(f"--step {args.step} must be in (0, 0.05] s")
+    positive_number("--step", args.step, 0.05)
     if args.out.exists() and not args.out.is_dir():
         raise ValueError(f"--out {args.out} exists and is not a directory")
     arm = _paper_arm(args)
@@ -214,8 +214,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     if args.trajectory is not None:
         trajectories = _trajectory_file(args.trajectory, args.deg)
     elif args.target is not None:
-        if not np.isfinite(args.duration) or not 1e-3 <= args.duration <= 1e3:
-            raise ValueError(f"--duration {args.duration} must be from 0.001 to 1000 s")
+        positive_number("--duration", args.duration, 1e3)
         trajectories = target_trajectories(arm, args.start, args.target, args.duration)
     study = run_paper_study(arm, trajectories, args.step)
     names = write_paper_study(study, args.out, animation=not args.no_animation)

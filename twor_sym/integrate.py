@@ -12,7 +12,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from twor_sym._validate import as_array, batch_shape
+from twor_sym._validate import as_array, batch_shape, positive_number
 
 
 class Dynamics(Protocol):
@@ -114,9 +114,10 @@ def simulate(
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; allowed: {', '.join(repr(m) for m in METHODS)}")
-    for name, value in (("duration", duration), ("dt", dt), ("rtol", rtol), ("atol", atol)):
-        if not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
-            raise ValueError(f"{name} = {value!r} must be a finite number > 0")
+    duration, dt, rtol, atol = (
+        positive_number(name, value)
+        for name, value in (("duration", duration), ("dt", dt), ("rtol", rtol), ("atol", atol))
+    )
     n = arm.n
     q0a = as_array("q0", q0, n)
     dq0a = np.zeros(n) if dq0 is None else as_array("dq0", dq0, n)

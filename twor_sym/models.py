@@ -13,11 +13,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from twor_sym._generated import MODELS as GENERATED_MODELS
 from twor_sym.arm import SerialArm
 from twor_sym.backends import GeneratedModel
 from twor_sym.twor import TwoR
 
-SHIPPED = ("twor", "threer", "puma560", "stanford", "panda")
+SHIPPED: tuple[str, ...] = tuple(GENERATED_MODELS)
 
 
 def twor(**params: Any) -> TwoR:

@@ -91,7 +91,7 @@ class TwoR(SerialArm):
         )
 
     def __reduce__(self) -> tuple[type, tuple[float, ...]]:
-        return (type(self), tuple(self._values[k] for k in ("l1", "l2", "m1", "m2", "lc1", "lc2", "I1", "I2", "g")))
+        return (type(self), tuple(self._values[k] for k in self._model.param_names))
 
     def __repr__(self) -> str:
         inner = ", ".join(f"{k}={v!r}" for k, v in self._values.items())

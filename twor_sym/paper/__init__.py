@@ -6,6 +6,7 @@ Rooms: ``data`` (what the paper prints), ``study`` (one comparison of the postur
 Jinja2 templates).
 """
 
-from twor_sym.paper.run import PaperStudy, StudySection, run_paper_study, write_paper_study
+from twor_sym.paper.report import write_paper_study
+from twor_sym.paper.run import PaperStudy, StudySection, run_paper_study
 
 __all__ = ["PaperStudy", "StudySection", "run_paper_study", "write_paper_study"]

@@ -10,8 +10,10 @@ import base64
 import csv
 import io
 import json
+from pathlib import Path
 from typing import Any
 
+from twor_sym._io import write_directory
 from twor_sym.paper.data import POSTURES
 from twor_sym.paper.run import PaperStudy
 from twor_sym.paper.study import PostureRun
@@ -187,3 +189,10 @@ def _delta(study: PaperStudy) -> list[tuple[str, float, float]]:
 def _data_uri(name: str, data: bytes) -> str:
     kind = "gif" if name.endswith(".gif") else "png"
     return f"data:image/{kind};base64,{base64.b64encode(data).decode()}"
+
+
+def write_paper_study(study: PaperStudy, out: Path, animation: bool = True) -> list[str]:
+    """Write the study's files into ``out`` (the directory is replaced whole); returns the file names."""
+    files = render_files(study, animation=animation)
+    write_directory(files, out)
+    return sorted(files)

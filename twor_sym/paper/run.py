@@ -8,11 +8,9 @@ rest-to-rest move to the same target. With given trajectories it is the same com
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from twor_sym._validate import positive_number
 from twor_sym.motion import JointPolynomials, paper_trajectory
 from twor_sym.paper.comparison import StatedFigure, TableCell, section_5_8, table_2
 from twor_sym.paper.data import HOME, POSTURES, SOLIDWORKS_LINK, TARGET
@@ -80,8 +78,7 @@ def run_paper_study(
 
     ``step`` is the sampling step, s, in (0, 0.05].
     """
-    if not isinstance(step, (int, float)) or not np.isfinite(step) or not 0 < step <= 0.05:
-        raise ValueError(f"step {step!r} must be in (0, 0.05] s")
+    step = positive_number("step (s)", step, 0.05)
     if trajectories is not None:
         missing = [p for p in POSTURES if p not in trajectories]
         if missing:
@@ -122,13 +119,3 @@ def run_paper_study(
         ),
     ]
     return PaperStudy(arm, main, section_5_8(main.comparison), table_2(arm), extensions, step)
-
-
-def write_paper_study(study: PaperStudy, out: Path, animation: bool = True) -> list[str]:
-    """Write the study's files into ``out`` (replaced whole); returns the file names."""
-    from twor_sym._io import write_directory
-    from twor_sym.paper.report import render_files
-
-    files = render_files(study, animation=animation)
-    write_directory(files, out)
-    return sorted(files)
