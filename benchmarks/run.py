@@ -108,21 +108,19 @@ def build_paths(arm: Any) -> dict[str, dict[str, Callable[..., Any]]]:
         pin.framesForwardKinematics(model_pin, data, q)
         return data.oMf[tool].translation[:2].copy()
 
-    paths: dict[str, dict[str, Callable[..., Any]]] = {
-        "inverse_dynamics": {
-            "twor-sym": arm.inverse_dynamics,
-            "Pinocchio rnea": lambda q, dq, a: pin.rnea(model_pin, data, q, dq, a),
-            "SymPy lambdify (math)": lambda q, dq, a: l_id(q[0], q[1], dq[0], dq[1], a[0], a[1]),
-            "CasADi Function": lambda q, dq, a: c["inverse_dynamics"](q, dq, a, params),
-            "NumPy closed form": lambda q, dq, a: gen.inverse_dynamics(q, dq, a, params),
-        },
-        "forward_dynamics": {
-            "twor-sym": arm.forward_dynamics,
-            "Pinocchio aba": lambda q, dq, t: pin.aba(model_pin, data, q, dq, t),
-            "SymPy lambdify (math)": lambda q, dq, t: l_fd(q[0], q[1], dq[0], dq[1], t[0], t[1]),
-            "CasADi Function": lambda q, dq, t: c["forward_dynamics"](q, dq, t, params),
-            "NumPy closed form": lambda q, dq, t: gen.forward_dynamics(q, dq, t, params),
-        },
+    paths: dict[str, dict[str, Callable[..., Any]]] = {}
+    for op, engine, pin_call, lam, closed in (
+        ("inverse_dynamics", "Pinocchio rnea", pin.rnea, l_id, gen.inverse_dynamics),
+        ("forward_dynamics", "Pinocchio aba", pin.aba, l_fd, gen.forward_dynamics),
+    ):
+        paths[op] = {
+            "twor-sym": getattr(arm, op),
+            engine: lambda q, dq, x, f=pin_call: f(model_pin, data, q, dq, x),
+            "SymPy lambdify (math)": lambda q, dq, x, f=lam: f(q[0], q[1], dq[0], dq[1], x[0], x[1]),
+            "CasADi Function": lambda q, dq, x, f=c[op]: f(q, dq, x, params),
+            "NumPy closed form": lambda q, dq, x, f=closed: f(q, dq, x, params),
+        }
+    paths |= {
         "mass_matrix": {
             "twor-sym": lambda q, dq, _: arm.mass_matrix(q),
             "Pinocchio crba": lambda q, dq, _: pin.crba(model_pin, data, q),
@@ -226,39 +224,19 @@ def run(quick: bool = False) -> dict[str, Any]:
 
 
 def markdown(results: dict[str, Any]) -> str:
-    """The results as Markdown tables."""
-    m = results["machine"]
-    lines = [
-        f"Machine: {m['cpu']}, {m['cores']} cores; Python {m['python']}, NumPy {m['numpy']}, "
-        f"CasADi {m['casadi']}, Pinocchio {m['pinocchio']}. Medians over repeats, spread p25-p75.",
-        "",
-        "Single call, one state (arrays of shape (2,)):",
-        "",
-        "| operation | path | median (µs) | spread (µs) | twor-sym / path |",
-        "| --- | --- | ---: | ---: | ---: |",
-    ]
-    for op, by_path in results["single_call_s"].items():
-        ours = by_path["twor-sym"]["median"]
-        for name, st in by_path.items():
-            lines.append(
-                f"| {op} | {name} | {st['median'] * 1e6:.3f} | {st['p25'] * 1e6:.3f}-{st['p75'] * 1e6:.3f} | "
-                f"{ours / st['median']:.2f} |"
-            )
-    lines += [
-        "",
-        "Batches, per sample (one core):",
-        "",
-        "| operation | N | twor-sym (ns) | spread (ns) | NumPy closed form (ns) | ratio |",
-        "| --- | ---: | ---: | ---: | ---: | ---: |",
-    ]
-    for op, by_n in results["batch_s_per_sample"].items():
-        for n, entry in by_n.items():
-            a, b = entry["twor-sym"], entry["NumPy closed form"]
-            lines.append(
-                f"| {op} | {int(n):,} | {a['median'] * 1e9:.1f} | {a['p25'] * 1e9:.1f}-{a['p75'] * 1e9:.1f} | "
-                f"{b['median'] * 1e9:.1f} | {a['median'] / b['median']:.3f} |"
-            )
-    return "\n".join(lines) + "\n"
+    """The results as Markdown tables (``benchmarks/templates/bench.md.jinja``)."""
+    import jinja2
+
+    from benchmarks.serial_arms import PUBLISHED
+
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(Path(__file__).parent / "templates")),
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+    )
+    return env.get_template("bench.md.jinja").render(results={"serial_arms": None, **results}, published=PUBLISHED)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -273,7 +251,7 @@ def main(argv: list[str] | None = None) -> int:
     results = run(args.quick)
     results["serial_arms"] = serial_arms.run(args.quick)
     write_atomic(args.out / "bench.json", (json.dumps(results, indent=2) + "\n").encode())
-    table = markdown(results) + "\n" + serial_arms.markdown(results["serial_arms"])
+    table = markdown(results)
     write_atomic(args.out / "bench.md", table.encode())
     print(table)
     return 0

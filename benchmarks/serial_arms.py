@@ -116,52 +116,6 @@ def puma(quick: bool = False) -> dict[str, Any]:
     return {"single_call_s": single, "batch": {"n": n, "seconds": batch}}
 
 
-def markdown(results: dict[str, Any]) -> str:
-    """The results as Markdown tables."""
-    d = results["derivation"]
-    lines = ["Derivation (all backends and LaTeX), seconds, and operation counts of the recursive models:", ""]
-    lines += ["| model | method | seconds |", "| --- | --- | ---: |"]
-    for name, entry in d.items():
-        if name != "total_seconds":
-            lines.append(f"| {name} | {entry['method']} | {entry['seconds']:.2f} |")
-    lines += [f"| all shipped | | {d['total_seconds']:.2f} |", ""]
-    lines += [
-        "| model | function | count_ops | multiplications | additions | other |",
-        "| --- | --- | ---: | ---: | ---: | ---: |",
-    ]
-    for name, entry in d.items():
-        if name == "total_seconds":
-            continue
-        for fn, (ops, muls, adds, other) in entry["counts"].items():
-            lines.append(f"| {name} | {fn} | {ops} | {muls} | {adds} | {other} |")
-    lines += ["", "Published 6-joint inverse dynamics: " + "; ".join(f"{n}: {m} + {a}" for n, m, a in PUBLISHED), ""]
-    p = results["puma560"]
-    lines += [
-        "PUMA 560, one state:",
-        "",
-        "| operation | path | median (µs) | twor-sym / path |",
-        "| --- | --- | ---: | ---: |",
-    ]
-    for op, by_path in p["single_call_s"].items():
-        ours = by_path["twor-sym"]["median"]
-        for name, st in by_path.items():
-            lines.append(f"| {op} | {name} | {st['median'] * 1e6:.3f} | {ours / st['median']:.2f} |")
-    b = p["batch"]
-    lines += [
-        "",
-        f"PUMA 560, inverse dynamics of a batch of {b['n']:,} states:",
-        "",
-        "| path | median (ms) | per state (ns) | twor-sym / path |",
-        "| --- | ---: | ---: | ---: |",
-    ]
-    ours = b["seconds"]["twor-sym"]["median"]
-    for name, st in b["seconds"].items():
-        lines.append(
-            f"| {name} | {st['median'] * 1e3:.2f} | {st['median'] / b['n'] * 1e9:.1f} | {ours / st['median']:.2f} |"
-        )
-    return "\n".join(lines) + "\n"
-
-
 def run(quick: bool = False) -> dict[str, Any]:
     """Every figure of this part."""
     return {"derivation": derivation(), "puma560": puma(quick)}

@@ -103,6 +103,10 @@ def print_function(spec: FunctionSpec, printer: Any) -> Printed:
     return Printed(spec, unpack, temps, outputs)
 
 
+# Interleaved group sizes that GCC's loop vectoriser handles (powers of two and 3).
+VECTOR_GROUPS = frozenset({1, 2, 3, 4, 8, 16, 32, 64})
+
+
 @dataclass(frozen=True)
 class PrintedPacked:
     """One function printed for the C batch loop over packed samples, sines and cosines hoisted.
@@ -117,6 +121,21 @@ class PrintedPacked:
     body_state: tuple[tuple[str, str, int, int], ...]  # (symbol, input name, width, index) used in the body
     temps: tuple[tuple[str, str], ...]
     outputs: tuple[tuple[int, str], ...]
+
+    @property
+    def gather(self) -> bool:
+        """Whether the body's inputs are first copied into one buffer per component.
+
+        GCC vectorises interleaved loads only in groups of 2^k or 3 components; an arm of 5, 6 or 7 joints
+        reads groups of 5 to 7, so its inputs are gathered by loops of one strided load each (which do
+        vectorise) and the body then reads contiguous buffers.
+        """
+        return any(width not in VECTOR_GROUPS for _, _, width, _ in self.body_state)
+
+    @property
+    def scatter(self) -> bool:
+        """Whether the outputs go through one buffer per component, for the same reason (see ``gather``)."""
+        return self.spec.size not in VECTOR_GROUPS
 
 
 def print_packed(spec: FunctionSpec, printer: Any) -> PrintedPacked:

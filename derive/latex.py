@@ -60,14 +60,20 @@ def matrix_latex(arm: ArmModel, m: sp.MatrixBase) -> str:
     return "\\begin{bmatrix}\n" + " \\\\\n".join(rows) + "\n\\end{bmatrix}"
 
 
-def latex_context(arm: ArmModel) -> dict[str, Any]:
-    """Equations of ``arm`` for the LaTeX templates: every entry a LaTeX string or a list of them."""
-    names = symbol_names(arm)
-    dh_rows = []
+def dh_table(arm: ArmModel, names: dict[sp.Symbol, str]) -> list[tuple[int, str, str, str, str]]:
+    """The D-H table's rows as LaTeX ``(i, a, alpha, d, theta)``, the joint variable starred."""
+    rows = []
     for i, row in enumerate(arm.dh, start=1):
         theta = sp.latex(row.theta, symbol_names=names) + ("^{*}" if row.joint == "revolute" else "")
         d = sp.latex(row.d, symbol_names=names) + ("^{*}" if row.joint == "prismatic" else "")
-        dh_rows.append((i, sp.latex(row.a, symbol_names=names), sp.latex(row.alpha), d, theta))
+        rows.append((i, sp.latex(row.a, symbol_names=names), sp.latex(row.alpha), d, theta))
+    return rows
+
+
+def latex_context(arm: ArmModel) -> dict[str, Any]:
+    """Equations of ``arm`` for the LaTeX templates: every entry a LaTeX string or a list of them."""
+    names = symbol_names(arm)
+    dh_rows = dh_table(arm, names)
     state = (*arm.ddq, *arm.dq, *(p for p in arm.params if str(p) == "g"))
     torques = dynamics.euler_lagrange_torques(arm)
     ctx: dict[str, Any] = {
@@ -121,11 +127,7 @@ def recursion_context(arm: ArmModel) -> dict[str, Any]:
     from derive.program import prune
 
     names = symbol_names(arm)
-    dh_rows = []
-    for i, row in enumerate(arm.dh, start=1):
-        theta = sp.latex(row.theta, symbol_names=names) + ("^{*}" if row.joint == "revolute" else "")
-        d = sp.latex(row.d, symbol_names=names) + ("^{*}" if row.joint == "prismatic" else "")
-        dh_rows.append((i, sp.latex(row.a, symbol_names=names), sp.latex(row.alpha), d, theta))
+    dh_rows = dh_table(arm, names)
     program = newton_euler.recursion(arm).program.assignments
     torques = list(newton_euler.inverse_dynamics(arm))
     steps = prune(program, torques)

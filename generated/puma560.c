@@ -2623,6 +2623,7 @@ void puma560_link_poses_packed(size_t count, const double *restrict q, const dou
   double tr9_buf[PUMA560_CHUNK];
   double tr10_buf[PUMA560_CHUNK];
   double tr11_buf[PUMA560_CHUNK];
+  double out_buf[96][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2735,102 +2736,105 @@ void puma560_link_poses_packed(size_t count, const double *restrict q, const dou
       const double t46 = -t28*t42 - t37*t41;
       const double t47 = t39*t42 - t31*t41;
       const double t48 = -t31*t42 - t39*t41;
-      base_T_links[(base + i) * 96 + 0] = t1;
-      base_T_links[(base + i) * 96 + 1] = 0;
-      base_T_links[(base + i) * 96 + 2] = t0;
-      base_T_links[(base + i) * 96 + 3] = 0;
-      base_T_links[(base + i) * 96 + 4] = t0;
-      base_T_links[(base + i) * 96 + 5] = 0;
-      base_T_links[(base + i) * 96 + 6] = -t1;
-      base_T_links[(base + i) * 96 + 7] = 0;
-      base_T_links[(base + i) * 96 + 8] = 0;
-      base_T_links[(base + i) * 96 + 9] = 1;
-      base_T_links[(base + i) * 96 + 10] = 0;
-      base_T_links[(base + i) * 96 + 11] = 0.67183000000000004;
-      base_T_links[(base + i) * 96 + 12] = 0;
-      base_T_links[(base + i) * 96 + 13] = 0;
-      base_T_links[(base + i) * 96 + 14] = 0;
-      base_T_links[(base + i) * 96 + 15] = 1;
-      base_T_links[(base + i) * 96 + 16] = t4;
-      base_T_links[(base + i) * 96 + 17] = t5;
-      base_T_links[(base + i) * 96 + 18] = t0;
-      base_T_links[(base + i) * 96 + 19] = t6;
-      base_T_links[(base + i) * 96 + 20] = t7;
-      base_T_links[(base + i) * 96 + 21] = t8;
-      base_T_links[(base + i) * 96 + 22] = -t1;
-      base_T_links[(base + i) * 96 + 23] = t9;
-      base_T_links[(base + i) * 96 + 24] = t2;
-      base_T_links[(base + i) * 96 + 25] = t3;
-      base_T_links[(base + i) * 96 + 26] = 0;
-      base_T_links[(base + i) * 96 + 27] = t10;
-      base_T_links[(base + i) * 96 + 28] = 0;
-      base_T_links[(base + i) * 96 + 29] = 0;
-      base_T_links[(base + i) * 96 + 30] = 0;
-      base_T_links[(base + i) * 96 + 31] = 1;
-      base_T_links[(base + i) * 96 + 32] = t13;
-      base_T_links[(base + i) * 96 + 33] = -t0;
-      base_T_links[(base + i) * 96 + 34] = t14;
-      base_T_links[(base + i) * 96 + 35] = t15;
-      base_T_links[(base + i) * 96 + 36] = t16;
-      base_T_links[(base + i) * 96 + 37] = t1;
-      base_T_links[(base + i) * 96 + 38] = t17;
-      base_T_links[(base + i) * 96 + 39] = t18;
-      base_T_links[(base + i) * 96 + 40] = t19;
-      base_T_links[(base + i) * 96 + 41] = 0;
-      base_T_links[(base + i) * 96 + 42] = t20;
-      base_T_links[(base + i) * 96 + 43] = t21;
-      base_T_links[(base + i) * 96 + 44] = 0;
-      base_T_links[(base + i) * 96 + 45] = 0;
-      base_T_links[(base + i) * 96 + 46] = 0;
-      base_T_links[(base + i) * 96 + 47] = 1;
-      base_T_links[(base + i) * 96 + 48] = t24;
-      base_T_links[(base + i) * 96 + 49] = t14;
-      base_T_links[(base + i) * 96 + 50] = t25;
-      base_T_links[(base + i) * 96 + 51] = t26;
-      base_T_links[(base + i) * 96 + 52] = t27;
-      base_T_links[(base + i) * 96 + 53] = t17;
-      base_T_links[(base + i) * 96 + 54] = t28;
-      base_T_links[(base + i) * 96 + 55] = t29;
-      base_T_links[(base + i) * 96 + 56] = t30;
-      base_T_links[(base + i) * 96 + 57] = t20;
-      base_T_links[(base + i) * 96 + 58] = t31;
-      base_T_links[(base + i) * 96 + 59] = t32;
-      base_T_links[(base + i) * 96 + 60] = 0;
-      base_T_links[(base + i) * 96 + 61] = 0;
-      base_T_links[(base + i) * 96 + 62] = 0;
-      base_T_links[(base + i) * 96 + 63] = 1;
-      base_T_links[(base + i) * 96 + 64] = t35;
-      base_T_links[(base + i) * 96 + 65] = -t25;
-      base_T_links[(base + i) * 96 + 66] = t36;
-      base_T_links[(base + i) * 96 + 67] = t26;
-      base_T_links[(base + i) * 96 + 68] = t37;
-      base_T_links[(base + i) * 96 + 69] = -t28;
-      base_T_links[(base + i) * 96 + 70] = t38;
-      base_T_links[(base + i) * 96 + 71] = t29;
-      base_T_links[(base + i) * 96 + 72] = t39;
-      base_T_links[(base + i) * 96 + 73] = -t31;
-      base_T_links[(base + i) * 96 + 74] = t40;
-      base_T_links[(base + i) * 96 + 75] = t32;
-      base_T_links[(base + i) * 96 + 76] = 0;
-      base_T_links[(base + i) * 96 + 77] = 0;
-      base_T_links[(base + i) * 96 + 78] = 0;
-      base_T_links[(base + i) * 96 + 79] = 1;
-      base_T_links[(base + i) * 96 + 80] = t43;
-      base_T_links[(base + i) * 96 + 81] = t44;
-      base_T_links[(base + i) * 96 + 82] = t36;
-      base_T_links[(base + i) * 96 + 83] = t26;
-      base_T_links[(base + i) * 96 + 84] = t45;
-      base_T_links[(base + i) * 96 + 85] = t46;
-      base_T_links[(base + i) * 96 + 86] = t38;
-      base_T_links[(base + i) * 96 + 87] = t29;
-      base_T_links[(base + i) * 96 + 88] = t47;
-      base_T_links[(base + i) * 96 + 89] = t48;
-      base_T_links[(base + i) * 96 + 90] = t40;
-      base_T_links[(base + i) * 96 + 91] = t32;
-      base_T_links[(base + i) * 96 + 92] = 0;
-      base_T_links[(base + i) * 96 + 93] = 0;
-      base_T_links[(base + i) * 96 + 94] = 0;
-      base_T_links[(base + i) * 96 + 95] = 1;
+      out_buf[0][i] = t1;
+      out_buf[1][i] = 0;
+      out_buf[2][i] = t0;
+      out_buf[3][i] = 0;
+      out_buf[4][i] = t0;
+      out_buf[5][i] = 0;
+      out_buf[6][i] = -t1;
+      out_buf[7][i] = 0;
+      out_buf[8][i] = 0;
+      out_buf[9][i] = 1;
+      out_buf[10][i] = 0;
+      out_buf[11][i] = 0.67183000000000004;
+      out_buf[12][i] = 0;
+      out_buf[13][i] = 0;
+      out_buf[14][i] = 0;
+      out_buf[15][i] = 1;
+      out_buf[16][i] = t4;
+      out_buf[17][i] = t5;
+      out_buf[18][i] = t0;
+      out_buf[19][i] = t6;
+      out_buf[20][i] = t7;
+      out_buf[21][i] = t8;
+      out_buf[22][i] = -t1;
+      out_buf[23][i] = t9;
+      out_buf[24][i] = t2;
+      out_buf[25][i] = t3;
+      out_buf[26][i] = 0;
+      out_buf[27][i] = t10;
+      out_buf[28][i] = 0;
+      out_buf[29][i] = 0;
+      out_buf[30][i] = 0;
+      out_buf[31][i] = 1;
+      out_buf[32][i] = t13;
+      out_buf[33][i] = -t0;
+      out_buf[34][i] = t14;
+      out_buf[35][i] = t15;
+      out_buf[36][i] = t16;
+      out_buf[37][i] = t1;
+      out_buf[38][i] = t17;
+      out_buf[39][i] = t18;
+      out_buf[40][i] = t19;
+      out_buf[41][i] = 0;
+      out_buf[42][i] = t20;
+      out_buf[43][i] = t21;
+      out_buf[44][i] = 0;
+      out_buf[45][i] = 0;
+      out_buf[46][i] = 0;
+      out_buf[47][i] = 1;
+      out_buf[48][i] = t24;
+      out_buf[49][i] = t14;
+      out_buf[50][i] = t25;
+      out_buf[51][i] = t26;
+      out_buf[52][i] = t27;
+      out_buf[53][i] = t17;
+      out_buf[54][i] = t28;
+      out_buf[55][i] = t29;
+      out_buf[56][i] = t30;
+      out_buf[57][i] = t20;
+      out_buf[58][i] = t31;
+      out_buf[59][i] = t32;
+      out_buf[60][i] = 0;
+      out_buf[61][i] = 0;
+      out_buf[62][i] = 0;
+      out_buf[63][i] = 1;
+      out_buf[64][i] = t35;
+      out_buf[65][i] = -t25;
+      out_buf[66][i] = t36;
+      out_buf[67][i] = t26;
+      out_buf[68][i] = t37;
+      out_buf[69][i] = -t28;
+      out_buf[70][i] = t38;
+      out_buf[71][i] = t29;
+      out_buf[72][i] = t39;
+      out_buf[73][i] = -t31;
+      out_buf[74][i] = t40;
+      out_buf[75][i] = t32;
+      out_buf[76][i] = 0;
+      out_buf[77][i] = 0;
+      out_buf[78][i] = 0;
+      out_buf[79][i] = 1;
+      out_buf[80][i] = t43;
+      out_buf[81][i] = t44;
+      out_buf[82][i] = t36;
+      out_buf[83][i] = t26;
+      out_buf[84][i] = t45;
+      out_buf[85][i] = t46;
+      out_buf[86][i] = t38;
+      out_buf[87][i] = t29;
+      out_buf[88][i] = t47;
+      out_buf[89][i] = t48;
+      out_buf[90][i] = t40;
+      out_buf[91][i] = t32;
+      out_buf[92][i] = 0;
+      out_buf[93][i] = 0;
+      out_buf[94][i] = 0;
+      out_buf[95][i] = 1;
+    }
+    for (size_t k = 0; k < 96; ++k) {
+      for (size_t i = 0; i < m; ++i) base_T_links[(base + i) * 96 + k] = out_buf[k][i];
     }
   }
 }
@@ -2919,6 +2923,7 @@ void puma560_jacobian_packed(size_t count, const double *restrict q, const doubl
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double out_buf[36][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -3019,42 +3024,45 @@ void puma560_jacobian_packed(size_t count, const double *restrict q, const doubl
       const double t55 = t17*(t32 - t21) - t20*(t29 - t18);
       const double t56 = t20*(t26 - t15) - t14*(t32 - t21);
       const double t57 = t14*(t29 - t18) - t17*(t26 - t15);
-      J[(base + i) * 36 + 0] = -t29;
-      J[(base + i) * 36 + 1] = t49;
-      J[(base + i) * 36 + 2] = t52;
-      J[(base + i) * 36 + 3] = t55;
-      J[(base + i) * 36 + 4] = 0;
-      J[(base + i) * 36 + 5] = 0;
-      J[(base + i) * 36 + 6] = t26;
-      J[(base + i) * 36 + 7] = t50;
-      J[(base + i) * 36 + 8] = t53;
-      J[(base + i) * 36 + 9] = t56;
-      J[(base + i) * 36 + 10] = 0;
-      J[(base + i) * 36 + 11] = 0;
-      J[(base + i) * 36 + 12] = 0;
-      J[(base + i) * 36 + 13] = t51;
-      J[(base + i) * 36 + 14] = t54;
-      J[(base + i) * 36 + 15] = t57;
-      J[(base + i) * 36 + 16] = 0;
-      J[(base + i) * 36 + 17] = 0;
-      J[(base + i) * 36 + 18] = 0;
-      J[(base + i) * 36 + 19] = t0;
-      J[(base + i) * 36 + 20] = t0;
-      J[(base + i) * 36 + 21] = t14;
-      J[(base + i) * 36 + 22] = t25;
-      J[(base + i) * 36 + 23] = t36;
-      J[(base + i) * 36 + 24] = 0;
-      J[(base + i) * 36 + 25] = -t1;
-      J[(base + i) * 36 + 26] = -t1;
-      J[(base + i) * 36 + 27] = t17;
-      J[(base + i) * 36 + 28] = t28;
-      J[(base + i) * 36 + 29] = t38;
-      J[(base + i) * 36 + 30] = 1;
-      J[(base + i) * 36 + 31] = 0;
-      J[(base + i) * 36 + 32] = 0;
-      J[(base + i) * 36 + 33] = t20;
-      J[(base + i) * 36 + 34] = t31;
-      J[(base + i) * 36 + 35] = t40;
+      out_buf[0][i] = -t29;
+      out_buf[1][i] = t49;
+      out_buf[2][i] = t52;
+      out_buf[3][i] = t55;
+      out_buf[4][i] = 0;
+      out_buf[5][i] = 0;
+      out_buf[6][i] = t26;
+      out_buf[7][i] = t50;
+      out_buf[8][i] = t53;
+      out_buf[9][i] = t56;
+      out_buf[10][i] = 0;
+      out_buf[11][i] = 0;
+      out_buf[12][i] = 0;
+      out_buf[13][i] = t51;
+      out_buf[14][i] = t54;
+      out_buf[15][i] = t57;
+      out_buf[16][i] = 0;
+      out_buf[17][i] = 0;
+      out_buf[18][i] = 0;
+      out_buf[19][i] = t0;
+      out_buf[20][i] = t0;
+      out_buf[21][i] = t14;
+      out_buf[22][i] = t25;
+      out_buf[23][i] = t36;
+      out_buf[24][i] = 0;
+      out_buf[25][i] = -t1;
+      out_buf[26][i] = -t1;
+      out_buf[27][i] = t17;
+      out_buf[28][i] = t28;
+      out_buf[29][i] = t38;
+      out_buf[30][i] = 1;
+      out_buf[31][i] = 0;
+      out_buf[32][i] = 0;
+      out_buf[33][i] = t20;
+      out_buf[34][i] = t31;
+      out_buf[35][i] = t40;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      for (size_t i = 0; i < m; ++i) J[(base + i) * 36 + k] = out_buf[k][i];
     }
   }
 }
@@ -3072,6 +3080,7 @@ void puma560_com_positions_packed(size_t count, const double *restrict q, const 
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double out_buf[18][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -3172,24 +3181,27 @@ void puma560_com_positions_packed(size_t count, const double *restrict q, const 
       const double t67 = t26 + 0.032000000000000001*t36;
       const double t68 = t29 + 0.032000000000000001*t38;
       const double t69 = t32 + 0.032000000000000001*t40;
-      p_com[(base + i) * 18 + 0] = 0;
-      p_com[(base + i) * 18 + 1] = 0;
-      p_com[(base + i) * 18 + 2] = 0.67183000000000004;
-      p_com[(base + i) * 18 + 3] = t58;
-      p_com[(base + i) * 18 + 4] = t59;
-      p_com[(base + i) * 18 + 5] = t60;
-      p_com[(base + i) * 18 + 6] = t61;
-      p_com[(base + i) * 18 + 7] = t62;
-      p_com[(base + i) * 18 + 8] = t63;
-      p_com[(base + i) * 18 + 9] = t64;
-      p_com[(base + i) * 18 + 10] = t65;
-      p_com[(base + i) * 18 + 11] = t66;
-      p_com[(base + i) * 18 + 12] = t26;
-      p_com[(base + i) * 18 + 13] = t29;
-      p_com[(base + i) * 18 + 14] = t32;
-      p_com[(base + i) * 18 + 15] = t67;
-      p_com[(base + i) * 18 + 16] = t68;
-      p_com[(base + i) * 18 + 17] = t69;
+      out_buf[0][i] = 0;
+      out_buf[1][i] = 0;
+      out_buf[2][i] = 0.67183000000000004;
+      out_buf[3][i] = t58;
+      out_buf[4][i] = t59;
+      out_buf[5][i] = t60;
+      out_buf[6][i] = t61;
+      out_buf[7][i] = t62;
+      out_buf[8][i] = t63;
+      out_buf[9][i] = t64;
+      out_buf[10][i] = t65;
+      out_buf[11][i] = t66;
+      out_buf[12][i] = t26;
+      out_buf[13][i] = t29;
+      out_buf[14][i] = t32;
+      out_buf[15][i] = t67;
+      out_buf[16][i] = t68;
+      out_buf[17][i] = t69;
+    }
+    for (size_t k = 0; k < 18; ++k) {
+      for (size_t i = 0; i < m; ++i) p_com[(base + i) * 18 + k] = out_buf[k][i];
     }
   }
 }
@@ -3207,6 +3219,13 @@ void puma560_com_velocities_packed(size_t count, const double *restrict q, const
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double dq1_in[PUMA560_CHUNK];
+  double dq2_in[PUMA560_CHUNK];
+  double dq3_in[PUMA560_CHUNK];
+  double dq4_in[PUMA560_CHUNK];
+  double dq5_in[PUMA560_CHUNK];
+  double dq6_in[PUMA560_CHUNK];
+  double out_buf[18][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -3249,6 +3268,12 @@ void puma560_com_velocities_packed(size_t count, const double *restrict q, const
       const double q5 = q[(base + i) * 6 + 4];
       tr9_buf[i] = cos(q5);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -3260,12 +3285,12 @@ void puma560_com_velocities_packed(size_t count, const double *restrict q, const
       const double tr7 = tr7_buf[i];
       const double tr8 = tr8_buf[i];
       const double tr9 = tr9_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
       const double t0 = tr0;
       const double t1 = tr5;
       const double t2 = tr1;
@@ -3373,24 +3398,27 @@ void puma560_com_velocities_packed(size_t count, const double *restrict q, const
       const double t115 = t100*dq2 + t103*dq3 + t106*dq4 + t109*dq5 + t112*dq6 - t68*dq1;
       const double t116 = t101*dq2 + t104*dq3 + t107*dq4 + t110*dq5 + t113*dq6 + t67*dq1;
       const double t117 = t102*dq2 + t105*dq3 + t108*dq4 + t111*dq5 + t114*dq6;
-      v_com[(base + i) * 18 + 0] = 0;
-      v_com[(base + i) * 18 + 1] = 0;
-      v_com[(base + i) * 18 + 2] = 0;
-      v_com[(base + i) * 18 + 3] = t73;
-      v_com[(base + i) * 18 + 4] = t74;
-      v_com[(base + i) * 18 + 5] = t75;
-      v_com[(base + i) * 18 + 6] = t82;
-      v_com[(base + i) * 18 + 7] = t83;
-      v_com[(base + i) * 18 + 8] = t84;
-      v_com[(base + i) * 18 + 9] = t94;
-      v_com[(base + i) * 18 + 10] = t95;
-      v_com[(base + i) * 18 + 11] = t96;
-      v_com[(base + i) * 18 + 12] = t97;
-      v_com[(base + i) * 18 + 13] = t98;
-      v_com[(base + i) * 18 + 14] = t99;
-      v_com[(base + i) * 18 + 15] = t115;
-      v_com[(base + i) * 18 + 16] = t116;
-      v_com[(base + i) * 18 + 17] = t117;
+      out_buf[0][i] = 0;
+      out_buf[1][i] = 0;
+      out_buf[2][i] = 0;
+      out_buf[3][i] = t73;
+      out_buf[4][i] = t74;
+      out_buf[5][i] = t75;
+      out_buf[6][i] = t82;
+      out_buf[7][i] = t83;
+      out_buf[8][i] = t84;
+      out_buf[9][i] = t94;
+      out_buf[10][i] = t95;
+      out_buf[11][i] = t96;
+      out_buf[12][i] = t97;
+      out_buf[13][i] = t98;
+      out_buf[14][i] = t99;
+      out_buf[15][i] = t115;
+      out_buf[16][i] = t116;
+      out_buf[17][i] = t117;
+    }
+    for (size_t k = 0; k < 18; ++k) {
+      for (size_t i = 0; i < m; ++i) v_com[(base + i) * 18 + k] = out_buf[k][i];
     }
   }
 }
@@ -3408,6 +3436,7 @@ void puma560_mass_matrix_packed(size_t count, const double *restrict q, const do
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double out_buf[36][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -3666,42 +3695,45 @@ void puma560_mass_matrix_packed(size_t count, const double *restrict q, const do
       const double t343 = t12*t341 - 4.0000000000000003e-5*t11*t34;
       const double t344 = t11*t341 + 4.0000000000000003e-5*t12*t34;
       const double t346 = t2*t343 + t3*t344;
-      M[(base + i) * 36 + 0] = t176;
-      M[(base + i) * 36 + 1] = t235;
-      M[(base + i) * 36 + 2] = t280;
-      M[(base + i) * 36 + 3] = t313;
-      M[(base + i) * 36 + 4] = t338;
-      M[(base + i) * 36 + 5] = t346;
-      M[(base + i) * 36 + 6] = t235;
-      M[(base + i) * 36 + 7] = t231;
-      M[(base + i) * 36 + 8] = t276;
-      M[(base + i) * 36 + 9] = t309;
-      M[(base + i) * 36 + 10] = t334;
-      M[(base + i) * 36 + 11] = -t342;
-      M[(base + i) * 36 + 12] = t280;
-      M[(base + i) * 36 + 13] = t276;
-      M[(base + i) * 36 + 14] = -t269;
-      M[(base + i) * 36 + 15] = -t302;
-      M[(base + i) * 36 + 16] = -t327;
-      M[(base + i) * 36 + 17] = -t342;
-      M[(base + i) * 36 + 18] = t313;
-      M[(base + i) * 36 + 19] = t309;
-      M[(base + i) * 36 + 20] = -t302;
-      M[(base + i) * 36 + 21] = t295;
-      M[(base + i) * 36 + 22] = 0;
-      M[(base + i) * 36 + 23] = 4.0000000000000003e-5*t34;
-      M[(base + i) * 36 + 24] = t338;
-      M[(base + i) * 36 + 25] = t334;
-      M[(base + i) * 36 + 26] = -t327;
-      M[(base + i) * 36 + 27] = 0;
-      M[(base + i) * 36 + 28] = -t318;
-      M[(base + i) * 36 + 29] = 0;
-      M[(base + i) * 36 + 30] = t346;
-      M[(base + i) * 36 + 31] = -t342;
-      M[(base + i) * 36 + 32] = -t342;
-      M[(base + i) * 36 + 33] = 4.0000000000000003e-5*t34;
-      M[(base + i) * 36 + 34] = 0;
-      M[(base + i) * 36 + 35] = 4.0000000000000003e-5;
+      out_buf[0][i] = t176;
+      out_buf[1][i] = t235;
+      out_buf[2][i] = t280;
+      out_buf[3][i] = t313;
+      out_buf[4][i] = t338;
+      out_buf[5][i] = t346;
+      out_buf[6][i] = t235;
+      out_buf[7][i] = t231;
+      out_buf[8][i] = t276;
+      out_buf[9][i] = t309;
+      out_buf[10][i] = t334;
+      out_buf[11][i] = -t342;
+      out_buf[12][i] = t280;
+      out_buf[13][i] = t276;
+      out_buf[14][i] = -t269;
+      out_buf[15][i] = -t302;
+      out_buf[16][i] = -t327;
+      out_buf[17][i] = -t342;
+      out_buf[18][i] = t313;
+      out_buf[19][i] = t309;
+      out_buf[20][i] = -t302;
+      out_buf[21][i] = t295;
+      out_buf[22][i] = 0;
+      out_buf[23][i] = 4.0000000000000003e-5*t34;
+      out_buf[24][i] = t338;
+      out_buf[25][i] = t334;
+      out_buf[26][i] = -t327;
+      out_buf[27][i] = 0;
+      out_buf[28][i] = -t318;
+      out_buf[29][i] = 0;
+      out_buf[30][i] = t346;
+      out_buf[31][i] = -t342;
+      out_buf[32][i] = -t342;
+      out_buf[33][i] = 4.0000000000000003e-5*t34;
+      out_buf[34][i] = 0;
+      out_buf[35][i] = 4.0000000000000003e-5;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      for (size_t i = 0; i < m; ++i) M[(base + i) * 36 + k] = out_buf[k][i];
     }
   }
 }
@@ -3719,6 +3751,13 @@ void puma560_coriolis_packed(size_t count, const double *restrict q, const doubl
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double dq1_in[PUMA560_CHUNK];
+  double dq2_in[PUMA560_CHUNK];
+  double dq3_in[PUMA560_CHUNK];
+  double dq4_in[PUMA560_CHUNK];
+  double dq5_in[PUMA560_CHUNK];
+  double dq6_in[PUMA560_CHUNK];
+  double out_buf[36][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -3761,6 +3800,12 @@ void puma560_coriolis_packed(size_t count, const double *restrict q, const doubl
       const double q6 = q[(base + i) * 6 + 5];
       tr9_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -3772,12 +3817,12 @@ void puma560_coriolis_packed(size_t count, const double *restrict q, const doubl
       const double tr7 = tr7_buf[i];
       const double tr8 = tr8_buf[i];
       const double tr9 = tr9_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
       const double t2 = tr0;
       const double t3 = tr5;
       const double t11 = tr1;
@@ -4500,42 +4545,45 @@ void puma560_coriolis_packed(size_t count, const double *restrict q, const doubl
       const double t3565 = (1.0/2.0)*(t2648*dq3 - t1775*dq5 - t2655*dq2 - t341*dq4) + dq1*((1.0/2.0)*t810 - 1.0/2.0*t2659);
       const double t3566 = (1.0/2.0)*(t1238*dq1 - t341*dq2 - t341*dq3) - 2.0000000000000002e-5*t33*dq5;
       const double t3567 = (1.0/2.0)*(t1779*dq1 - t1775*dq2 - t1775*dq3) - 2.0000000000000002e-5*t33*dq4;
-      C[(base + i) * 36 + 0] = t3534;
-      C[(base + i) * 36 + 1] = t3535;
-      C[(base + i) * 36 + 2] = t3536;
-      C[(base + i) * 36 + 3] = t3537;
-      C[(base + i) * 36 + 4] = t3538;
-      C[(base + i) * 36 + 5] = t3539;
-      C[(base + i) * 36 + 6] = t3540;
-      C[(base + i) * 36 + 7] = t3541;
-      C[(base + i) * 36 + 8] = t3542;
-      C[(base + i) * 36 + 9] = t3543;
-      C[(base + i) * 36 + 10] = t3544;
-      C[(base + i) * 36 + 11] = t3545;
-      C[(base + i) * 36 + 12] = t3546;
-      C[(base + i) * 36 + 13] = t3547;
-      C[(base + i) * 36 + 14] = t3548;
-      C[(base + i) * 36 + 15] = t3549;
-      C[(base + i) * 36 + 16] = t3550;
-      C[(base + i) * 36 + 17] = t3551;
-      C[(base + i) * 36 + 18] = t3552;
-      C[(base + i) * 36 + 19] = t3553;
-      C[(base + i) * 36 + 20] = t3554;
-      C[(base + i) * 36 + 21] = t3555;
-      C[(base + i) * 36 + 22] = t3556;
-      C[(base + i) * 36 + 23] = t3557;
-      C[(base + i) * 36 + 24] = t3558;
-      C[(base + i) * 36 + 25] = t3559;
-      C[(base + i) * 36 + 26] = t3560;
-      C[(base + i) * 36 + 27] = t3561;
-      C[(base + i) * 36 + 28] = 0;
-      C[(base + i) * 36 + 29] = t3562;
-      C[(base + i) * 36 + 30] = t3563;
-      C[(base + i) * 36 + 31] = t3564;
-      C[(base + i) * 36 + 32] = t3565;
-      C[(base + i) * 36 + 33] = t3566;
-      C[(base + i) * 36 + 34] = t3567;
-      C[(base + i) * 36 + 35] = 0;
+      out_buf[0][i] = t3534;
+      out_buf[1][i] = t3535;
+      out_buf[2][i] = t3536;
+      out_buf[3][i] = t3537;
+      out_buf[4][i] = t3538;
+      out_buf[5][i] = t3539;
+      out_buf[6][i] = t3540;
+      out_buf[7][i] = t3541;
+      out_buf[8][i] = t3542;
+      out_buf[9][i] = t3543;
+      out_buf[10][i] = t3544;
+      out_buf[11][i] = t3545;
+      out_buf[12][i] = t3546;
+      out_buf[13][i] = t3547;
+      out_buf[14][i] = t3548;
+      out_buf[15][i] = t3549;
+      out_buf[16][i] = t3550;
+      out_buf[17][i] = t3551;
+      out_buf[18][i] = t3552;
+      out_buf[19][i] = t3553;
+      out_buf[20][i] = t3554;
+      out_buf[21][i] = t3555;
+      out_buf[22][i] = t3556;
+      out_buf[23][i] = t3557;
+      out_buf[24][i] = t3558;
+      out_buf[25][i] = t3559;
+      out_buf[26][i] = t3560;
+      out_buf[27][i] = t3561;
+      out_buf[28][i] = 0;
+      out_buf[29][i] = t3562;
+      out_buf[30][i] = t3563;
+      out_buf[31][i] = t3564;
+      out_buf[32][i] = t3565;
+      out_buf[33][i] = t3566;
+      out_buf[34][i] = t3567;
+      out_buf[35][i] = 0;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      for (size_t i = 0; i < m; ++i) C[(base + i) * 36 + k] = out_buf[k][i];
     }
   }
 }
@@ -4553,6 +4601,7 @@ void puma560_gravity_packed(size_t count, const double *restrict q, const double
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double out_buf[6][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4655,12 +4704,15 @@ void puma560_gravity_packed(size_t count, const double *restrict q, const double
       const double t3607 = t3603 + 38.832884999999997*t2 + 0.43180000000000002*t3592;
       const double t3608 = -t3598 + 11.607192*t3 + 0.43180000000000002*t3601 - 1.0241639999999999*t2;
       const double t3612 = t2*t3606 + t3*t3607;
-      G[(base + i) * 6 + 0] = t3612;
-      G[(base + i) * 6 + 1] = t3608;
-      G[(base + i) * 6 + 2] = -t3598;
-      G[(base + i) * 6 + 3] = t3585;
-      G[(base + i) * 6 + 4] = -t3579;
-      G[(base + i) * 6 + 5] = 0;
+      out_buf[0][i] = t3612;
+      out_buf[1][i] = t3608;
+      out_buf[2][i] = -t3598;
+      out_buf[3][i] = t3585;
+      out_buf[4][i] = -t3579;
+      out_buf[5][i] = 0;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) G[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -4678,6 +4730,19 @@ void puma560_inverse_dynamics_packed(size_t count, const double *restrict q, con
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double ddq1_in[PUMA560_CHUNK];
+  double ddq2_in[PUMA560_CHUNK];
+  double ddq3_in[PUMA560_CHUNK];
+  double ddq4_in[PUMA560_CHUNK];
+  double ddq5_in[PUMA560_CHUNK];
+  double ddq6_in[PUMA560_CHUNK];
+  double dq1_in[PUMA560_CHUNK];
+  double dq2_in[PUMA560_CHUNK];
+  double dq3_in[PUMA560_CHUNK];
+  double dq4_in[PUMA560_CHUNK];
+  double dq5_in[PUMA560_CHUNK];
+  double dq6_in[PUMA560_CHUNK];
+  double out_buf[6][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4720,6 +4785,18 @@ void puma560_inverse_dynamics_packed(size_t count, const double *restrict q, con
       const double q6 = q[(base + i) * 6 + 5];
       tr9_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) ddq1_in[i] = ddq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) ddq2_in[i] = ddq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) ddq3_in[i] = ddq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) ddq4_in[i] = ddq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) ddq5_in[i] = ddq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) ddq6_in[i] = ddq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -4731,18 +4808,18 @@ void puma560_inverse_dynamics_packed(size_t count, const double *restrict q, con
       const double tr7 = tr7_buf[i];
       const double tr8 = tr8_buf[i];
       const double tr9 = tr9_buf[i];
-      const double ddq1 = ddq[(base + i) * 6 + 0];
-      const double ddq2 = ddq[(base + i) * 6 + 1];
-      const double ddq3 = ddq[(base + i) * 6 + 2];
-      const double ddq4 = ddq[(base + i) * 6 + 3];
-      const double ddq5 = ddq[(base + i) * 6 + 4];
-      const double ddq6 = ddq[(base + i) * 6 + 5];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
+      const double ddq1 = ddq1_in[i];
+      const double ddq2 = ddq2_in[i];
+      const double ddq3 = ddq3_in[i];
+      const double ddq4 = ddq4_in[i];
+      const double ddq5 = ddq5_in[i];
+      const double ddq6 = ddq6_in[i];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
       const double t2 = tr0;
       const double t3 = tr5;
       const double t11 = tr1;
@@ -4865,12 +4942,15 @@ void puma560_inverse_dynamics_packed(size_t count, const double *restrict q, con
       const double t3728 = t3630 - t3717 + 1.1832*t3626 + 0.43180000000000002*t3720 - 0.10439999999999999*t3625;
       const double t3732 = t2*t3726 + t3*t3727;
       const double t3734 = t3732 + 0.34999999999999998*ddq1;
-      tau[(base + i) * 6 + 0] = t3734;
-      tau[(base + i) * 6 + 1] = t3728;
-      tau[(base + i) * 6 + 2] = -t3717;
-      tau[(base + i) * 6 + 3] = t3707;
-      tau[(base + i) * 6 + 4] = -t3697;
-      tau[(base + i) * 6 + 5] = 4.0000000000000003e-5*t3679;
+      out_buf[0][i] = t3734;
+      out_buf[1][i] = t3728;
+      out_buf[2][i] = -t3717;
+      out_buf[3][i] = t3707;
+      out_buf[4][i] = -t3697;
+      out_buf[5][i] = 4.0000000000000003e-5*t3679;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) tau[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -4888,6 +4968,19 @@ void puma560_forward_dynamics_packed(size_t count, const double *restrict q, con
   double tr7_buf[PUMA560_CHUNK];
   double tr8_buf[PUMA560_CHUNK];
   double tr9_buf[PUMA560_CHUNK];
+  double dq1_in[PUMA560_CHUNK];
+  double dq2_in[PUMA560_CHUNK];
+  double dq3_in[PUMA560_CHUNK];
+  double dq4_in[PUMA560_CHUNK];
+  double dq5_in[PUMA560_CHUNK];
+  double dq6_in[PUMA560_CHUNK];
+  double tau1_in[PUMA560_CHUNK];
+  double tau2_in[PUMA560_CHUNK];
+  double tau3_in[PUMA560_CHUNK];
+  double tau4_in[PUMA560_CHUNK];
+  double tau5_in[PUMA560_CHUNK];
+  double tau6_in[PUMA560_CHUNK];
+  double out_buf[6][PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4930,6 +5023,18 @@ void puma560_forward_dynamics_packed(size_t count, const double *restrict q, con
       const double q6 = q[(base + i) * 6 + 5];
       tr9_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) tau1_in[i] = tau[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) tau2_in[i] = tau[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) tau3_in[i] = tau[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) tau4_in[i] = tau[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) tau5_in[i] = tau[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) tau6_in[i] = tau[(base + i) * 6 + 5];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -4941,18 +5046,18 @@ void puma560_forward_dynamics_packed(size_t count, const double *restrict q, con
       const double tr7 = tr7_buf[i];
       const double tr8 = tr8_buf[i];
       const double tr9 = tr9_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
-      const double tau1 = tau[(base + i) * 6 + 0];
-      const double tau2 = tau[(base + i) * 6 + 1];
-      const double tau3 = tau[(base + i) * 6 + 2];
-      const double tau4 = tau[(base + i) * 6 + 3];
-      const double tau5 = tau[(base + i) * 6 + 4];
-      const double tau6 = tau[(base + i) * 6 + 5];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
+      const double tau1 = tau1_in[i];
+      const double tau2 = tau2_in[i];
+      const double tau3 = tau3_in[i];
+      const double tau4 = tau4_in[i];
+      const double tau5 = tau5_in[i];
+      const double tau6 = tau6_in[i];
       const double t2 = tr0;
       const double t3 = tr5;
       const double t11 = tr1;
@@ -5307,12 +5412,15 @@ void puma560_forward_dynamics_packed(size_t count, const double *restrict q, con
       const double t3870 = t3863/t3848 - t3850*t3869 - t3851*t3868 - t3852*t3867;
       const double t3871 = t3862/t3842 - t3844*t3870 - t3845*t3869 - t3846*t3868 - t3847*t3867;
       const double t3872 = t3830/t176 - t3837*t3871 - t3838*t3870 - t3839*t3869 - t3840*t3868 - t3841*t3867;
-      ddq[(base + i) * 6 + 0] = t3872;
-      ddq[(base + i) * 6 + 1] = t3871;
-      ddq[(base + i) * 6 + 2] = t3870;
-      ddq[(base + i) * 6 + 3] = t3869;
-      ddq[(base + i) * 6 + 4] = t3868;
-      ddq[(base + i) * 6 + 5] = t3867;
+      out_buf[0][i] = t3872;
+      out_buf[1][i] = t3871;
+      out_buf[2][i] = t3870;
+      out_buf[3][i] = t3869;
+      out_buf[4][i] = t3868;
+      out_buf[5][i] = t3867;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) ddq[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -5332,6 +5440,12 @@ void puma560_kinetic_energy_packed(size_t count, const double *restrict q, const
   double tr9_buf[PUMA560_CHUNK];
   double tr10_buf[PUMA560_CHUNK];
   double tr11_buf[PUMA560_CHUNK];
+  double dq1_in[PUMA560_CHUNK];
+  double dq2_in[PUMA560_CHUNK];
+  double dq3_in[PUMA560_CHUNK];
+  double dq4_in[PUMA560_CHUNK];
+  double dq5_in[PUMA560_CHUNK];
+  double dq6_in[PUMA560_CHUNK];
   for (size_t base = 0; base < count; base += PUMA560_CHUNK) {
     const size_t m = count - base < PUMA560_CHUNK ? count - base : PUMA560_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -5382,6 +5496,12 @@ void puma560_kinetic_energy_packed(size_t count, const double *restrict q, const
       const double q6 = q[(base + i) * 6 + 5];
       tr11_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -5395,12 +5515,12 @@ void puma560_kinetic_energy_packed(size_t count, const double *restrict q, const
       const double tr9 = tr9_buf[i];
       const double tr10 = tr10_buf[i];
       const double tr11 = tr11_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
       const double t0 = tr0;
       const double t1 = tr6;
       const double t2 = tr1;

@@ -2194,6 +2194,7 @@ void stanford_pose_packed(size_t count, const double *restrict q, const double *
   double tr7_buf[STANFORD_CHUNK];
   double tr8_buf[STANFORD_CHUNK];
   double tr9_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2236,6 +2237,7 @@ void stanford_pose_packed(size_t count, const double *restrict q, const double *
       const double q6 = q[(base + i) * 6 + 5];
       tr9_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -2247,7 +2249,7 @@ void stanford_pose_packed(size_t count, const double *restrict q, const double *
       const double tr7 = tr7_buf[i];
       const double tr8 = tr8_buf[i];
       const double tr9 = tr9_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t0 = tr0;
       const double t1 = tr5;
       const double t2 = tr1;
@@ -2316,6 +2318,8 @@ void stanford_link_poses_packed(size_t count, const double *restrict q, const do
   double tr7_buf[STANFORD_CHUNK];
   double tr8_buf[STANFORD_CHUNK];
   double tr9_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[96][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2358,6 +2362,7 @@ void stanford_link_poses_packed(size_t count, const double *restrict q, const do
       const double q6 = q[(base + i) * 6 + 5];
       tr9_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -2369,7 +2374,7 @@ void stanford_link_poses_packed(size_t count, const double *restrict q, const do
       const double tr7 = tr7_buf[i];
       const double tr8 = tr8_buf[i];
       const double tr9 = tr9_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t0 = tr0;
       const double t1 = tr5;
       const double t2 = tr1;
@@ -2405,102 +2410,105 @@ void stanford_link_poses_packed(size_t count, const double *restrict q, const do
       const double t32 = t16*t28 - t23*t27;
       const double t33 = t18*t27 + t25*t28;
       const double t34 = t18*t28 - t25*t27;
-      base_T_links[(base + i) * 96 + 0] = t1;
-      base_T_links[(base + i) * 96 + 1] = 0;
-      base_T_links[(base + i) * 96 + 2] = -t0;
-      base_T_links[(base + i) * 96 + 3] = 0;
-      base_T_links[(base + i) * 96 + 4] = t0;
-      base_T_links[(base + i) * 96 + 5] = 0;
-      base_T_links[(base + i) * 96 + 6] = t1;
-      base_T_links[(base + i) * 96 + 7] = 0;
-      base_T_links[(base + i) * 96 + 8] = 0;
-      base_T_links[(base + i) * 96 + 9] = -1;
-      base_T_links[(base + i) * 96 + 10] = 0;
-      base_T_links[(base + i) * 96 + 11] = 0.41199999999999998;
-      base_T_links[(base + i) * 96 + 12] = 0;
-      base_T_links[(base + i) * 96 + 13] = 0;
-      base_T_links[(base + i) * 96 + 14] = 0;
-      base_T_links[(base + i) * 96 + 15] = 1;
-      base_T_links[(base + i) * 96 + 16] = t4;
-      base_T_links[(base + i) * 96 + 17] = -t0;
-      base_T_links[(base + i) * 96 + 18] = t5;
-      base_T_links[(base + i) * 96 + 19] = -0.154*t0;
-      base_T_links[(base + i) * 96 + 20] = t6;
-      base_T_links[(base + i) * 96 + 21] = t1;
-      base_T_links[(base + i) * 96 + 22] = t7;
-      base_T_links[(base + i) * 96 + 23] = 0.154*t1;
-      base_T_links[(base + i) * 96 + 24] = -t2;
-      base_T_links[(base + i) * 96 + 25] = 0;
-      base_T_links[(base + i) * 96 + 26] = t3;
-      base_T_links[(base + i) * 96 + 27] = 0.41199999999999998;
-      base_T_links[(base + i) * 96 + 28] = 0;
-      base_T_links[(base + i) * 96 + 29] = 0;
-      base_T_links[(base + i) * 96 + 30] = 0;
-      base_T_links[(base + i) * 96 + 31] = 1;
-      base_T_links[(base + i) * 96 + 32] = t0;
-      base_T_links[(base + i) * 96 + 33] = t4;
-      base_T_links[(base + i) * 96 + 34] = t5;
-      base_T_links[(base + i) * 96 + 35] = t8;
-      base_T_links[(base + i) * 96 + 36] = -t1;
-      base_T_links[(base + i) * 96 + 37] = t6;
-      base_T_links[(base + i) * 96 + 38] = t7;
-      base_T_links[(base + i) * 96 + 39] = t9;
-      base_T_links[(base + i) * 96 + 40] = 0;
-      base_T_links[(base + i) * 96 + 41] = -t2;
-      base_T_links[(base + i) * 96 + 42] = t3;
-      base_T_links[(base + i) * 96 + 43] = t10;
-      base_T_links[(base + i) * 96 + 44] = 0;
-      base_T_links[(base + i) * 96 + 45] = 0;
-      base_T_links[(base + i) * 96 + 46] = 0;
-      base_T_links[(base + i) * 96 + 47] = 1;
-      base_T_links[(base + i) * 96 + 48] = t13;
-      base_T_links[(base + i) * 96 + 49] = -t5;
-      base_T_links[(base + i) * 96 + 50] = t14;
-      base_T_links[(base + i) * 96 + 51] = t8;
-      base_T_links[(base + i) * 96 + 52] = t15;
-      base_T_links[(base + i) * 96 + 53] = -t7;
-      base_T_links[(base + i) * 96 + 54] = t16;
-      base_T_links[(base + i) * 96 + 55] = t9;
-      base_T_links[(base + i) * 96 + 56] = t17;
-      base_T_links[(base + i) * 96 + 57] = -t3;
-      base_T_links[(base + i) * 96 + 58] = t18;
-      base_T_links[(base + i) * 96 + 59] = t10;
-      base_T_links[(base + i) * 96 + 60] = 0;
-      base_T_links[(base + i) * 96 + 61] = 0;
-      base_T_links[(base + i) * 96 + 62] = 0;
-      base_T_links[(base + i) * 96 + 63] = 1;
-      base_T_links[(base + i) * 96 + 64] = t21;
-      base_T_links[(base + i) * 96 + 65] = t14;
-      base_T_links[(base + i) * 96 + 66] = t22;
-      base_T_links[(base + i) * 96 + 67] = t8;
-      base_T_links[(base + i) * 96 + 68] = t23;
-      base_T_links[(base + i) * 96 + 69] = t16;
-      base_T_links[(base + i) * 96 + 70] = t24;
-      base_T_links[(base + i) * 96 + 71] = t9;
-      base_T_links[(base + i) * 96 + 72] = t25;
-      base_T_links[(base + i) * 96 + 73] = t18;
-      base_T_links[(base + i) * 96 + 74] = t26;
-      base_T_links[(base + i) * 96 + 75] = t10;
-      base_T_links[(base + i) * 96 + 76] = 0;
-      base_T_links[(base + i) * 96 + 77] = 0;
-      base_T_links[(base + i) * 96 + 78] = 0;
-      base_T_links[(base + i) * 96 + 79] = 1;
-      base_T_links[(base + i) * 96 + 80] = t29;
-      base_T_links[(base + i) * 96 + 81] = t30;
-      base_T_links[(base + i) * 96 + 82] = t22;
-      base_T_links[(base + i) * 96 + 83] = t8;
-      base_T_links[(base + i) * 96 + 84] = t31;
-      base_T_links[(base + i) * 96 + 85] = t32;
-      base_T_links[(base + i) * 96 + 86] = t24;
-      base_T_links[(base + i) * 96 + 87] = t9;
-      base_T_links[(base + i) * 96 + 88] = t33;
-      base_T_links[(base + i) * 96 + 89] = t34;
-      base_T_links[(base + i) * 96 + 90] = t26;
-      base_T_links[(base + i) * 96 + 91] = t10;
-      base_T_links[(base + i) * 96 + 92] = 0;
-      base_T_links[(base + i) * 96 + 93] = 0;
-      base_T_links[(base + i) * 96 + 94] = 0;
-      base_T_links[(base + i) * 96 + 95] = 1;
+      out_buf[0][i] = t1;
+      out_buf[1][i] = 0;
+      out_buf[2][i] = -t0;
+      out_buf[3][i] = 0;
+      out_buf[4][i] = t0;
+      out_buf[5][i] = 0;
+      out_buf[6][i] = t1;
+      out_buf[7][i] = 0;
+      out_buf[8][i] = 0;
+      out_buf[9][i] = -1;
+      out_buf[10][i] = 0;
+      out_buf[11][i] = 0.41199999999999998;
+      out_buf[12][i] = 0;
+      out_buf[13][i] = 0;
+      out_buf[14][i] = 0;
+      out_buf[15][i] = 1;
+      out_buf[16][i] = t4;
+      out_buf[17][i] = -t0;
+      out_buf[18][i] = t5;
+      out_buf[19][i] = -0.154*t0;
+      out_buf[20][i] = t6;
+      out_buf[21][i] = t1;
+      out_buf[22][i] = t7;
+      out_buf[23][i] = 0.154*t1;
+      out_buf[24][i] = -t2;
+      out_buf[25][i] = 0;
+      out_buf[26][i] = t3;
+      out_buf[27][i] = 0.41199999999999998;
+      out_buf[28][i] = 0;
+      out_buf[29][i] = 0;
+      out_buf[30][i] = 0;
+      out_buf[31][i] = 1;
+      out_buf[32][i] = t0;
+      out_buf[33][i] = t4;
+      out_buf[34][i] = t5;
+      out_buf[35][i] = t8;
+      out_buf[36][i] = -t1;
+      out_buf[37][i] = t6;
+      out_buf[38][i] = t7;
+      out_buf[39][i] = t9;
+      out_buf[40][i] = 0;
+      out_buf[41][i] = -t2;
+      out_buf[42][i] = t3;
+      out_buf[43][i] = t10;
+      out_buf[44][i] = 0;
+      out_buf[45][i] = 0;
+      out_buf[46][i] = 0;
+      out_buf[47][i] = 1;
+      out_buf[48][i] = t13;
+      out_buf[49][i] = -t5;
+      out_buf[50][i] = t14;
+      out_buf[51][i] = t8;
+      out_buf[52][i] = t15;
+      out_buf[53][i] = -t7;
+      out_buf[54][i] = t16;
+      out_buf[55][i] = t9;
+      out_buf[56][i] = t17;
+      out_buf[57][i] = -t3;
+      out_buf[58][i] = t18;
+      out_buf[59][i] = t10;
+      out_buf[60][i] = 0;
+      out_buf[61][i] = 0;
+      out_buf[62][i] = 0;
+      out_buf[63][i] = 1;
+      out_buf[64][i] = t21;
+      out_buf[65][i] = t14;
+      out_buf[66][i] = t22;
+      out_buf[67][i] = t8;
+      out_buf[68][i] = t23;
+      out_buf[69][i] = t16;
+      out_buf[70][i] = t24;
+      out_buf[71][i] = t9;
+      out_buf[72][i] = t25;
+      out_buf[73][i] = t18;
+      out_buf[74][i] = t26;
+      out_buf[75][i] = t10;
+      out_buf[76][i] = 0;
+      out_buf[77][i] = 0;
+      out_buf[78][i] = 0;
+      out_buf[79][i] = 1;
+      out_buf[80][i] = t29;
+      out_buf[81][i] = t30;
+      out_buf[82][i] = t22;
+      out_buf[83][i] = t8;
+      out_buf[84][i] = t31;
+      out_buf[85][i] = t32;
+      out_buf[86][i] = t24;
+      out_buf[87][i] = t9;
+      out_buf[88][i] = t33;
+      out_buf[89][i] = t34;
+      out_buf[90][i] = t26;
+      out_buf[91][i] = t10;
+      out_buf[92][i] = 0;
+      out_buf[93][i] = 0;
+      out_buf[94][i] = 0;
+      out_buf[95][i] = 1;
+    }
+    for (size_t k = 0; k < 96; ++k) {
+      for (size_t i = 0; i < m; ++i) base_T_links[(base + i) * 96 + k] = out_buf[k][i];
     }
   }
 }
@@ -2512,6 +2520,7 @@ void stanford_fk_packed(size_t count, const double *restrict q, const double *re
   double tr1_buf[STANFORD_CHUNK];
   double tr2_buf[STANFORD_CHUNK];
   double tr3_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2530,12 +2539,13 @@ void stanford_fk_packed(size_t count, const double *restrict q, const double *re
       const double q2 = q[(base + i) * 6 + 1];
       tr3_buf[i] = cos(q2);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
       const double tr2 = tr2_buf[i];
       const double tr3 = tr3_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t0 = tr0;
       const double t1 = tr2;
       const double t2 = tr1;
@@ -2563,6 +2573,8 @@ void stanford_jacobian_packed(size_t count, const double *restrict q, const doub
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[36][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2597,6 +2609,7 @@ void stanford_jacobian_packed(size_t count, const double *restrict q, const doub
       const double q5 = q[(base + i) * 6 + 4];
       tr7_buf[i] = cos(q5);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -2606,7 +2619,7 @@ void stanford_jacobian_packed(size_t count, const double *restrict q, const doub
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t0 = tr0;
       const double t1 = tr4;
       const double t2 = tr1;
@@ -2634,42 +2647,45 @@ void stanford_jacobian_packed(size_t count, const double *restrict q, const doub
       const double t35 = t1*(-0.41199999999999998 + t10);
       const double t36 = t0*(-0.41199999999999998 + t10);
       const double t37 = -t0*t9 - t1*t8;
-      J[(base + i) * 36 + 0] = -t9;
-      J[(base + i) * 36 + 1] = t35;
-      J[(base + i) * 36 + 2] = t5;
-      J[(base + i) * 36 + 3] = 0;
-      J[(base + i) * 36 + 4] = 0;
-      J[(base + i) * 36 + 5] = 0;
-      J[(base + i) * 36 + 6] = t8;
-      J[(base + i) * 36 + 7] = t36;
-      J[(base + i) * 36 + 8] = t7;
-      J[(base + i) * 36 + 9] = 0;
-      J[(base + i) * 36 + 10] = 0;
-      J[(base + i) * 36 + 11] = 0;
-      J[(base + i) * 36 + 12] = 0;
-      J[(base + i) * 36 + 13] = t37;
-      J[(base + i) * 36 + 14] = t3;
-      J[(base + i) * 36 + 15] = 0;
-      J[(base + i) * 36 + 16] = 0;
-      J[(base + i) * 36 + 17] = 0;
-      J[(base + i) * 36 + 18] = 0;
-      J[(base + i) * 36 + 19] = -t0;
-      J[(base + i) * 36 + 20] = 0;
-      J[(base + i) * 36 + 21] = t5;
-      J[(base + i) * 36 + 22] = t14;
-      J[(base + i) * 36 + 23] = t22;
-      J[(base + i) * 36 + 24] = 0;
-      J[(base + i) * 36 + 25] = t1;
-      J[(base + i) * 36 + 26] = 0;
-      J[(base + i) * 36 + 27] = t7;
-      J[(base + i) * 36 + 28] = t16;
-      J[(base + i) * 36 + 29] = t24;
-      J[(base + i) * 36 + 30] = 1;
-      J[(base + i) * 36 + 31] = 0;
-      J[(base + i) * 36 + 32] = 0;
-      J[(base + i) * 36 + 33] = t3;
-      J[(base + i) * 36 + 34] = t18;
-      J[(base + i) * 36 + 35] = t26;
+      out_buf[0][i] = -t9;
+      out_buf[1][i] = t35;
+      out_buf[2][i] = t5;
+      out_buf[3][i] = 0;
+      out_buf[4][i] = 0;
+      out_buf[5][i] = 0;
+      out_buf[6][i] = t8;
+      out_buf[7][i] = t36;
+      out_buf[8][i] = t7;
+      out_buf[9][i] = 0;
+      out_buf[10][i] = 0;
+      out_buf[11][i] = 0;
+      out_buf[12][i] = 0;
+      out_buf[13][i] = t37;
+      out_buf[14][i] = t3;
+      out_buf[15][i] = 0;
+      out_buf[16][i] = 0;
+      out_buf[17][i] = 0;
+      out_buf[18][i] = 0;
+      out_buf[19][i] = -t0;
+      out_buf[20][i] = 0;
+      out_buf[21][i] = t5;
+      out_buf[22][i] = t14;
+      out_buf[23][i] = t22;
+      out_buf[24][i] = 0;
+      out_buf[25][i] = t1;
+      out_buf[26][i] = 0;
+      out_buf[27][i] = t7;
+      out_buf[28][i] = t16;
+      out_buf[29][i] = t24;
+      out_buf[30][i] = 1;
+      out_buf[31][i] = 0;
+      out_buf[32][i] = 0;
+      out_buf[33][i] = t3;
+      out_buf[34][i] = t18;
+      out_buf[35][i] = t26;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      for (size_t i = 0; i < m; ++i) J[(base + i) * 36 + k] = out_buf[k][i];
     }
   }
 }
@@ -2685,6 +2701,8 @@ void stanford_com_positions_packed(size_t count, const double *restrict q, const
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[18][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2719,6 +2737,7 @@ void stanford_com_positions_packed(size_t count, const double *restrict q, const
       const double q5 = q[(base + i) * 6 + 4];
       tr7_buf[i] = cos(q5);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -2728,7 +2747,7 @@ void stanford_com_positions_packed(size_t count, const double *restrict q, const
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t0 = tr0;
       const double t1 = tr4;
       const double t2 = tr1;
@@ -2765,24 +2784,27 @@ void stanford_com_positions_packed(size_t count, const double *restrict q, const
       const double t47 = t8 + 1.554*t22;
       const double t48 = t9 + 1.554*t24;
       const double t49 = t10 + 1.554*t26;
-      p_com[(base + i) * 18 + 0] = 0.1105*t0;
-      p_com[(base + i) * 18 + 1] = -0.1105*t1;
-      p_com[(base + i) * 18 + 2] = 0.39449999999999996;
-      p_com[(base + i) * 18 + 3] = 0.90000000000000002*t0;
-      p_com[(base + i) * 18 + 4] = -0.90000000000000002*t1;
-      p_com[(base + i) * 18 + 5] = 0.41199999999999998;
-      p_com[(base + i) * 18 + 6] = t38;
-      p_com[(base + i) * 18 + 7] = t39;
-      p_com[(base + i) * 18 + 8] = t40;
-      p_com[(base + i) * 18 + 9] = t41;
-      p_com[(base + i) * 18 + 10] = t42;
-      p_com[(base + i) * 18 + 11] = t43;
-      p_com[(base + i) * 18 + 12] = t44;
-      p_com[(base + i) * 18 + 13] = t45;
-      p_com[(base + i) * 18 + 14] = t46;
-      p_com[(base + i) * 18 + 15] = t47;
-      p_com[(base + i) * 18 + 16] = t48;
-      p_com[(base + i) * 18 + 17] = t49;
+      out_buf[0][i] = 0.1105*t0;
+      out_buf[1][i] = -0.1105*t1;
+      out_buf[2][i] = 0.39449999999999996;
+      out_buf[3][i] = 0.90000000000000002*t0;
+      out_buf[4][i] = -0.90000000000000002*t1;
+      out_buf[5][i] = 0.41199999999999998;
+      out_buf[6][i] = t38;
+      out_buf[7][i] = t39;
+      out_buf[8][i] = t40;
+      out_buf[9][i] = t41;
+      out_buf[10][i] = t42;
+      out_buf[11][i] = t43;
+      out_buf[12][i] = t44;
+      out_buf[13][i] = t45;
+      out_buf[14][i] = t46;
+      out_buf[15][i] = t47;
+      out_buf[16][i] = t48;
+      out_buf[17][i] = t49;
+    }
+    for (size_t k = 0; k < 18; ++k) {
+      for (size_t i = 0; i < m; ++i) p_com[(base + i) * 18 + k] = out_buf[k][i];
     }
   }
 }
@@ -2798,6 +2820,14 @@ void stanford_com_velocities_packed(size_t count, const double *restrict q, cons
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double dq1_in[STANFORD_CHUNK];
+  double dq2_in[STANFORD_CHUNK];
+  double dq3_in[STANFORD_CHUNK];
+  double dq4_in[STANFORD_CHUNK];
+  double dq5_in[STANFORD_CHUNK];
+  double dq6_in[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[18][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2832,6 +2862,13 @@ void stanford_com_velocities_packed(size_t count, const double *restrict q, cons
       const double q5 = q[(base + i) * 6 + 4];
       tr7_buf[i] = cos(q5);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -2841,13 +2878,13 @@ void stanford_com_velocities_packed(size_t count, const double *restrict q, cons
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
+      const double q3 = q3_in[i];
       const double t0 = tr0;
       const double t1 = tr4;
       const double t2 = tr1;
@@ -2930,24 +2967,27 @@ void stanford_com_velocities_packed(size_t count, const double *restrict q, cons
       const double t93 = t5*dq3 + t81*dq2 + t84*dq4 + t87*dq5 + t90*dq6 - t48*dq1;
       const double t94 = t47*dq1 + t7*dq3 + t82*dq2 + t85*dq4 + t88*dq5 + t91*dq6;
       const double t95 = t3*dq3 + t83*dq2 + t86*dq4 + t89*dq5 + t92*dq6;
-      v_com[(base + i) * 18 + 0] = t50;
-      v_com[(base + i) * 18 + 1] = t51;
-      v_com[(base + i) * 18 + 2] = 0;
-      v_com[(base + i) * 18 + 3] = t52;
-      v_com[(base + i) * 18 + 4] = t53;
-      v_com[(base + i) * 18 + 5] = 0;
-      v_com[(base + i) * 18 + 6] = t57;
-      v_com[(base + i) * 18 + 7] = t58;
-      v_com[(base + i) * 18 + 8] = t59;
-      v_com[(base + i) * 18 + 9] = t66;
-      v_com[(base + i) * 18 + 10] = t67;
-      v_com[(base + i) * 18 + 11] = t68;
-      v_com[(base + i) * 18 + 12] = t78;
-      v_com[(base + i) * 18 + 13] = t79;
-      v_com[(base + i) * 18 + 14] = t80;
-      v_com[(base + i) * 18 + 15] = t93;
-      v_com[(base + i) * 18 + 16] = t94;
-      v_com[(base + i) * 18 + 17] = t95;
+      out_buf[0][i] = t50;
+      out_buf[1][i] = t51;
+      out_buf[2][i] = 0;
+      out_buf[3][i] = t52;
+      out_buf[4][i] = t53;
+      out_buf[5][i] = 0;
+      out_buf[6][i] = t57;
+      out_buf[7][i] = t58;
+      out_buf[8][i] = t59;
+      out_buf[9][i] = t66;
+      out_buf[10][i] = t67;
+      out_buf[11][i] = t68;
+      out_buf[12][i] = t78;
+      out_buf[13][i] = t79;
+      out_buf[14][i] = t80;
+      out_buf[15][i] = t93;
+      out_buf[16][i] = t94;
+      out_buf[17][i] = t95;
+    }
+    for (size_t k = 0; k < 18; ++k) {
+      for (size_t i = 0; i < m; ++i) v_com[(base + i) * 18 + k] = out_buf[k][i];
     }
   }
 }
@@ -2963,6 +3003,8 @@ void stanford_mass_matrix_packed(size_t count, const double *restrict q, const d
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[36][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -2997,6 +3039,7 @@ void stanford_mass_matrix_packed(size_t count, const double *restrict q, const d
       const double q6 = q[(base + i) * 6 + 5];
       tr7_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -3006,7 +3049,7 @@ void stanford_mass_matrix_packed(size_t count, const double *restrict q, const d
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t2 = tr0;
       const double t3 = tr4;
       const double t11 = tr1;
@@ -3192,42 +3235,45 @@ void stanford_mass_matrix_packed(size_t count, const double *restrict q, const d
       const double t295 = 0.00029999999999999997*t12*t19;
       const double t296 = 0.00029999999999999997*t11*t19;
       const double t298 = t2*t296 - 0.00029999999999999997*t20*t3;
-      M[(base + i) * 36 + 0] = -t154;
-      M[(base + i) * 36 + 1] = -t210;
-      M[(base + i) * 36 + 2] = -t241;
-      M[(base + i) * 36 + 3] = -t271;
-      M[(base + i) * 36 + 4] = -t292;
-      M[(base + i) * 36 + 5] = -t298;
-      M[(base + i) * 36 + 6] = -t210;
-      M[(base + i) * 36 + 7] = t205;
-      M[(base + i) * 36 + 8] = -t233;
-      M[(base + i) * 36 + 9] = -t263;
-      M[(base + i) * 36 + 10] = -t284;
-      M[(base + i) * 36 + 11] = -t295;
-      M[(base + i) * 36 + 12] = -t241;
-      M[(base + i) * 36 + 13] = -t233;
-      M[(base + i) * 36 + 14] = t232;
-      M[(base + i) * 36 + 15] = -t253;
-      M[(base + i) * 36 + 16] = -t279;
-      M[(base + i) * 36 + 17] = 0;
-      M[(base + i) * 36 + 18] = -t271;
-      M[(base + i) * 36 + 19] = -t263;
-      M[(base + i) * 36 + 20] = -t253;
-      M[(base + i) * 36 + 21] = -t257;
-      M[(base + i) * 36 + 22] = -0.0010697399999999998*t20;
-      M[(base + i) * 36 + 23] = 0.00029999999999999997*t20;
-      M[(base + i) * 36 + 24] = -t292;
-      M[(base + i) * 36 + 25] = -t284;
-      M[(base + i) * 36 + 26] = -t279;
-      M[(base + i) * 36 + 27] = -0.0010697399999999998*t20;
-      M[(base + i) * 36 + 28] = t277;
-      M[(base + i) * 36 + 29] = 0;
-      M[(base + i) * 36 + 30] = -t298;
-      M[(base + i) * 36 + 31] = -t295;
-      M[(base + i) * 36 + 32] = 0;
-      M[(base + i) * 36 + 33] = 0.00029999999999999997*t20;
-      M[(base + i) * 36 + 34] = 0;
-      M[(base + i) * 36 + 35] = 0.00029999999999999997;
+      out_buf[0][i] = -t154;
+      out_buf[1][i] = -t210;
+      out_buf[2][i] = -t241;
+      out_buf[3][i] = -t271;
+      out_buf[4][i] = -t292;
+      out_buf[5][i] = -t298;
+      out_buf[6][i] = -t210;
+      out_buf[7][i] = t205;
+      out_buf[8][i] = -t233;
+      out_buf[9][i] = -t263;
+      out_buf[10][i] = -t284;
+      out_buf[11][i] = -t295;
+      out_buf[12][i] = -t241;
+      out_buf[13][i] = -t233;
+      out_buf[14][i] = t232;
+      out_buf[15][i] = -t253;
+      out_buf[16][i] = -t279;
+      out_buf[17][i] = 0;
+      out_buf[18][i] = -t271;
+      out_buf[19][i] = -t263;
+      out_buf[20][i] = -t253;
+      out_buf[21][i] = -t257;
+      out_buf[22][i] = -0.0010697399999999998*t20;
+      out_buf[23][i] = 0.00029999999999999997*t20;
+      out_buf[24][i] = -t292;
+      out_buf[25][i] = -t284;
+      out_buf[26][i] = -t279;
+      out_buf[27][i] = -0.0010697399999999998*t20;
+      out_buf[28][i] = t277;
+      out_buf[29][i] = 0;
+      out_buf[30][i] = -t298;
+      out_buf[31][i] = -t295;
+      out_buf[32][i] = 0;
+      out_buf[33][i] = 0.00029999999999999997*t20;
+      out_buf[34][i] = 0;
+      out_buf[35][i] = 0.00029999999999999997;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      for (size_t i = 0; i < m; ++i) M[(base + i) * 36 + k] = out_buf[k][i];
     }
   }
 }
@@ -3243,6 +3289,14 @@ void stanford_coriolis_packed(size_t count, const double *restrict q, const doub
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double dq1_in[STANFORD_CHUNK];
+  double dq2_in[STANFORD_CHUNK];
+  double dq3_in[STANFORD_CHUNK];
+  double dq4_in[STANFORD_CHUNK];
+  double dq5_in[STANFORD_CHUNK];
+  double dq6_in[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[36][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -3277,6 +3331,13 @@ void stanford_coriolis_packed(size_t count, const double *restrict q, const doub
       const double q6 = q[(base + i) * 6 + 5];
       tr7_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -3286,13 +3347,13 @@ void stanford_coriolis_packed(size_t count, const double *restrict q, const doub
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
+      const double q3 = q3_in[i];
       const double t2 = tr0;
       const double t3 = tr4;
       const double t11 = tr1;
@@ -3933,42 +3994,45 @@ void stanford_coriolis_packed(size_t count, const double *restrict q, const doub
       const double t2715 = (1.0/2.0)*(t1949*dq3 + t1956*dq2 + t1964*dq1 + t1972*dq4);
       const double t2716 = (1.0/2.0)*(t1972*dq3 + t1974*dq4) + dq1*((1.0/2.0)*t1987 - 1.0/2.0*t833) + dq2*((1.0/2.0)*t1979 - 1.0/2.0*t831) - 0.00014999999999999999*t19*dq5;
       const double t2717 = (1.0/2.0)*(-t1307*dq2 - t1310*dq1) - 0.00014999999999999999*t19*dq4;
-      C[(base + i) * 36 + 0] = t2684;
-      C[(base + i) * 36 + 1] = t2685;
-      C[(base + i) * 36 + 2] = t2686;
-      C[(base + i) * 36 + 3] = t2687;
-      C[(base + i) * 36 + 4] = t2688;
-      C[(base + i) * 36 + 5] = t2689;
-      C[(base + i) * 36 + 6] = t2690;
-      C[(base + i) * 36 + 7] = t2691;
-      C[(base + i) * 36 + 8] = t2692;
-      C[(base + i) * 36 + 9] = t2693;
-      C[(base + i) * 36 + 10] = t2694;
-      C[(base + i) * 36 + 11] = t2695;
-      C[(base + i) * 36 + 12] = t2696;
-      C[(base + i) * 36 + 13] = t2697;
-      C[(base + i) * 36 + 14] = t2698;
-      C[(base + i) * 36 + 15] = t2699;
-      C[(base + i) * 36 + 16] = t2700;
-      C[(base + i) * 36 + 17] = t2701;
-      C[(base + i) * 36 + 18] = t2702;
-      C[(base + i) * 36 + 19] = t2703;
-      C[(base + i) * 36 + 20] = t2704;
-      C[(base + i) * 36 + 21] = t2705;
-      C[(base + i) * 36 + 22] = t2706;
-      C[(base + i) * 36 + 23] = t2707;
-      C[(base + i) * 36 + 24] = t2708;
-      C[(base + i) * 36 + 25] = t2709;
-      C[(base + i) * 36 + 26] = t2710;
-      C[(base + i) * 36 + 27] = t2711;
-      C[(base + i) * 36 + 28] = 0;
-      C[(base + i) * 36 + 29] = t2712;
-      C[(base + i) * 36 + 30] = t2713;
-      C[(base + i) * 36 + 31] = t2714;
-      C[(base + i) * 36 + 32] = t2715;
-      C[(base + i) * 36 + 33] = t2716;
-      C[(base + i) * 36 + 34] = t2717;
-      C[(base + i) * 36 + 35] = 0;
+      out_buf[0][i] = t2684;
+      out_buf[1][i] = t2685;
+      out_buf[2][i] = t2686;
+      out_buf[3][i] = t2687;
+      out_buf[4][i] = t2688;
+      out_buf[5][i] = t2689;
+      out_buf[6][i] = t2690;
+      out_buf[7][i] = t2691;
+      out_buf[8][i] = t2692;
+      out_buf[9][i] = t2693;
+      out_buf[10][i] = t2694;
+      out_buf[11][i] = t2695;
+      out_buf[12][i] = t2696;
+      out_buf[13][i] = t2697;
+      out_buf[14][i] = t2698;
+      out_buf[15][i] = t2699;
+      out_buf[16][i] = t2700;
+      out_buf[17][i] = t2701;
+      out_buf[18][i] = t2702;
+      out_buf[19][i] = t2703;
+      out_buf[20][i] = t2704;
+      out_buf[21][i] = t2705;
+      out_buf[22][i] = t2706;
+      out_buf[23][i] = t2707;
+      out_buf[24][i] = t2708;
+      out_buf[25][i] = t2709;
+      out_buf[26][i] = t2710;
+      out_buf[27][i] = t2711;
+      out_buf[28][i] = 0;
+      out_buf[29][i] = t2712;
+      out_buf[30][i] = t2713;
+      out_buf[31][i] = t2714;
+      out_buf[32][i] = t2715;
+      out_buf[33][i] = t2716;
+      out_buf[34][i] = t2717;
+      out_buf[35][i] = 0;
+    }
+    for (size_t k = 0; k < 36; ++k) {
+      for (size_t i = 0; i < m; ++i) C[(base + i) * 36 + k] = out_buf[k][i];
     }
   }
 }
@@ -3984,6 +4048,8 @@ void stanford_gravity_packed(size_t count, const double *restrict q, const doubl
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[6][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4018,6 +4084,7 @@ void stanford_gravity_packed(size_t count, const double *restrict q, const doubl
       const double q6 = q[(base + i) * 6 + 5];
       tr7_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -4027,7 +4094,7 @@ void stanford_gravity_packed(size_t count, const double *restrict q, const doubl
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t2 = tr0;
       const double t3 = tr4;
       const double t11 = tr1;
@@ -4072,12 +4139,15 @@ void stanford_gravity_packed(size_t count, const double *restrict q, const doubl
       const double t2753 = t2749 + 0.154*t2747 - 44.233290000000004*t3;
       const double t2754 = t2750 - 0.154*t2746 - 44.233290000000004*t2;
       const double t2758 = t2*t2753 - t2754*t3;
-      G[(base + i) * 6 + 0] = -t2758;
-      G[(base + i) * 6 + 1] = -t2748;
-      G[(base + i) * 6 + 2] = t2747;
-      G[(base + i) * 6 + 3] = -t2740;
-      G[(base + i) * 6 + 4] = t2731;
-      G[(base + i) * 6 + 5] = 0;
+      out_buf[0][i] = -t2758;
+      out_buf[1][i] = -t2748;
+      out_buf[2][i] = t2747;
+      out_buf[3][i] = -t2740;
+      out_buf[4][i] = t2731;
+      out_buf[5][i] = 0;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) G[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -4093,6 +4163,20 @@ void stanford_inverse_dynamics_packed(size_t count, const double *restrict q, co
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double ddq1_in[STANFORD_CHUNK];
+  double ddq2_in[STANFORD_CHUNK];
+  double ddq3_in[STANFORD_CHUNK];
+  double ddq4_in[STANFORD_CHUNK];
+  double ddq5_in[STANFORD_CHUNK];
+  double ddq6_in[STANFORD_CHUNK];
+  double dq1_in[STANFORD_CHUNK];
+  double dq2_in[STANFORD_CHUNK];
+  double dq3_in[STANFORD_CHUNK];
+  double dq4_in[STANFORD_CHUNK];
+  double dq5_in[STANFORD_CHUNK];
+  double dq6_in[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double out_buf[6][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4127,6 +4211,19 @@ void stanford_inverse_dynamics_packed(size_t count, const double *restrict q, co
       const double q6 = q[(base + i) * 6 + 5];
       tr7_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) ddq1_in[i] = ddq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) ddq2_in[i] = ddq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) ddq3_in[i] = ddq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) ddq4_in[i] = ddq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) ddq5_in[i] = ddq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) ddq6_in[i] = ddq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -4136,19 +4233,19 @@ void stanford_inverse_dynamics_packed(size_t count, const double *restrict q, co
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double ddq1 = ddq[(base + i) * 6 + 0];
-      const double ddq2 = ddq[(base + i) * 6 + 1];
-      const double ddq3 = ddq[(base + i) * 6 + 2];
-      const double ddq4 = ddq[(base + i) * 6 + 3];
-      const double ddq5 = ddq[(base + i) * 6 + 4];
-      const double ddq6 = ddq[(base + i) * 6 + 5];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double ddq1 = ddq1_in[i];
+      const double ddq2 = ddq2_in[i];
+      const double ddq3 = ddq3_in[i];
+      const double ddq4 = ddq4_in[i];
+      const double ddq5 = ddq5_in[i];
+      const double ddq6 = ddq6_in[i];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
+      const double q3 = q3_in[i];
       const double t2 = tr0;
       const double t3 = tr4;
       const double t11 = tr1;
@@ -4257,12 +4354,15 @@ void stanford_inverse_dynamics_packed(size_t count, const double *restrict q, co
       const double t2865 = t2775 + t2859 + 4.5090000000000003*t2770 - 0.154*t2855;
       const double t2869 = t2*t2863 - t2865*t3;
       const double t2874 = t2869 - 0.36843322249999999*ddq1;
-      tau[(base + i) * 6 + 0] = -t2874;
-      tau[(base + i) * 6 + 1] = t2864;
-      tau[(base + i) * 6 + 2] = t2856;
-      tau[(base + i) * 6 + 3] = -t2848;
-      tau[(base + i) * 6 + 4] = t2838;
-      tau[(base + i) * 6 + 5] = 0.00029999999999999997*t2820;
+      out_buf[0][i] = -t2874;
+      out_buf[1][i] = t2864;
+      out_buf[2][i] = t2856;
+      out_buf[3][i] = -t2848;
+      out_buf[4][i] = t2838;
+      out_buf[5][i] = 0.00029999999999999997*t2820;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) tau[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -4278,6 +4378,20 @@ void stanford_forward_dynamics_packed(size_t count, const double *restrict q, co
   double tr5_buf[STANFORD_CHUNK];
   double tr6_buf[STANFORD_CHUNK];
   double tr7_buf[STANFORD_CHUNK];
+  double dq1_in[STANFORD_CHUNK];
+  double dq2_in[STANFORD_CHUNK];
+  double dq3_in[STANFORD_CHUNK];
+  double dq4_in[STANFORD_CHUNK];
+  double dq5_in[STANFORD_CHUNK];
+  double dq6_in[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
+  double tau1_in[STANFORD_CHUNK];
+  double tau2_in[STANFORD_CHUNK];
+  double tau3_in[STANFORD_CHUNK];
+  double tau4_in[STANFORD_CHUNK];
+  double tau5_in[STANFORD_CHUNK];
+  double tau6_in[STANFORD_CHUNK];
+  double out_buf[6][STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4312,6 +4426,19 @@ void stanford_forward_dynamics_packed(size_t count, const double *restrict q, co
       const double q6 = q[(base + i) * 6 + 5];
       tr7_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) tau1_in[i] = tau[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) tau2_in[i] = tau[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) tau3_in[i] = tau[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) tau4_in[i] = tau[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) tau5_in[i] = tau[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) tau6_in[i] = tau[(base + i) * 6 + 5];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -4321,19 +4448,19 @@ void stanford_forward_dynamics_packed(size_t count, const double *restrict q, co
       const double tr5 = tr5_buf[i];
       const double tr6 = tr6_buf[i];
       const double tr7 = tr7_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
-      const double q3 = q[(base + i) * 6 + 2];
-      const double tau1 = tau[(base + i) * 6 + 0];
-      const double tau2 = tau[(base + i) * 6 + 1];
-      const double tau3 = tau[(base + i) * 6 + 2];
-      const double tau4 = tau[(base + i) * 6 + 3];
-      const double tau5 = tau[(base + i) * 6 + 4];
-      const double tau6 = tau[(base + i) * 6 + 5];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
+      const double q3 = q3_in[i];
+      const double tau1 = tau1_in[i];
+      const double tau2 = tau2_in[i];
+      const double tau3 = tau3_in[i];
+      const double tau4 = tau4_in[i];
+      const double tau5 = tau5_in[i];
+      const double tau6 = tau6_in[i];
       const double t2 = tr0;
       const double t3 = tr4;
       const double t11 = tr1;
@@ -4657,12 +4784,15 @@ void stanford_forward_dynamics_packed(size_t count, const double *restrict q, co
       const double t3006 = t2999/t2984 - t2986*t3005 - t2987*t3004 - t2988*t3003;
       const double t3007 = t2998/t2978 - t2980*t3006 - t2981*t3005 - t2982*t3004 - t2983*t3003;
       const double t3008 = -t2966/t154 - t2973*t3007 - t2974*t3006 - t2975*t3005 - t2976*t3004 - t2977*t3003;
-      ddq[(base + i) * 6 + 0] = t3008;
-      ddq[(base + i) * 6 + 1] = t3007;
-      ddq[(base + i) * 6 + 2] = t3006;
-      ddq[(base + i) * 6 + 3] = t3005;
-      ddq[(base + i) * 6 + 4] = t3004;
-      ddq[(base + i) * 6 + 5] = t3003;
+      out_buf[0][i] = t3008;
+      out_buf[1][i] = t3007;
+      out_buf[2][i] = t3006;
+      out_buf[3][i] = t3005;
+      out_buf[4][i] = t3004;
+      out_buf[5][i] = t3003;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) ddq[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -4680,6 +4810,13 @@ void stanford_kinetic_energy_packed(size_t count, const double *restrict q, cons
   double tr7_buf[STANFORD_CHUNK];
   double tr8_buf[STANFORD_CHUNK];
   double tr9_buf[STANFORD_CHUNK];
+  double dq1_in[STANFORD_CHUNK];
+  double dq2_in[STANFORD_CHUNK];
+  double dq3_in[STANFORD_CHUNK];
+  double dq4_in[STANFORD_CHUNK];
+  double dq5_in[STANFORD_CHUNK];
+  double dq6_in[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4722,6 +4859,13 @@ void stanford_kinetic_energy_packed(size_t count, const double *restrict q, cons
       const double q6 = q[(base + i) * 6 + 5];
       tr9_buf[i] = cos(q6);
     }
+    for (size_t i = 0; i < m; ++i) dq1_in[i] = dq[(base + i) * 6 + 0];
+    for (size_t i = 0; i < m; ++i) dq2_in[i] = dq[(base + i) * 6 + 1];
+    for (size_t i = 0; i < m; ++i) dq3_in[i] = dq[(base + i) * 6 + 2];
+    for (size_t i = 0; i < m; ++i) dq4_in[i] = dq[(base + i) * 6 + 3];
+    for (size_t i = 0; i < m; ++i) dq5_in[i] = dq[(base + i) * 6 + 4];
+    for (size_t i = 0; i < m; ++i) dq6_in[i] = dq[(base + i) * 6 + 5];
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -4733,13 +4877,13 @@ void stanford_kinetic_energy_packed(size_t count, const double *restrict q, cons
       const double tr7 = tr7_buf[i];
       const double tr8 = tr8_buf[i];
       const double tr9 = tr9_buf[i];
-      const double dq1 = dq[(base + i) * 6 + 0];
-      const double dq2 = dq[(base + i) * 6 + 1];
-      const double dq3 = dq[(base + i) * 6 + 2];
-      const double dq4 = dq[(base + i) * 6 + 3];
-      const double dq5 = dq[(base + i) * 6 + 4];
-      const double dq6 = dq[(base + i) * 6 + 5];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double dq1 = dq1_in[i];
+      const double dq2 = dq2_in[i];
+      const double dq3 = dq3_in[i];
+      const double dq4 = dq4_in[i];
+      const double dq5 = dq5_in[i];
+      const double dq6 = dq6_in[i];
+      const double q3 = q3_in[i];
       const double t0 = tr0;
       const double t1 = tr5;
       const double t2 = tr1;
@@ -4862,6 +5006,7 @@ void stanford_potential_energy_packed(size_t count, const double *restrict q, co
   double tr3_buf[STANFORD_CHUNK];
   double tr4_buf[STANFORD_CHUNK];
   double tr5_buf[STANFORD_CHUNK];
+  double q3_in[STANFORD_CHUNK];
   for (size_t base = 0; base < count; base += STANFORD_CHUNK) {
     const size_t m = count - base < STANFORD_CHUNK ? count - base : STANFORD_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -4888,6 +5033,7 @@ void stanford_potential_energy_packed(size_t count, const double *restrict q, co
       const double q5 = q[(base + i) * 6 + 4];
       tr5_buf[i] = cos(q5);
     }
+    for (size_t i = 0; i < m; ++i) q3_in[i] = q[(base + i) * 6 + 2];
     for (size_t i = 0; i < m; ++i) {
       const double tr0 = tr0_buf[i];
       const double tr1 = tr1_buf[i];
@@ -4895,7 +5041,7 @@ void stanford_potential_energy_packed(size_t count, const double *restrict q, co
       const double tr3 = tr3_buf[i];
       const double tr4 = tr4_buf[i];
       const double tr5 = tr5_buf[i];
-      const double q3 = q[(base + i) * 6 + 2];
+      const double q3 = q3_in[i];
       const double t2 = tr0;
       const double t3 = tr3;
       const double t10 = 0.41199999999999998 + t3*q3;

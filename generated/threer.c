@@ -1030,6 +1030,7 @@ void threer_link_poses_packed(size_t count, const double *restrict q, const doub
   double tr3_buf[THREER_CHUNK];
   double tr4_buf[THREER_CHUNK];
   double tr5_buf[THREER_CHUNK];
+  double out_buf[48][THREER_CHUNK];
   for (size_t base = 0; base < count; base += THREER_CHUNK) {
     const size_t m = count - base < THREER_CHUNK ? count - base : THREER_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1086,54 +1087,57 @@ void threer_link_poses_packed(size_t count, const double *restrict q, const doub
       const double t20 = t11*t14 + t13*t8;
       const double t21 = t14*t8 - t11*t13;
       const double t22 = t12 + t11*t15 + t16*t8;
-      base_T_links[(base + i) * 48 + 0] = t1;
-      base_T_links[(base + i) * 48 + 1] = -t0;
-      base_T_links[(base + i) * 48 + 2] = 0;
-      base_T_links[(base + i) * 48 + 3] = t2;
-      base_T_links[(base + i) * 48 + 4] = t0;
-      base_T_links[(base + i) * 48 + 5] = t1;
-      base_T_links[(base + i) * 48 + 6] = 0;
-      base_T_links[(base + i) * 48 + 7] = t3;
-      base_T_links[(base + i) * 48 + 8] = 0;
-      base_T_links[(base + i) * 48 + 9] = 0;
-      base_T_links[(base + i) * 48 + 10] = 1;
-      base_T_links[(base + i) * 48 + 11] = 0;
-      base_T_links[(base + i) * 48 + 12] = 0;
-      base_T_links[(base + i) * 48 + 13] = 0;
-      base_T_links[(base + i) * 48 + 14] = 0;
-      base_T_links[(base + i) * 48 + 15] = 1;
-      base_T_links[(base + i) * 48 + 16] = t8;
-      base_T_links[(base + i) * 48 + 17] = t9;
-      base_T_links[(base + i) * 48 + 18] = 0;
-      base_T_links[(base + i) * 48 + 19] = t10;
-      base_T_links[(base + i) * 48 + 20] = t11;
-      base_T_links[(base + i) * 48 + 21] = t8;
-      base_T_links[(base + i) * 48 + 22] = 0;
-      base_T_links[(base + i) * 48 + 23] = t12;
-      base_T_links[(base + i) * 48 + 24] = 0;
-      base_T_links[(base + i) * 48 + 25] = 0;
-      base_T_links[(base + i) * 48 + 26] = 1;
-      base_T_links[(base + i) * 48 + 27] = 0;
-      base_T_links[(base + i) * 48 + 28] = 0;
-      base_T_links[(base + i) * 48 + 29] = 0;
-      base_T_links[(base + i) * 48 + 30] = 0;
-      base_T_links[(base + i) * 48 + 31] = 1;
-      base_T_links[(base + i) * 48 + 32] = t17;
-      base_T_links[(base + i) * 48 + 33] = t18;
-      base_T_links[(base + i) * 48 + 34] = 0;
-      base_T_links[(base + i) * 48 + 35] = t19;
-      base_T_links[(base + i) * 48 + 36] = t20;
-      base_T_links[(base + i) * 48 + 37] = t21;
-      base_T_links[(base + i) * 48 + 38] = 0;
-      base_T_links[(base + i) * 48 + 39] = t22;
-      base_T_links[(base + i) * 48 + 40] = 0;
-      base_T_links[(base + i) * 48 + 41] = 0;
-      base_T_links[(base + i) * 48 + 42] = 1;
-      base_T_links[(base + i) * 48 + 43] = 0;
-      base_T_links[(base + i) * 48 + 44] = 0;
-      base_T_links[(base + i) * 48 + 45] = 0;
-      base_T_links[(base + i) * 48 + 46] = 0;
-      base_T_links[(base + i) * 48 + 47] = 1;
+      out_buf[0][i] = t1;
+      out_buf[1][i] = -t0;
+      out_buf[2][i] = 0;
+      out_buf[3][i] = t2;
+      out_buf[4][i] = t0;
+      out_buf[5][i] = t1;
+      out_buf[6][i] = 0;
+      out_buf[7][i] = t3;
+      out_buf[8][i] = 0;
+      out_buf[9][i] = 0;
+      out_buf[10][i] = 1;
+      out_buf[11][i] = 0;
+      out_buf[12][i] = 0;
+      out_buf[13][i] = 0;
+      out_buf[14][i] = 0;
+      out_buf[15][i] = 1;
+      out_buf[16][i] = t8;
+      out_buf[17][i] = t9;
+      out_buf[18][i] = 0;
+      out_buf[19][i] = t10;
+      out_buf[20][i] = t11;
+      out_buf[21][i] = t8;
+      out_buf[22][i] = 0;
+      out_buf[23][i] = t12;
+      out_buf[24][i] = 0;
+      out_buf[25][i] = 0;
+      out_buf[26][i] = 1;
+      out_buf[27][i] = 0;
+      out_buf[28][i] = 0;
+      out_buf[29][i] = 0;
+      out_buf[30][i] = 0;
+      out_buf[31][i] = 1;
+      out_buf[32][i] = t17;
+      out_buf[33][i] = t18;
+      out_buf[34][i] = 0;
+      out_buf[35][i] = t19;
+      out_buf[36][i] = t20;
+      out_buf[37][i] = t21;
+      out_buf[38][i] = 0;
+      out_buf[39][i] = t22;
+      out_buf[40][i] = 0;
+      out_buf[41][i] = 0;
+      out_buf[42][i] = 1;
+      out_buf[43][i] = 0;
+      out_buf[44][i] = 0;
+      out_buf[45][i] = 0;
+      out_buf[46][i] = 0;
+      out_buf[47][i] = 1;
+    }
+    for (size_t k = 0; k < 48; ++k) {
+      for (size_t i = 0; i < m; ++i) base_T_links[(base + i) * 48 + k] = out_buf[k][i];
     }
   }
 }
@@ -1234,6 +1238,7 @@ void threer_jacobian_packed(size_t count, const double *restrict q, const double
   double tr3_buf[THREER_CHUNK];
   double tr4_buf[THREER_CHUNK];
   double tr5_buf[THREER_CHUNK];
+  double out_buf[6][THREER_CHUNK];
   for (size_t base = 0; base < count; base += THREER_CHUNK) {
     const size_t m = count - base < THREER_CHUNK ? count - base : THREER_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1290,12 +1295,15 @@ void threer_jacobian_packed(size_t count, const double *restrict q, const double
       const double t24 = t19 - t2;
       const double t25 = t12 - t22;
       const double t26 = t19 - t10;
-      J[(base + i) * 6 + 0] = -t22;
-      J[(base + i) * 6 + 1] = t23;
-      J[(base + i) * 6 + 2] = t25;
-      J[(base + i) * 6 + 3] = t19;
-      J[(base + i) * 6 + 4] = t24;
-      J[(base + i) * 6 + 5] = t26;
+      out_buf[0][i] = -t22;
+      out_buf[1][i] = t23;
+      out_buf[2][i] = t25;
+      out_buf[3][i] = t19;
+      out_buf[4][i] = t24;
+      out_buf[5][i] = t26;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) J[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -1315,6 +1323,7 @@ void threer_com_positions_packed(size_t count, const double *restrict q, const d
   double tr3_buf[THREER_CHUNK];
   double tr4_buf[THREER_CHUNK];
   double tr5_buf[THREER_CHUNK];
+  double out_buf[6][THREER_CHUNK];
   for (size_t base = 0; base < count; base += THREER_CHUNK) {
     const size_t m = count - base < THREER_CHUNK ? count - base : THREER_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1375,12 +1384,15 @@ void threer_com_positions_packed(size_t count, const double *restrict q, const d
       const double t30 = t12 + t11*(lc2 - l2);
       const double t31 = t19 + t17*(lc3 - l3);
       const double t32 = t22 + t20*(lc3 - l3);
-      p_com[(base + i) * 6 + 0] = t27;
-      p_com[(base + i) * 6 + 1] = t28;
-      p_com[(base + i) * 6 + 2] = t29;
-      p_com[(base + i) * 6 + 3] = t30;
-      p_com[(base + i) * 6 + 4] = t31;
-      p_com[(base + i) * 6 + 5] = t32;
+      out_buf[0][i] = t27;
+      out_buf[1][i] = t28;
+      out_buf[2][i] = t29;
+      out_buf[3][i] = t30;
+      out_buf[4][i] = t31;
+      out_buf[5][i] = t32;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) p_com[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -1400,6 +1412,7 @@ void threer_com_velocities_packed(size_t count, const double *restrict q, const 
   double tr3_buf[THREER_CHUNK];
   double tr4_buf[THREER_CHUNK];
   double tr5_buf[THREER_CHUNK];
+  double out_buf[6][THREER_CHUNK];
   for (size_t base = 0; base < count; base += THREER_CHUNK) {
     const size_t m = count - base < THREER_CHUNK ? count - base : THREER_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1475,12 +1488,15 @@ void threer_com_velocities_packed(size_t count, const double *restrict q, const 
       const double t42 = t31 - t10;
       const double t43 = t39*dq2 + t41*dq3 - t32*dq1;
       const double t44 = t31*dq1 + t40*dq2 + t42*dq3;
-      v_com[(base + i) * 6 + 0] = t33;
-      v_com[(base + i) * 6 + 1] = t34;
-      v_com[(base + i) * 6 + 2] = t37;
-      v_com[(base + i) * 6 + 3] = t38;
-      v_com[(base + i) * 6 + 4] = t43;
-      v_com[(base + i) * 6 + 5] = t44;
+      out_buf[0][i] = t33;
+      out_buf[1][i] = t34;
+      out_buf[2][i] = t37;
+      out_buf[3][i] = t38;
+      out_buf[4][i] = t43;
+      out_buf[5][i] = t44;
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      for (size_t i = 0; i < m; ++i) v_com[(base + i) * 6 + k] = out_buf[k][i];
     }
   }
 }
@@ -1504,6 +1520,7 @@ void threer_mass_matrix_packed(size_t count, const double *restrict q, const dou
   double tr1_buf[THREER_CHUNK];
   double tr2_buf[THREER_CHUNK];
   double tr3_buf[THREER_CHUNK];
+  double out_buf[9][THREER_CHUNK];
   for (size_t base = 0; base < count; base += THREER_CHUNK) {
     const size_t m = count - base < THREER_CHUNK ? count - base : THREER_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1570,15 +1587,18 @@ void threer_mass_matrix_packed(size_t count, const double *restrict q, const dou
       const double t84 = t81 + t83*l2;
       const double t86 = t4*t82 + t5*t83;
       const double t87 = t84 + t86*l1;
-      M[(base + i) * 9 + 0] = t65;
-      M[(base + i) * 9 + 1] = t79;
-      M[(base + i) * 9 + 2] = t87;
-      M[(base + i) * 9 + 3] = t79;
-      M[(base + i) * 9 + 4] = t76;
-      M[(base + i) * 9 + 5] = t84;
-      M[(base + i) * 9 + 6] = t87;
-      M[(base + i) * 9 + 7] = t84;
-      M[(base + i) * 9 + 8] = t81;
+      out_buf[0][i] = t65;
+      out_buf[1][i] = t79;
+      out_buf[2][i] = t87;
+      out_buf[3][i] = t79;
+      out_buf[4][i] = t76;
+      out_buf[5][i] = t84;
+      out_buf[6][i] = t87;
+      out_buf[7][i] = t84;
+      out_buf[8][i] = t81;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      for (size_t i = 0; i < m; ++i) M[(base + i) * 9 + k] = out_buf[k][i];
     }
   }
 }
@@ -1597,6 +1617,7 @@ void threer_coriolis_packed(size_t count, const double *restrict q, const double
   double tr1_buf[THREER_CHUNK];
   double tr2_buf[THREER_CHUNK];
   double tr3_buf[THREER_CHUNK];
+  double out_buf[9][THREER_CHUNK];
   for (size_t base = 0; base < count; base += THREER_CHUNK) {
     const size_t m = count - base < THREER_CHUNK ? count - base : THREER_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1699,15 +1720,18 @@ void threer_coriolis_packed(size_t count, const double *restrict q, const double
       const double t218 = t188*dq3 + dq1*((1.0/2.0)*t187 - 1.0/2.0*t145) + (1.0/2.0)*t184*dq2;
       const double t219 = dq2*((1.0/2.0)*t145 - 1.0/2.0*t187) - 1.0/2.0*t178*dq1;
       const double t220 = dq1*((1.0/2.0)*t145 - 1.0/2.0*t187) - 1.0/2.0*t184*dq2;
-      C[(base + i) * 9 + 0] = t213;
-      C[(base + i) * 9 + 1] = t214;
-      C[(base + i) * 9 + 2] = t215;
-      C[(base + i) * 9 + 3] = t216;
-      C[(base + i) * 9 + 4] = t217;
-      C[(base + i) * 9 + 5] = t218;
-      C[(base + i) * 9 + 6] = t219;
-      C[(base + i) * 9 + 7] = t220;
-      C[(base + i) * 9 + 8] = 0;
+      out_buf[0][i] = t213;
+      out_buf[1][i] = t214;
+      out_buf[2][i] = t215;
+      out_buf[3][i] = t216;
+      out_buf[4][i] = t217;
+      out_buf[5][i] = t218;
+      out_buf[6][i] = t219;
+      out_buf[7][i] = t220;
+      out_buf[8][i] = 0;
+    }
+    for (size_t k = 0; k < 9; ++k) {
+      for (size_t i = 0; i < m; ++i) C[(base + i) * 9 + k] = out_buf[k][i];
     }
   }
 }

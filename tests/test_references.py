@@ -34,14 +34,18 @@ def test_paper_arm_matches_paper_equations_28_29(paper_arm, rng):
     assert_allclose(tau, ref, rtol=1e-12, atol=1e-10)
 
 
+def _random_arm_and_pinocchio(rng):
+    """A random 2-R, and the same arm built directly as a Pinocchio model (no URDF), with its data."""
+    p = random_parameters(rng)
+    model = pinocchio_planar_model(
+        [p["l1"], p["l2"]], [p["m1"], p["m2"]], [p["lc1"], p["lc2"]], [p["I1"], p["I2"]], p["g"]
+    )
+    return TwoR(**p), model, model.createData()
+
+
 def test_pinocchio_rnea_crba_aba_agree_with_random_parameters(rng):
     for _ in range(100):
-        p = random_parameters(rng)
-        arm = TwoR(**p)
-        model = pinocchio_planar_model(
-            [p["l1"], p["l2"]], [p["m1"], p["m2"]], [p["lc1"], p["lc2"]], [p["I1"], p["I2"]], p["g"]
-        )
-        data = model.createData()
+        arm, model, data = _random_arm_and_pinocchio(rng)
         q, dq, ddq = _random_state(rng)
         tau_pin = pin.rnea(model, data, q, dq, ddq).copy()
         scale = np.abs(tau_pin).max()
@@ -59,20 +63,15 @@ def test_pinocchio_rnea_crba_aba_agree_with_random_parameters(rng):
 
 def test_pinocchio_kinematics_agree(rng):
     for _ in range(50):
-        p = random_parameters(rng)
-        arm = TwoR(**p)
-        model = pinocchio_planar_model(
-            [p["l1"], p["l2"]], [p["m1"], p["m2"]], [p["lc1"], p["lc2"]], [p["I1"], p["I2"]], p["g"]
-        )
-        data = model.createData()
+        arm, model, data = _random_arm_and_pinocchio(rng)
         q = rng.uniform(-np.pi, np.pi, 2)
         pin.forwardKinematics(model, data, q)
         # the end effector is l2 along joint 2's x axis
-        ee = data.oMi[2].act(np.array([p["l2"], 0.0, 0.0]))
+        ee = data.oMi[2].act(np.array([arm.l2, 0.0, 0.0]))
         assert_allclose(arm.fk(q), ee[:2], rtol=1e-12, atol=1e-12)
         pin.computeJointJacobians(model, data, q)
         frame = model.addFrame(
-            pin.Frame("ee", 2, 0, pin.SE3(np.eye(3), np.array([p["l2"], 0, 0])), pin.FrameType.OP_FRAME)
+            pin.Frame("ee", 2, 0, pin.SE3(np.eye(3), np.array([arm.l2, 0, 0])), pin.FrameType.OP_FRAME)
         )
         data = model.createData()
         jac = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)

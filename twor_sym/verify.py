@@ -262,19 +262,11 @@ def run_all(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[Check]:
 
 
 def format_table(arm: SerialArm, checks: list[Check]) -> str:
-    """A Markdown table of the checks, with the parameters used."""
+    """A Markdown table of the checks, with the parameters used (``twor_sym/templates/verify.md.jinja``)."""
+    from twor_sym._templates import environment
+
     params = ", ".join(f"{k} = {v:g}" for k, v in arm.parameters().items()) or "no named parameters"
-    lines = [
-        f"twor-sym verify: {arm.name}, {params}",
-        "",
-        "| check | engine | error | tolerance | result |",
-        "| --- | --- | ---: | ---: | --- |",
-    ]
-    for c in checks:
-        lines.append(
-            f"| {c.name} | {c.engine} | {c.error:.2e} | {c.tolerance:.1e} | {'pass' if c.passed else 'FAIL'} |"
-        )
-    failed = sum(not c.passed for c in checks)
-    lines += ["", f"{len(checks) - failed} of {len(checks)} checks passed."]
-    lines += ["Errors are max |twor-sym - engine| / max |engine| over the samples; the simulation's is max |q| in rad."]
-    return "\n".join(lines)
+    text: str = (
+        environment("verify").get_template("verify.md.jinja").render(name=arm.name, params=params, checks=checks)
+    )
+    return text.rstrip("\n")

@@ -72,19 +72,9 @@ def timeseries_csv(run: PostureRun) -> bytes:
 
 
 def _environment() -> Any:
-    try:
-        import jinja2
-    except ImportError:
-        raise ImportError("twor-sym paper renders its report with Jinja2: pip install 'twor-sym[paper]'") from None
-    env = jinja2.Environment(
-        loader=jinja2.PackageLoader("twor_sym", "templates"),
-        trim_blocks=True,
-        lstrip_blocks=True,
-        keep_trailing_newline=True,
-        undefined=jinja2.StrictUndefined,
-        autoescape=jinja2.select_autoescape(["html"]),
-    )
-    env.filters["f2"] = lambda x: f"{x:.2f}"
+    from twor_sym._templates import environment
+
+    env = environment("paper")
     env.filters["posture"] = lambda p: POSTURE_NAMES[p]
     return env
 
