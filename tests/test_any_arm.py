@@ -14,7 +14,7 @@ from derive.description import DescriptionError, load_description, parse_descrip
 from derive.kinematics import simplify_trig
 from derive.model import planar_2r, planar_3r, planar_nr
 from twor_sym import ConvergenceError, InvalidModelError, SerialArm, load, models, verify
-from twor_sym.arm import STATE_ARGUMENTS
+from twor_sym.arm import METHODS
 from twor_sym.backends import GeneratedModel
 from twor_sym.cli import main
 from twor_sym.export import export_mjcf
@@ -29,7 +29,7 @@ def numpy_only(arm: SerialArm) -> SerialArm:
     """The same arm on the NumPy path, as a machine without a compiler runs it (no compiled extension)."""
     m = arm.model
     model = GeneratedModel(m.numpy, lambda: m.casadi, None, m.directory)
-    return SerialArm(model, **arm.parameters())
+    return SerialArm(model, **arm.named_params())
 
 
 @pytest.fixture(params=[(name, path) for name in SPATIAL for path in ("compiled", "numpy")], ids=lambda p: "-".join(p))
@@ -117,9 +117,10 @@ def test_every_method_agrees_between_the_compiled_and_numpy_paths():
     for name in SPATIAL:
         arm = models.by_name(name)
         slow = numpy_only(arm)
-        for fn, inputs in STATE_ARGUMENTS.items():
+        for fn in METHODS:
             if fn not in arm.model.functions:
                 continue
+            inputs = arm.model.function_inputs[fn][:-1]
             args = [rng.uniform(-1, 1, (5, arm.n)) for _ in inputs]
             ours, ref = getattr(arm, fn)(*args), getattr(slow, fn)(*args)
             assert_allclose(ours, ref, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(ref).max()), err_msg=f"{name}.{fn}")
@@ -271,7 +272,7 @@ def test_derive_command_end_to_end(tmp_path, capsys):
     assert "compiled _fast_mine" in capsys.readouterr().err
     arm = load(out, m2=2.5)
     assert arm.compiled and arm.n == 3 and arm.joint_types == ("revolute", "revolute", "prismatic")
-    assert arm.parameters() == {"m2": 2.5}
+    assert arm.named_params() == {"m2": 2.5}
     for check in verify.pinocchio_checks(arm, samples=30, seed=11):
         assert check.passed, check
     texts = {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")}
@@ -285,7 +286,7 @@ def test_derive_command_end_to_end(tmp_path, capsys):
     import pickle
 
     restored = pickle.loads(pickle.dumps(arm))
-    assert restored == arm and restored.parameters() == {"m2": 2.5}
+    assert restored == arm and restored.named_params() == {"m2": 2.5}
 
 
 def test_models_that_cannot_move_are_refused(tmp_path, capsys):

@@ -20,23 +20,24 @@ from twor_sym._validate import as_array, batch_shape, check_parameter
 from twor_sym.backends import GeneratedModel
 from twor_sym.errors import ConvergenceError, InputShapeError, InvalidModelError
 
-# The state inputs of each generated function that SerialArm exposes as a method of the same name.
-STATE_ARGUMENTS: dict[str, tuple[str, ...]] = {
-    "fk": ("q",),
-    "pose": ("q",),
-    "link_poses": ("q",),
-    "end_effector_angle": ("q",),
-    "jacobian": ("q",),
-    "com_positions": ("q",),
-    "com_velocities": ("q", "dq"),
-    "mass_matrix": ("q",),
-    "coriolis": ("q", "dq"),
-    "gravity": ("q",),
-    "inverse_dynamics": ("q", "dq", "ddq"),
-    "forward_dynamics": ("q", "dq", "tau"),
-    "kinetic_energy": ("q", "dq"),
-    "potential_energy": ("q",),
-}
+# The generated functions that SerialArm exposes as methods of the same name; their inputs (state first,
+# ``params`` last) are read from the generated metadata (``GeneratedModel.function_inputs``).
+METHODS = (
+    "fk",
+    "pose",
+    "link_poses",
+    "end_effector_angle",
+    "jacobian",
+    "com_positions",
+    "com_velocities",
+    "mass_matrix",
+    "coriolis",
+    "gravity",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "kinetic_energy",
+    "potential_energy",
+)
 # Configurations sampled when a model is built, to refuse one whose mass matrix is not positive definite.
 _MODEL_CHECK_SAMPLES = 16
 
@@ -78,7 +79,7 @@ class SerialArm:
         if model.compiled:
             # Each method becomes one C call: the compiled function bound to these parameters, which falls back
             # to the validated path for any input it declines. A subclass that overrides a method keeps its own.
-            for name in STATE_ARGUMENTS:
+            for name in METHODS:
                 if name in model.functions and getattr(type(self), name) is getattr(SerialArm, name):
                     fallback = functools.partial(self._call, name)
                     self.__dict__[name] = model.fast.bind(name, params, fallback)
@@ -135,7 +136,7 @@ class SerialArm:
         """The parameter vector in the generated functions' order (``model.param_names``), read-only."""
         return self._params
 
-    def parameters(self) -> dict[str, float]:
+    def named_params(self) -> dict[str, float]:
         """The named parameters (SI units)."""
         return dict(self._values)
 
@@ -180,7 +181,8 @@ class SerialArm:
         """The validated path: check every input, broadcast, then evaluate (compiled when available)."""
         if name not in self._model.functions:
             raise TypeError(f"{name} is not defined for {self.name} (it is for planar arms only)")
-        arrays = [(n, as_array(n, v, self.n)) for n, v in zip(STATE_ARGUMENTS[name], values)]
+        inputs = self._model.function_inputs[name][:-1]  # the state inputs; params is last
+        arrays = [(n, as_array(n, v, self.n)) for n, v in zip(inputs, values)]
         shape = batch_shape(arrays)
         out: Any = NotImplemented
         if self._model.compiled:

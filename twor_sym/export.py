@@ -126,7 +126,7 @@ def _limits(arm: SerialArm, i: int) -> tuple[float, float]:
 
 
 def _parameters_comment(arm: SerialArm) -> str:
-    return f" Parameters: {', '.join(f'{k}={_f(v)}' for k, v in arm.parameters().items()) or 'none (all fixed)'} "
+    return f" Parameters: {', '.join(f'{k}={_f(v)}' for k, v in arm.named_params().items()) or 'none (all fixed)'} "
 
 
 def _xml(root: ET.Element) -> str:

@@ -265,7 +265,7 @@ def format_table(arm: SerialArm, checks: list[Check]) -> str:
     """A Markdown table of the checks, with the parameters used (``twor_sym/templates/verify.md.jinja``)."""
     from twor_sym._templates import environment
 
-    params = ", ".join(f"{k} = {v:g}" for k, v in arm.parameters().items()) or "no named parameters"
+    params = ", ".join(f"{k} = {v:g}" for k, v in arm.named_params().items()) or "no named parameters"
     text: str = (
         environment("verify").get_template("verify.md.jinja").render(name=arm.name, params=params, checks=checks)
     )

@@ -65,7 +65,7 @@ def _section(
 
 def solidworks_arm(arm: TwoR) -> TwoR:
     """``arm`` with both links replaced by the SolidWorks link of the paper's Figure 5."""
-    values = arm.parameters()
+    values = arm.named_params()
     for i in (1, 2):
         values |= {f"m{i}": SOLIDWORKS_LINK["m"], f"lc{i}": SOLIDWORKS_LINK["lc"], f"I{i}": SOLIDWORKS_LINK["I"]}
     return TwoR(**values)

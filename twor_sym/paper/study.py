@@ -159,7 +159,7 @@ def compare_postures(
         delta_kinetic=fine["elbow_up"].kinetic_energy_end - fine["elbow_down"].kinetic_energy_end,
         delta_potential=float(runs["elbow_up"].potential[-1]) - float(runs["elbow_down"].potential[-1]),
         lower_energy_posture=min(POSTURES, key=lambda p: fine[p].energy_consumed),
-        model=arm.parameters(),
+        model=arm.named_params(),
         trajectory={
             p: {
                 "label": trajectories[p].label,
