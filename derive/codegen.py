@@ -103,6 +103,9 @@ def print_function(spec: FunctionSpec, printer: Any) -> Printed:
     return Printed(spec, unpack, temps, outputs)
 
 
+# The most leading (batch) dimensions an input may have; the runtime's validation enforces the same number
+# (``twor_sym._validate.MAX_BATCH_DIMS``, checked equal by a test).
+MAX_BATCH_DIMS = 24
 # Interleaved group sizes that GCC's loop vectoriser handles (powers of two and 3).
 VECTOR_GROUPS = frozenset({1, 2, 3, 4, 8, 16, 32, 64})
 
@@ -241,6 +244,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
             "inf", 'float("inf")'
         ),
         "paragraph": _docstring_paragraph,
+        "max_batch_dims": MAX_BATCH_DIMS,
     }
 
     common["table"] = _model_table(arm, NumpyPrinter())

@@ -29,6 +29,7 @@ JOINT_LIMITS = (
     (-2.8973, 2.8973),
 )
 PLANAR = False
+MAX_BATCH_DIMS = 24
 FUNCTIONS = (
     "pose",
     "link_poses",

@@ -22,11 +22,21 @@
 // Batches are checked and computed in blocks of this many samples.
 #define BLOCK 2048
 
+// The most dimensions an input may have: MAX_BATCH_DIMS leading (batch) axes and the last one. The validated
+// path enforces the same limit with a clear error; keeping well below NumPy's own limit (32 in NumPy 1, 64 in
+// NumPy 2) leaves room for the output's extra axes.
+#define MAX_INPUT_DIMS 25
+
+// The fast case: an exact ndarray of native-byte-order float64, C-contiguous, aligned, of at most
+// MAX_INPUT_DIMS dimensions with last axis `width`. Anything else (a big-endian array from a file, a view with
+// strides, another dtype) declines, and the validated path converts it or names the problem.
 static PyArrayObject *fast_array(PyObject *obj, npy_intp width) {
   if (!PyArray_CheckExact(obj)) return NULL;
   PyArrayObject *a = (PyArrayObject *)obj;
   const int nd = PyArray_NDIM(a);
-  if (nd < 1 || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISALIGNED(a)) return NULL;
+  if (nd < 1 || nd > MAX_INPUT_DIMS) return NULL;
+  if (PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_ISNOTSWAPPED(a)) return NULL;
+  if (!PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISALIGNED(a)) return NULL;
   if (PyArray_DIM(a, nd - 1) != width) return NULL;
   return a;
 }
@@ -65,6 +75,9 @@ static int recyclable(PyObject *obj, int nd, const npy_intp *dims) {
   if (Py_REFCNT(obj) != 1 || ((PyArrayObject_fields *)a)->weakreflist != NULL) return 0;
   if (PyArray_NDIM(a) != nd || PyArray_BASE(a) != NULL || !PyArray_CHKFLAGS(a, NPY_ARRAY_CARRAY | NPY_ARRAY_OWNDATA))
     return 0;
+  // The caller may have changed the array in place before dropping it (its dtype, its byte order).
+  if (PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_ISNOTSWAPPED(a) || PyArray_ITEMSIZE(a) != (npy_intp)sizeof(double))
+    return 0;
   return PyArray_CompareLists(PyArray_DIMS(a), dims, nd);
 }
 
@@ -95,7 +108,10 @@ static PyObject *new_output(PyArrayObject *shape_of, int keep, const npy_intp *t
   int nd = 0;
   for (int k = 0; k < keep; ++k) dims[nd++] = PyArray_DIM(shape_of, k);
   for (int k = 0; k < ntail; ++k) dims[nd++] = tail[k];
-  if (nd > NPY_MAXDIMS) return NULL;
+  if (nd > NPY_MAXDIMS) {
+    PyErr_Format(PyExc_ValueError, "the output would have %d dimensions; NumPy allows %d", nd, NPY_MAXDIMS);
+    return NULL;
+  }
   return PyArray_SimpleNew(nd, dims, NPY_DOUBLE);
 }
 
@@ -836,8 +852,42 @@ static int bound_clear(PyObject *obj) {
 }
 
 static PyObject *bound_repr(PyObject *obj) {
-  return PyUnicode_FromFormat("<compiled puma560 %s>", KERNELS[((Bound *)obj)->index].name);
+  return PyUnicode_FromFormat("<compiled %R>", ((Bound *)obj)->fallback);
 }
+
+// The bound kernel stands for its fallback, the Python method (with its documented signature): it answers for
+// it wherever Python looks (help, inspect.signature through __wrapped__, pickle through __reduce__, the method's
+// name, instance and function), so the compiled method behaves like the ordinary method it replaces.
+static PyObject *bound_forward(PyObject *obj, void *attribute) {
+  return PyObject_GetAttrString(((Bound *)obj)->fallback, (const char *)attribute);
+}
+
+static PyObject *bound_wrapped(PyObject *obj, void *closure) {
+  (void)closure;
+  PyObject *fallback = ((Bound *)obj)->fallback;
+  Py_INCREF(fallback);
+  return fallback;
+}
+
+static PyObject *bound_reduce(PyObject *obj, PyObject *unused) {
+  (void)unused;
+  return PyObject_CallMethod(((Bound *)obj)->fallback, "__reduce__", NULL);
+}
+
+static PyGetSetDef bound_getset[] = {
+    {"__doc__", bound_forward, NULL, NULL, "__doc__"},
+    {"__name__", bound_forward, NULL, NULL, "__name__"},
+    {"__qualname__", bound_forward, NULL, NULL, "__qualname__"},
+    {"__self__", bound_forward, NULL, NULL, "__self__"},
+    {"__func__", bound_forward, NULL, NULL, "__func__"},
+    {"__wrapped__", bound_wrapped, NULL, NULL, NULL},
+    {NULL, NULL, NULL, NULL, NULL},
+};
+
+static PyMethodDef bound_methods[] = {
+    {"__reduce__", bound_reduce, METH_NOARGS, "Pickle as the method it stands for."},
+    {NULL, NULL, 0, NULL},
+};
 
 static PyTypeObject BoundType = {
     PyVarObject_HEAD_INIT(NULL, 0)
@@ -850,7 +900,8 @@ static PyTypeObject BoundType = {
     .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_GC | Py_TPFLAGS_HAVE_VECTORCALL,
     .tp_traverse = bound_traverse,
     .tp_clear = bound_clear,
-    .tp_doc = "A compiled function bound to a parameter vector, with a fallback for the inputs it declines.",
+    .tp_getset = bound_getset,
+    .tp_methods = bound_methods,
 };
 
 static PyObject *py_bind(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {

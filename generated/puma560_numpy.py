@@ -28,6 +28,7 @@ JOINT_LIMITS = (
     (-4.642575810304916, 4.642575810304916),
 )
 PLANAR = False
+MAX_BATCH_DIMS = 24
 FUNCTIONS = (
     "pose",
     "link_poses",

@@ -28,6 +28,7 @@ JOINT_LIMITS = (
     (-2.9670597283903604, 2.9670597283903604),
 )
 PLANAR = False
+MAX_BATCH_DIMS = 24
 FUNCTIONS = (
     "pose",
     "link_poses",

@@ -63,6 +63,7 @@ METHOD = "newton_euler"
 JOINT_TYPES = ("revolute", "revolute", "revolute")
 JOINT_LIMITS = ((-float("inf"), float("inf")), (-float("inf"), float("inf")), (-float("inf"), float("inf")))
 PLANAR = True
+MAX_BATCH_DIMS = 24
 FUNCTIONS = (
     "pose",
     "link_poses",

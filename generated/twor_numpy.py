@@ -51,6 +51,7 @@ METHOD = "lagrange"
 JOINT_TYPES = ("revolute", "revolute")
 JOINT_LIMITS = ((-float("inf"), float("inf")), (-float("inf"), float("inf")))
 PLANAR = True
+MAX_BATCH_DIMS = 24
 FUNCTIONS = (
     "pose",
     "link_poses",

@@ -10,7 +10,20 @@ from pathlib import Path
 
 
 def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` whole or not at all (a temporary file in the same folder, then a rename)."""
+    """Write ``data`` to ``path`` whole or not at all (a temporary file in the same folder, then a rename).
+
+    A symbolic link is written through (its target is replaced); a path that is neither a regular file nor
+    absent (a FIFO, a terminal, /dev/stdout) is written to directly, since it cannot be replaced.
+    """
+    path = Path(path)
+    if path.is_symlink():
+        path = path.resolve()
+    if path.exists() and not path.is_file():
+        if path.is_dir():
+            raise IsADirectoryError(f"{path} is a directory; give a file name")
+        with open(path, "wb") as stream:
+            stream.write(data)
+        return
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:

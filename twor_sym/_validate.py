@@ -8,17 +8,29 @@ import numpy as np
 
 from twor_sym.errors import InputShapeError, InvalidModelError, NonFiniteInputError
 
+# The most leading (batch) dimensions an input may have (the generated code's MAX_BATCH_DIMS, the same number).
+MAX_BATCH_DIMS = 24
+# Positive physical parameters (lengths, masses): a magnitude outside this range under- or overflows in the
+# kinematics (squares of lengths, products of masses and lengths), so it is refused rather than computed wrongly.
+PARAMETER_MAGNITUDES = (1e-9, 1e9)
+
 
 def as_array(name: str, value: object, last: int | None) -> np.ndarray:
-    """``value`` as a float64 array whose last axis has length ``last`` (any shape when ``None``).
+    """``value`` as a native float64 array whose last axis has length ``last`` (any shape when ``None``).
 
-    Raises ``TypeError`` for non-numeric input, ``InputShapeError`` for a wrong last axis and
-    ``NonFiniteInputError`` for NaN or infinity.
+    Raises ``TypeError`` for non-numeric input, ``InputShapeError`` for a wrong last axis or more than
+    ``MAX_BATCH_DIMS`` leading axes, and ``NonFiniteInputError`` for NaN or infinity. Any byte order, memory
+    order, stride or alignment is accepted (the result is a converted copy where needed).
     """
     try:
         raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:  # ragged nested sequences
+    except (TypeError, ValueError, RecursionError) as exc:  # ragged or absurdly nested sequences
         raise InputShapeError(f"{name} must be a rectangular array of real numbers: {exc}") from None
+    if raw.ndim > MAX_BATCH_DIMS + 1:
+        raise InputShapeError(
+            f"{name} has {raw.ndim} dimensions; at most {MAX_BATCH_DIMS} leading (batch) dimensions plus the last "
+            "axis are supported"
+        )
     if raw.dtype.kind not in "biuf":
         raise TypeError(
             f"{name} must hold real numbers (int or float), got dtype {raw.dtype} from {type(value).__name__}"
@@ -67,4 +79,9 @@ def check_parameter(name: str, value: object, kind: str) -> float:
         raise InvalidModelError(f"parameter {name} = {x} must be positive (> 0)")
     if kind == "nonnegative" and x < 0:
         raise InvalidModelError(f"parameter {name} = {x} must be non-negative (>= 0)")
+    lo, hi = PARAMETER_MAGNITUDES
+    if kind == "positive" and not lo <= abs(x) <= hi:
+        raise InvalidModelError(
+            f"parameter {name} = {x} is outside the supported magnitudes {lo:g} <= {name} <= {hi:g} (SI units)"
+        )
     return x

@@ -9,7 +9,7 @@ and otherwise on the validated path (which converts or refuses the input, then e
 
 from __future__ import annotations
 
-import functools
+import types
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -81,8 +81,10 @@ class SerialArm:
             # to the validated path for any input it declines. A subclass that overrides a method keeps its own.
             for name in METHODS:
                 if name in model.functions and getattr(type(self), name) is getattr(SerialArm, name):
-                    fallback = functools.partial(self._call, name)
-                    self.__dict__[name] = model.fast.bind(name, params, fallback)
+                    # The fallback is the ordinary method itself, bound to this arm: keywords, missing or extra
+                    # arguments, help() and pickling behave exactly as they do for it.
+                    method = types.MethodType(getattr(SerialArm, name), self)
+                    self.__dict__[name] = model.fast.bind(name, params, method)
 
     def _check_moves(self) -> None:
         """Refuse a model whose mass matrix is not positive definite (it could not be accelerated)."""

@@ -60,12 +60,25 @@ def _paper_arm(args: argparse.Namespace) -> TwoR:
     return TwoR(**{k: getattr(args, k) for k in PARAM_NAMES if getattr(args, k, None) is not None})
 
 
+def _samples(text: str) -> int:
+    """``--samples``: an integer from 1 to 100000 (argparse turns the error into a usage message)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 1 <= value <= 100_000:
+        raise argparse.ArgumentTypeError(f"{value} is not from 1 to 100000")
+    return value
+
+
 def _cmd_export(args: argparse.Namespace) -> int:
     from twor_sym.export import export_mjcf, export_urdf
 
     text = export_urdf(_arm(args)) if args.format == "urdf" else export_mjcf(_arm(args))
     if args.output is None:
         sys.stdout.write(text)
+    elif not args.output.strip() or Path(args.output).is_dir():
+        raise ValueError(f"-o {args.output!r} must name a file (it is empty or a directory)")
     else:
         write_atomic(Path(args.output), text.encode())
         print(f"wrote {args.output}", file=sys.stderr)
@@ -207,6 +220,9 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     if args.deg and args.trajectory is None:
         raise ValueError("--deg applies to the --trajectory coefficients only")
     positive_number("--step", args.step, 0.05)
+    duration = args.duration if args.target is not None else 1.0
+    if duration / args.step > 1_000_000:
+        raise ValueError(f"--step {args.step:g} s samples {duration:g} s {duration / args.step:.3g} times; at most 1e6")
     if args.out.exists() and not args.out.is_dir():
         raise ValueError(f"--out {args.out} exists and is not a directory")
     arm = _paper_arm(args)
@@ -250,7 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
     export.set_defaults(func=_cmd_export)
 
     verify = sub.add_parser("verify", help="check the model against Pinocchio and MuJoCo and print a table")
-    verify.add_argument("--samples", type=int, default=100, help="random states per check (default 100)")
+    verify.add_argument(
+        "--samples", type=_samples, default=100, help="random states per check, 1 to 100000 (default 100)"
+    )
     verify.add_argument("--seed", type=int, default=0, help="seed of the random states (default 0)")
     verify.add_argument("-o", "--output", metavar="FILE", help="also write the table to FILE (Markdown)")
     _add_arm_options(verify)
@@ -264,9 +282,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (ValueError, TypeError, ImportError, OSError) as exc:  # TworSymError is a ValueError
-        print(f"twor-sym {args.command}: error: {exc}", file=sys.stderr)
+    except (ValueError, TypeError, ImportError, OSError, ArithmeticError) as exc:  # TworSymError is a ValueError
+        message = " ".join(str(exc).split()) or type(exc).__name__
+        print(f"twor-sym {args.command}: error: {message}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"twor-sym {args.command}: interrupted; nothing was left half written", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

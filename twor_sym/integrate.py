@@ -152,7 +152,13 @@ def simulate(
             k2 = rhs(t + dt / 2, y + dt / 2 * k1)[0]
             k3 = rhs(t + dt / 2, y + dt / 2 * k2)[0]
             k4 = rhs(t + dt, y + dt * k3)[0]
-            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            with np.errstate(over="ignore", invalid="ignore"):
+                y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            if not np.isfinite(y).all():
+                raise FloatingPointError(
+                    f"the RK4 integration diverged at t = {t_out:.6g} s (fixed step dt = {dt:g} s): use a smaller dt "
+                    "or method='dopri5', which adapts its step"
+                )
             t = t_out
             steps += 1
         else:

@@ -97,6 +97,8 @@ def _rows(c: Any) -> list[tuple[str, float, float]]:
 def conclusion(c: Any) -> str:
     """One sentence: which posture costs less energy, and by how much."""
     up, down = c.elbow_up.energy_consumed, c.elbow_down.energy_consumed
+    if max(up, down) == 0:
+        return "neither posture consumes energy: the arm does not move."
     return (
         f"{POSTURE_NAMES[c.lower_energy_posture]} costs less energy: {min(up, down):.1f} J against "
         f"{max(up, down):.1f} J consumed ({100 * (max(up, down) - min(up, down)) / max(up, down):.0f} % less)."
@@ -127,7 +129,11 @@ def render_files(study: PaperStudy, animation: bool = True) -> dict[str, bytes]:
         )
     if animation:
         files["animation.gif"] = animation_gif(study.arm, study.main.runs)
-    files["summary.json"] = (json.dumps(study.summary(), indent=2, sort_keys=True) + "\n").encode()
+    try:
+        summary = json.dumps(study.summary(), indent=2, sort_keys=True, allow_nan=False)
+    except ValueError:
+        raise FloatingPointError("the study produced a result that is not finite; nothing was written") from None
+    files["summary.json"] = (summary + "\n").encode()
     env = _environment()
     context = {
         "study": study,

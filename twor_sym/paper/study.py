@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from twor_sym.errors import UnreachableTargetError
 from twor_sym.motion import JointPolynomials, quintic_rest_to_rest
 from twor_sym.paper.data import POSTURES
 from twor_sym.twor import TwoR
@@ -184,7 +185,11 @@ def target_trajectories(arm: TwoR, start: Any, target: Any, duration: float) -> 
     out = {}
     for posture in POSTURES:
         elbow = elbow_of(posture)
-        q0, q1 = arm.ik(start, elbow), arm.ik(target, elbow)
+        try:
+            q0 = arm.ik(start, elbow)
+        except UnreachableTargetError as exc:
+            raise UnreachableTargetError(f"the start point: {exc}") from None
+        q1 = arm.ik(target, elbow)
         out[posture] = quintic_rest_to_rest(q0, q1, duration, f"quintic {tuple(start)} -> {tuple(target)} m, {elbow}")
     return out
 
