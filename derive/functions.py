@@ -38,6 +38,9 @@ class FunctionSpec:
     shape: tuple[int, ...]
     exprs: tuple[sp.Expr, ...]
     guard: str = ""  # a scalar function of the same inputs that must be >= 0 for the compiled path to run
+    # Compiled without -ffast-math: a verdict (the reach of a target) must not depend on which loop, vectorised or
+    # scalar, computed it.
+    exact: bool = False
     # For a recursive derivation: the program whose temporaries ``exprs`` read (pruned per function when printed).
     program: tuple[tuple[sp.Symbol, sp.Expr], ...] = ()
 
@@ -272,6 +275,7 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
                 "m",
                 (),
                 (ik.reach_margin(arm),),
+                exact=True,
             )
         )
         for elbow, rule in (("up", "theta2 <= 0"), ("down", "theta2 >= 0")):

@@ -406,6 +406,7 @@ void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride,
 
 // Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable.
 // Derivation: derive.ik.reach_margin: How far inside the reachable annulus the target is, m, plus the tolerance: ``>= 0`` exactly when reachable.
+TWOR_EXACT
 void twor_reach_margin(const double *p, const double *params, double *margin) {
   const double x = p[0];
   const double y = p[1];
@@ -1071,7 +1072,7 @@ void twor_potential_energy_packed(size_t count, const double *restrict q, const 
 }
 
 // Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable. Packed samples, one params vector.
-TWOR_CLONES
+TWOR_CLONES TWOR_EXACT
 void twor_reach_margin_packed(size_t count, const double *restrict p, const double *restrict params, double *restrict margin) {
   const double l1 = params[0];
   const double l2 = params[1];

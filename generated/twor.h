@@ -19,6 +19,13 @@
 #ifndef TWOR_CHUNK
 #define TWOR_CHUNK 256
 #endif
+// Functions whose result is a verdict are compiled with IEEE arithmetic even in a -ffast-math build, so that
+// the vectorised and the scalar loops (and the NumPy path) agree to the last bit: no fused multiply-adds.
+#if defined(__GNUC__) && !defined(__clang__)
+#define TWOR_EXACT __attribute__((optimize("no-fast-math", "fp-contract=off")))
+#else
+#define TWOR_EXACT
+#endif
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && __GNUC__ >= 12 && !defined(TWOR_NO_CLONES)
 #define TWOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #else

@@ -10,6 +10,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
@@ -222,7 +223,9 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     positive_number("--step", args.step, 0.05)
     duration = args.duration if args.target is not None else 1.0
     if duration / args.step > 1_000_000:
-        raise ValueError(f"--step {args.step:g} s samples {duration:g} s {duration / args.step:.3g} times; at most 1e6")
+        raise ValueError(
+            f"--step {args.step:g} s over --duration {duration:g} s is {duration / args.step:.3g} samples; at most 1e6"
+        )
     if args.out.exists() and not args.out.is_dir():
         raise ValueError(f"--out {args.out} exists and is not a directory")
     arm = _paper_arm(args)
@@ -231,6 +234,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         trajectories = _trajectory_file(args.trajectory, args.deg)
     elif args.target is not None:
         positive_number("--duration", args.duration, 1e3)
+        if np.allclose(args.start, args.target, rtol=0.0, atol=1e-12):
+            raise ValueError(f"--target {args.target} is the start point: there is no move to compare")
         trajectories = target_trajectories(arm, args.start, args.target, args.duration)
     study = run_paper_study(arm, trajectories, args.step)
     names = write_paper_study(study, args.out, animation=not args.no_animation)
@@ -238,9 +243,16 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors in one line (the usage itself is one ``--help`` away)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``twor-sym``."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="twor-sym",
         description="Kinematics and dynamics of serial arms: derive a description file, the paper's study, export, "
         "verification.",

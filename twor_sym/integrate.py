@@ -148,11 +148,11 @@ def simulate(
     for i in range(1, count + 1):
         t_out = float(times[i])
         if method == "rk4":
-            k1 = rhs(t, y)[0]
-            k2 = rhs(t + dt / 2, y + dt / 2 * k1)[0]
-            k3 = rhs(t + dt / 2, y + dt / 2 * k2)[0]
-            k4 = rhs(t + dt, y + dt * k3)[0]
-            with np.errstate(over="ignore", invalid="ignore"):
+            with np.errstate(all="ignore"):  # a diverging step is reported below, not as NumPy warnings
+                k1 = rhs(t, y)[0]
+                k2 = rhs(t + dt / 2, y + dt / 2 * k1)[0]
+                k3 = rhs(t + dt / 2, y + dt / 2 * k2)[0]
+                k4 = rhs(t + dt, y + dt * k3)[0]
                 y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             if not np.isfinite(y).all():
                 raise FloatingPointError(

@@ -1,0 +1,119 @@
+"""The calling surface of every arm and both paths (``calling_surface.py``, run in a child process so that a
+crash fails this test instead of killing the run), the reach verdicts at the boundary, and the command line."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from twor_sym import TwoR
+from twor_sym.cli import main
+
+HERE = Path(__file__).resolve().parent
+
+
+def test_every_method_every_layout_both_paths():
+    run = subprocess.run(
+        [sys.executable, str(HERE / "calling_surface.py")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "PYTHONPATH": str(HERE.parent)},
+    )
+    assert run.returncode == 0, f"the child process failed (a crash?): {run.returncode}\n{run.stderr[-3000:]}"
+    result = json.loads(run.stdout.strip().splitlines()[-1])
+    assert result["cases"] > 4000
+    assert (result["wrong"], result["tracebacks"], result["mismatches"]) == (0, 0, 0), result["problems"]
+
+
+@pytest.mark.parametrize("relative", [1e-9, 1e-12, 1e-15])
+def test_reach_verdicts_are_one_answer_wherever_they_are_computed(relative):
+    """Just inside and just outside both reach boundaries: single call, batch (vectorised loop), NumPy path."""
+    arm = TwoR(l1=1.0, l2=0.6)
+    rng = np.random.default_rng(17)
+    heading = rng.uniform(-np.pi, np.pi, 3000)
+    for radius in (1.6, 0.4):
+        for sign in (-1.0, 1.0):
+            r = radius * (1 + sign * relative * rng.uniform(0.5, 1.5, heading.size))
+            p = np.stack([r * np.cos(heading), r * np.sin(heading)], axis=-1)
+            batch = arm.reachable(p)
+            single = np.array([arm.reachable(x) for x in p])
+            numpy = arm.model.numpy.reach_margin(p, arm.params) >= 0
+            np.testing.assert_array_equal(batch, single)
+            np.testing.assert_array_equal(batch, numpy)
+            if relative == 1e-9:  # beyond the 1e-12 tolerance: the verdict is the geometry's
+                inside = (sign < 0) == (radius > 1.0)
+                assert batch.all() if inside else not batch.any()
+
+
+def _json(path: Path, text: str) -> str:
+    path.write_text(text)
+    return str(path)
+
+
+def _cli_cases(tmp: Path) -> list[tuple[list[str], int, str]]:
+    afile = tmp / "a_file.txt"
+    afile.write_text("x")
+    deep = "[" * 100_000 + "]" * 100_000
+    return [
+        (["export", "--format", "urdf", "-o", str(tmp)], 2, "must name a file"),
+        (["export", "--format", "urdf", "-o", ""], 2, "must name a file"),
+        (["export", "--format", "mjcf", "--model", "puma560"], 2, "triangle inequality"),
+        (["export", "--format", "urdf", "--model", "puma560", "--l1", "2"], 2, "cannot be used with --model"),
+        (["paper", "--out", str(afile)], 2, "is not a directory"),
+        (["paper", "--out", str(tmp / "p1"), "--target", "2", "0"], 2, "is the start point"),
+        (["paper", "--out", str(tmp / "p2"), "--target", "5", "0"], 2, "out of reach"),
+        (["paper", "--out", str(tmp / "p3"), "--target", "1", "1", "--start", "9", "9"], 2, "the start point"),
+        (["paper", "--out", str(tmp / "p4"), "--step", "1e-9"], 2, "at most 1e6"),
+        (["paper", "--out", str(tmp / "p5"), "--target", "1", "1", "--duration", "1e7"], 2, "--duration"),
+        (["paper", "--out", str(tmp / "p6"), "--step", "nan"], 2, "--step"),
+        (["paper", "--out", str(tmp / "p7"), "--trajectory", _json(tmp / "deep.json", deep)], 2, "cannot read"),
+        (
+            [
+                "paper",
+                "--out",
+                str(tmp / "p8"),
+                "--trajectory",
+                _json(tmp / "zero.json", '{"duration": 0, "elbow_up": [[0], [0]], "elbow_down": [[0], [0]]}'),
+            ],
+            2,
+            "duration",
+        ),
+        (
+            [
+                "paper",
+                "--out",
+                str(tmp / "p9"),
+                "--trajectory",
+                _json(tmp / "bad.json", '{"elbow_up": [[1e400], [0]], "elbow_down": [[0], [0]]}'),
+            ],
+            2,
+            "not finite",
+        ),
+        (["paper", "--out", str(tmp / "p10"), "--trajectory", str(tmp / "missing.json")], 2, "missing.json"),
+        (["paper", "--out", str(tmp / "p11"), "--deg"], 2, "--deg applies"),
+        (["verify", "--samples", "0"], 2, "is not from 1 to 100000"),
+        (["verify", "--lc2", "0", "--I2", "0"], 2, "not positive definite"),
+        (["verify", "--l1", "1e-160"], 2, "outside the supported magnitudes"),
+        (["derive", str(tmp / "missing.toml"), "--out", str(tmp / "d")], 2, "cannot read the description file"),
+        (["derive", _json(tmp / "bad.toml", "name = 3"), "--out", str(tmp / "d")], 2, "name"),
+        (["nonsense"], 2, "invalid choice"),
+    ]
+
+
+def test_the_command_line_answers_bad_invocations_in_one_line(tmp_path, capsys):
+    for argv, code, message in _cli_cases(tmp_path):
+        try:
+            got = main(argv)
+        except SystemExit as exc:  # argparse's own usage errors
+            got = exc.code
+        err = capsys.readouterr().err
+        assert got == code, (argv, got, err)
+        assert "Traceback" not in err, (argv, err)
+        if message:
+            assert message in err, (argv, err)
+        assert err.count("\n") == 1, (argv, err)
