@@ -117,3 +117,32 @@ def test_the_command_line_answers_bad_invocations_in_one_line(tmp_path, capsys):
         if message:
             assert message in err, (argv, err)
         assert err.count("\n") == 1, (argv, err)
+
+
+class _Doubled(TwoR):
+    def fk(self, q):
+        return 2 * super().fk(q)
+
+
+def _fk_of(arm_and_q):
+    arm, q = arm_and_q
+    return arm.fk(q)
+
+
+def test_compiled_methods_are_ordinary_methods():
+    import inspect
+    import multiprocessing
+    import pickle
+
+    arm = TwoR()
+    assert list(inspect.signature(arm.fk).parameters) == ["q"]
+    assert list(inspect.signature(arm.forward_dynamics).parameters) == ["q", "dq", "tau"]
+    assert arm.fk.__doc__ == TwoR.fk.__doc__ and arm.fk.__name__ == "fk" and arm.fk.__self__ is arm
+    np.testing.assert_allclose(pickle.loads(pickle.dumps(arm.fk))([0.1, 0.2]), arm.fk([0.1, 0.2]), rtol=0, atol=0)
+    sub = _Doubled()
+    np.testing.assert_allclose(sub.fk([0.0, 0.0]), [4.0, 0.0])
+    again = pickle.loads(pickle.dumps(sub))
+    assert type(again) is _Doubled and again == sub
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        out = pool.map(_fk_of, [(arm, [0.0, 0.0]), (arm, [0.3, 0.4])])
+    np.testing.assert_allclose(out, arm.fk([[0.0, 0.0], [0.3, 0.4]]))
