@@ -43,9 +43,10 @@ tex: ## Install pdflatex (TeX Live) with apt-get if it is missing and this runs 
 	@if ! command -v pdflatex >/dev/null 2>&1; then \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
 	    echo "installing TeX Live (texlive-latex-base, texlive-latex-recommended) for the LaTeX tests"; \
-	    DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
-	    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-	      texlive-latex-base texlive-latex-recommended >/dev/null; \
+	    { DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+	        texlive-latex-base texlive-latex-recommended >/dev/null; } || \
+	    echo "TeX Live could not be installed here; the LaTeX tests will skip (CI=true makes that a failure)"; \
 	  else \
 	    echo "pdflatex is missing (install TeX Live: texlive-latex-base texlive-latex-recommended); the LaTeX tests will skip"; \
 	  fi; \

@@ -61,6 +61,7 @@ def _cli_cases(tmp: Path) -> list[tuple[list[str], int, str]]:
     deep = "[" * 100_000 + "]" * 100_000
     return [
         (["export", "--format", "urdf", "-o", str(tmp)], 2, "must name a file"),
+        (["export", "--format", "urdf", "-o", str(afile / "arm.urdf")], 1, "failed"),
         (["export", "--format", "urdf", "-o", ""], 2, "must name a file"),
         (["export", "--format", "mjcf", "--model", "puma560"], 2, "triangle inequality"),
         (["export", "--format", "urdf", "--model", "puma560", "--l1", "2"], 2, "cannot be used with --model"),

@@ -243,6 +243,10 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with usage errors in one line (the usage itself is one ``--help`` away)."""
 
@@ -294,10 +298,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (ValueError, TypeError, ImportError, OSError, ArithmeticError) as exc:  # TworSymError is a ValueError
-        message = " ".join(str(exc).split()) or type(exc).__name__
-        print(f"twor-sym {args.command}: error: {message}", file=sys.stderr)
+    except (ValueError, TypeError, ImportError) as exc:  # bad input or a missing extra; TworSymError is a ValueError
+        print(f"twor-sym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except (OSError, ArithmeticError) as exc:  # a failure while computing or writing
+        print(f"twor-sym {args.command}: failed: {_one_line(exc)}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"twor-sym {args.command}: interrupted; nothing was left half written", file=sys.stderr)
         return 130
