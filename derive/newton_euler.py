@@ -167,6 +167,7 @@ def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) ->
     prog = rec.program
     n = arm.n
     omega, domega = sp.zeros(3, 1), sp.zeros(3, 1)
+    u = sp.zeros(3, 3)  # U = S(domega) + S(omega) S(omega) of the previous link: U x = domega x x + omega x (omega x x)
     dv = prog.vector(-arm.gravity) if gravity else sp.zeros(3, 1)
     forces, moments = [], []
     for i in range(n):
@@ -177,19 +178,16 @@ def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) ->
             if revolute:
                 w_new = prog.vector(rt * (omega + Z * dq[i]))
                 dw_new = prog.vector(rt * (domega + Z * ddq[i] + _cross(omega, Z * dq[i])))
-                dv = prog.vector(rt * dv + _cross(dw_new, p) + _cross(w_new, prog.vector(_cross(w_new, p))))
+                u_new = _u_matrix(prog, w_new, dw_new)
+                dv = prog.vector(rt * dv + u_new * p)
             else:
                 w_new = prog.vector(rt * omega)
                 dw_new = prog.vector(rt * domega)
+                u_new = _u_matrix(prog, w_new, dw_new)
                 slide = prog.vector(rt * Z * dq[i])
-                dv = prog.vector(
-                    rt * (dv + Z * ddq[i])
-                    + _cross(dw_new, p)
-                    + 2 * _cross(w_new, slide)
-                    + _cross(w_new, prog.vector(_cross(w_new, p)))
-                )
+                dv = prog.vector(rt * (dv + Z * ddq[i]) + u_new * p + 2 * _cross(w_new, slide))
         else:
-            carried = prog.vector(rt * (_cross(domega, p) + _cross(omega, prog.vector(_cross(omega, p))) + dv))
+            carried = prog.vector(rt * (u * p + dv))
             w_rot = prog.vector(rt * omega)
             if revolute:
                 w_new = prog.vector(w_rot + Z * dq[i])
@@ -198,12 +196,17 @@ def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) ->
             else:
                 w_new, dw_new = w_rot, prog.vector(rt * domega)
                 dv = prog.vector(carried + 2 * _cross(w_new, Z * dq[i]) + Z * ddq[i])
-        omega, domega = w_new, dw_new
-        r = link.com
-        dvc = prog.vector(dv + _cross(domega, r) + _cross(omega, prog.vector(_cross(omega, r))))
+        if arm.convention == "modified":
+            u_new = _u_matrix(prog, w_new, dw_new)
+        omega, domega, u = w_new, dw_new, u_new
+        dvc = prog.vector(dv + u * link.com)
         inertia = link.inertia
         forces.append(prog.vector(link.mass * dvc))
-        moments.append(prog.vector(inertia * domega + _cross(omega, prog.vector(inertia * omega))))
+        if all(inertia[j, k] == 0 for j in range(3) for k in range(3) if j != k):
+            gyro = _gyroscopic(prog, inertia, _products(prog, omega))  # principal axes: one product per row
+        else:
+            gyro = _cross(omega, prog.vector(inertia * omega))
+        moments.append(prog.vector(inertia * domega + gyro))
     tau: list[sp.Expr] = [sp.S.Zero] * n
     f_next, n_next = sp.zeros(3, 1), sp.zeros(3, 1)
     for i in reversed(range(n)):
@@ -223,6 +226,57 @@ def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) ->
         carrier = n_next if row.joint == "revolute" else f_next
         tau[i] = prog.let((carrier.T * axis)[0, 0])
     return tau
+
+
+def _products(prog: Program, omega: sp.Matrix) -> dict[tuple[int, int, int], sp.Expr]:
+    """The six products of the angular velocity's components, by exponent: ``(2, 0, 0) -> wx^2``, ..."""
+    wx, wy, wz = omega
+    return {
+        (2, 0, 0): prog.let(wx * wx),
+        (0, 2, 0): prog.let(wy * wy),
+        (0, 0, 2): prog.let(wz * wz),
+        (1, 1, 0): prog.let(wx * wy),
+        (1, 0, 1): prog.let(wx * wz),
+        (0, 1, 1): prog.let(wy * wz),
+    }
+
+
+_W = sp.symbols("w_x w_y w_z", real=True)
+
+
+def _gyroscopic(prog: Program, inertia: sp.Matrix, products: dict[tuple[int, int, int], sp.Expr]) -> sp.Matrix:
+    """``omega x (I omega)`` as a linear combination of the six products of omega's components.
+
+    For a diagonal inertia that is ``((Izz - Iyy) wy wz, (Ixx - Izz) wz wx, (Iyy - Ixx) wx wy)``: one
+    multiplication per component, reusing the products ``U`` needs, instead of a matrix product and a cross.
+    """
+    w = sp.Matrix(_W)
+    out = []
+    for component in _cross(w, sp.Matrix(inertia) * w):
+        poly = sp.Poly(sp.expand(component), *_W)
+        out.append(sp.Add(*[coeff * products[exps] for exps, coeff in poly.terms() if coeff != 0]))
+    return prog.vector(out)
+
+
+def _u_matrix(prog: Program, omega: sp.Matrix, domega: sp.Matrix) -> sp.Matrix:
+    """Khalil's ``U = S(domega) + S(omega) S(omega)``, so that ``U x = domega x x + omega x (omega x x)``.
+
+    One matrix per link serves every point of it (the next joint's origin and the centre of mass): 6 products
+    of the angular velocity instead of two double cross products per point.
+    """
+    ax, ay, az = domega
+    products = _products(prog, omega)
+    xx, yy, zz = products[(2, 0, 0)], products[(0, 2, 0)], products[(0, 0, 2)]
+    xy, xz, yz = products[(1, 1, 0)], products[(1, 0, 1)], products[(0, 1, 1)]
+    return prog.matrix(
+        sp.Matrix(
+            [
+                [-(yy + zz), xy - az, xz + ay],
+                [xy + az, -(xx + zz), yz - ax],
+                [xz - ay, yz + ax, -(xx + yy)],
+            ]
+        )
+    )
 
 
 @cache
