@@ -58,6 +58,7 @@ class _Reader:
 
     source: str
     symbols: dict[str, tuple[sp.Symbol, float, str, Bound]] = field(default_factory=dict)
+    docs: dict[str, str] = field(default_factory=dict)
 
     def fail(self, key: str, message: str) -> DescriptionError:
         return DescriptionError(f"{self.source}: {key}: {message}")
@@ -123,8 +124,6 @@ class _Reader:
         self.symbols[name] = (sym, value, unit, bound)
         self.docs[name] = doc or f"{key}, {unit}"
         return sym
-
-    docs: dict[str, str] = field(default_factory=dict)
 
 
 def _constant(value: float) -> sp.Expr:

@@ -107,3 +107,14 @@ def test_casadi_functions_differentiate(rng):
     arm = TwoR(**random_parameters(rng))
     qv, dqv = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2)
     assert_allclose(np.asarray(grad(qv, dqv, arm.params)).ravel(), arm.mass_matrix(qv) @ dqv, rtol=1e-12)
+
+
+@pytest.mark.parametrize("model", ["threer", "puma560", "stanford", "panda"])
+def test_generated_c_of_every_model_compiles_without_warnings(tmp_path, model):
+    cc = shutil.which("cc") or shutil.which("gcc")
+    assert cc, "a C compiler is required to test the generated C"
+    source, header = backends.c_sources(model)
+    flags = ["-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter", "-shared", "-fPIC"]
+    subprocess.run(
+        [cc, *flags, "-I", str(header.parent), str(source), "-o", str(tmp_path / "lib.so"), "-lm"], check=True
+    )

@@ -30,7 +30,6 @@ except ModuleNotFoundError as _exc:  # pragma: no cover - depends on how the pac
 MODEL = "twor"
 PARAM_NAMES: tuple[str, ...] = tuple(_twor_numpy.PARAM_NAMES)
 DEFAULT_PARAMS: dict[str, float] = dict(_twor_numpy.DEFAULT_PARAMS)
-FUNCTIONS: tuple[str, ...] = tuple(_twor_numpy.FUNCTIONS)
 
 _FAST_WARNED: set[str] = set()
 
