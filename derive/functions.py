@@ -38,6 +38,8 @@ class FunctionSpec:
     shape: tuple[int, ...]
     exprs: tuple[sp.Expr, ...]
     guard: str = ""  # a scalar function of the same inputs that must be >= 0 for the compiled path to run
+    # The outputs are angles in (-pi, pi]: atan2 gives -pi for a zero of negative sign, which is mapped to pi.
+    angles: bool = False
     # Compiled without -ffast-math: a verdict (the reach of a target) must not depend on which loop, vectorised or
     # scalar, computed it.
     exact: bool = False
@@ -290,6 +292,7 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
                     (2,),
                     _flat(ik.inverse_kinematics_2r(arm, elbow)),
                     guard="reach_margin",
+                    angles=True,
                 )
             )
     for made in specs:

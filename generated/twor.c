@@ -5,6 +5,9 @@
 
 #include "twor.h"
 
+// Angles in (-pi, pi]: atan2 gives -pi for a zero numerator of negative sign, the same angle as pi.
+static inline double twor_half_open(double angle) { return angle == -3.141592653589793 ? 3.141592653589793 : angle; }
+
 // Pose of the end-effector frame n in the base frame, T_0^n (rotation, translation in m).
 // Derivation: derive.kinematics.base_T_links: ``(T_0^1, ..., T_0^n)``: the pose of each link frame in the base frame, each shape (4, 4), simplified.
 void twor_pose(const double *q, const double *params, double *base_T_ee) {
@@ -436,8 +439,8 @@ void twor_ik_elbow_up(const double *p, const double *params, double *q) {
   const double x4 = x2 + x3;
   const double x5 = x0 - x1 + x4;
   const double x6 = sqrt(fmax(0, (-x4 + ((l1 + l2)*(l1 + l2)))*(x4 - ((l1 - l2)*(l1 - l2)))));
-  q[0] = atan2(x*x6 + x5*y, x*x5 - x6*y);
-  q[1] = -atan2(x6, -x0 - x1 + x2 + x3);
+  q[0] = twor_half_open(atan2(x*x6 + x5*y, x*x5 - x6*y));
+  q[1] = twor_half_open(-atan2(x6, -x0 - x1 + x2 + x3));
 }
 
 void twor_ik_elbow_up_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *q) {
@@ -460,8 +463,8 @@ void twor_ik_elbow_down(const double *p, const double *params, double *q) {
   const double x4 = x2 + x3;
   const double x5 = x0 - x1 + x4;
   const double x6 = sqrt(fmax(0, (-x4 + ((l1 + l2)*(l1 + l2)))*(x4 - ((l1 - l2)*(l1 - l2)))));
-  q[0] = atan2(-x*x6 + x5*y, x*x5 + x6*y);
-  q[1] = atan2(x6, -x0 - x1 + x2 + x3);
+  q[0] = twor_half_open(atan2(-x*x6 + x5*y, x*x5 + x6*y));
+  q[1] = twor_half_open(atan2(x6, -x0 - x1 + x2 + x3));
 }
 
 void twor_ik_elbow_down_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *q) {
@@ -1104,8 +1107,8 @@ void twor_ik_elbow_up_packed(size_t count, const double *restrict p, const doubl
       const double x4 = x2 + x3;
       const double x5 = x0 - x1 + x4;
       const double x6 = sqrt(fmax(0, (-x4 + ((l1 + l2)*(l1 + l2)))*(x4 - ((l1 - l2)*(l1 - l2)))));
-      q[(base + i) * 2 + 0] = atan2(x*x6 + x5*y, x*x5 - x6*y);
-      q[(base + i) * 2 + 1] = -atan2(x6, -x0 - x1 + x2 + x3);
+      q[(base + i) * 2 + 0] = twor_half_open(atan2(x*x6 + x5*y, x*x5 - x6*y));
+      q[(base + i) * 2 + 1] = twor_half_open(-atan2(x6, -x0 - x1 + x2 + x3));
     }
   }
 }
@@ -1127,8 +1130,8 @@ void twor_ik_elbow_down_packed(size_t count, const double *restrict p, const dou
       const double x4 = x2 + x3;
       const double x5 = x0 - x1 + x4;
       const double x6 = sqrt(fmax(0, (-x4 + ((l1 + l2)*(l1 + l2)))*(x4 - ((l1 - l2)*(l1 - l2)))));
-      q[(base + i) * 2 + 0] = atan2(-x*x6 + x5*y, x*x5 + x6*y);
-      q[(base + i) * 2 + 1] = atan2(x6, -x0 - x1 + x2 + x3);
+      q[(base + i) * 2 + 0] = twor_half_open(atan2(-x*x6 + x5*y, x*x5 + x6*y));
+      q[(base + i) * 2 + 1] = twor_half_open(atan2(x6, -x0 - x1 + x2 + x3));
     }
   }
 }

@@ -616,8 +616,10 @@ def ik_elbow_up():
     x5 = x0 - x1 + x4
     x6 = ca.sqrt(ca.fmax(0, (-x4 + (l1 + l2) ** 2) * (x4 - (l1 - l2) ** 2)))
     out = ca.SX.zeros(2, 1)
-    out[0, 0] = ca.atan2(x * x6 + x5 * y, x * x5 - x6 * y)
-    out[1, 0] = -ca.atan2(x6, -x0 - x1 + x2 + x3)
+    angle = ca.atan2(x * x6 + x5 * y, x * x5 - x6 * y)
+    out[0, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = -ca.atan2(x6, -x0 - x1 + x2 + x3)
+    out[1, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
     return ca.Function(
         "ik_elbow_up",
         [p, params],
@@ -649,8 +651,10 @@ def ik_elbow_down():
     x5 = x0 - x1 + x4
     x6 = ca.sqrt(ca.fmax(0, (-x4 + (l1 + l2) ** 2) * (x4 - (l1 - l2) ** 2)))
     out = ca.SX.zeros(2, 1)
-    out[0, 0] = ca.atan2(-x * x6 + x5 * y, x * x5 + x6 * y)
-    out[1, 0] = ca.atan2(x6, -x0 - x1 + x2 + x3)
+    angle = ca.atan2(-x * x6 + x5 * y, x * x5 + x6 * y)
+    out[0, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = ca.atan2(x6, -x0 - x1 + x2 + x3)
+    out[1, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
     return ca.Function(
         "ik_elbow_down",
         [p, params],

@@ -774,6 +774,7 @@ def ik_elbow_up(p, params):
     out = np.empty(np.broadcast_shapes(p.shape[:-1], params.shape[:-1]) + (2,))
     out[..., 0] = np.arctan2(x * x6 + x5 * y, x * x5 - x6 * y)
     out[..., 1] = -np.arctan2(x6, -x0 - x1 + x2 + x3)
+    out[out == -np.pi] = np.pi  # angles in (-pi, pi]: atan2's -pi (a zero of negative sign) is pi
     return out
 
 
@@ -808,4 +809,5 @@ def ik_elbow_down(p, params):
     out = np.empty(np.broadcast_shapes(p.shape[:-1], params.shape[:-1]) + (2,))
     out[..., 0] = np.arctan2(-x * x6 + x5 * y, x * x5 + x6 * y)
     out[..., 1] = np.arctan2(x6, -x0 - x1 + x2 + x3)
+    out[out == -np.pi] = np.pi  # angles in (-pi, pi]: atan2's -pi (a zero of negative sign) is pi
     return out
