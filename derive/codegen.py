@@ -210,16 +210,6 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
         "com": [[code(c) for c in link.com] for link in arm.links],
         "inertia": [[code(link.inertia[i, j]) for i, j in inertia_keys] for link in arm.links],
         "gravity": [code(g) for g in arm.gravity],
-        "uses": sorted(
-            {str(s) for s in arm.params}
-            & {str(s) for r in arm.dh for e in (r.a, r.alpha, r.d, r.theta) for s in sp.sympify(e).free_symbols}
-            | {
-                str(s)
-                for link in arm.links
-                for s in link.mass.free_symbols | link.com.free_symbols | link.inertia.free_symbols
-            }
-            | {str(s) for s in arm.gravity.free_symbols}
-        ),
     }
 
 

@@ -122,19 +122,19 @@ def model_table(params):
     m in each link's D-H frame, ``inertia`` (n, 6) kg m^2 about the centre of mass in the link's axes, in the
     order xx, yy, zz, xy, xz, yz, and ``gravity`` (3,) m/s^2 in the base frame.
     """
+    l1 = float(params[0])
+    l2 = float(params[1])
+    l3 = float(params[2])
+    m1 = float(params[3])
+    m2 = float(params[4])
+    m3 = float(params[5])
+    lc1 = float(params[6])
+    lc2 = float(params[7])
+    lc3 = float(params[8])
     I1 = float(params[9])
     I2 = float(params[10])
     I3 = float(params[11])
     g = float(params[12])
-    l1 = float(params[0])
-    l2 = float(params[1])
-    l3 = float(params[2])
-    lc1 = float(params[6])
-    lc2 = float(params[7])
-    lc3 = float(params[8])
-    m1 = float(params[3])
-    m2 = float(params[4])
-    m3 = float(params[5])
     return {
         "a": np.array([l1, l2, l3], dtype=float),
         "alpha": np.array([0, 0, 0], dtype=float),

@@ -119,15 +119,15 @@ def model_table(params):
     m in each link's D-H frame, ``inertia`` (n, 6) kg m^2 about the centre of mass in the link's axes, in the
     order xx, yy, zz, xy, xz, yz, and ``gravity`` (3,) m/s^2 in the base frame.
     """
+    l1 = float(params[0])
+    l2 = float(params[1])
+    m1 = float(params[2])
+    m2 = float(params[3])
+    lc1 = float(params[4])
+    lc2 = float(params[5])
     I1 = float(params[6])
     I2 = float(params[7])
     g = float(params[8])
-    l1 = float(params[0])
-    l2 = float(params[1])
-    lc1 = float(params[4])
-    lc2 = float(params[5])
-    m1 = float(params[2])
-    m2 = float(params[3])
     return {
         "a": np.array([l1, l2], dtype=float),
         "alpha": np.array([0, 0], dtype=float),

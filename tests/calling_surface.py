@@ -19,17 +19,12 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from conftest import numpy_only
 
 from twor_sym import models
-from twor_sym.arm import METHODS, SerialArm
-from twor_sym.backends import GeneratedModel
+from twor_sym.arm import METHODS
 
 BLOCK = 2048  # the compiled path checks and computes batches in blocks of this many samples
-
-
-def numpy_only(arm: SerialArm) -> SerialArm:
-    m = arm.model
-    return SerialArm(GeneratedModel(m.numpy, lambda: m.casadi, None, m.directory), **arm.named_params())
 
 
 def variants(n: int, rng: np.random.Generator) -> list[tuple[str, Any, Any]]:

@@ -25,6 +25,15 @@ def require_tool(name: str, how: str) -> str:
     return path
 
 
+def numpy_only(arm):
+    """The same arm on the NumPy path, as a machine without a compiler runs it (no compiled extension)."""
+    from twor_sym.arm import SerialArm
+    from twor_sym.backends import GeneratedModel
+
+    m = arm.model
+    return SerialArm(GeneratedModel(m.numpy, lambda: m.casadi, None, m.directory), **arm.named_params())
+
+
 def random_parameters(rng: np.random.Generator) -> dict:
     """A random but physical 2-R parameter set (SI)."""
     l1, l2 = rng.uniform(0.2, 2.0, size=2)

@@ -7,15 +7,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy as sp
+from conftest import numpy_only
 from numpy.testing import assert_allclose
 
 from derive import dynamics, newton_euler
 from derive.description import DescriptionError, load_description, parse_description
 from derive.kinematics import simplify_trig
 from derive.model import planar_2r, planar_3r, planar_nr
-from twor_sym import ConvergenceError, InvalidModelError, SerialArm, load, models, verify
+from twor_sym import ConvergenceError, InvalidModelError, load, models, verify
 from twor_sym.arm import METHODS
-from twor_sym.backends import GeneratedModel
 from twor_sym.cli import main
 from twor_sym.export import export_mjcf
 
@@ -23,13 +23,6 @@ pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is 
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo is a test dependency")
 
 SPATIAL = ("threer", "puma560", "stanford", "panda")
-
-
-def numpy_only(arm: SerialArm) -> SerialArm:
-    """The same arm on the NumPy path, as a machine without a compiler runs it (no compiled extension)."""
-    m = arm.model
-    model = GeneratedModel(m.numpy, lambda: m.casadi, None, m.directory)
-    return SerialArm(model, **arm.named_params())
 
 
 @pytest.fixture(params=[(name, path) for name in SPATIAL for path in ("compiled", "numpy")], ids=lambda p: "-".join(p))

@@ -58,14 +58,9 @@ def test_batch_and_masked_ik(paper_arm):
 
 def test_angles_stay_in_the_half_open_range_at_a_negative_zero(paper_arm):
     """(-2, -0.0) is on the outer boundary behind the base: theta1 is pi, never -pi, on every path."""
-    from twor_sym.arm import SerialArm
-    from twor_sym.backends import GeneratedModel
-
     for elbow in ("up", "down"):
         for p in ([-2.0, -0.0], [[-2.0, -0.0]] * 3, np.array([-2.0, -0.0], ">f8")):
             q = np.asarray(paper_arm.ik(p, elbow)).reshape(-1, 2)
             assert np.all(q[:, 0] == np.pi), (elbow, p, q)
             assert np.all((q > -np.pi) & (q <= np.pi))
-    m = paper_arm.model
-    slow = SerialArm(GeneratedModel(m.numpy, lambda: m.casadi, None), **paper_arm.named_params())
-    assert m.numpy.ik_elbow_up(np.array([-2.0, -0.0]), slow.params)[0] == np.pi
+    assert paper_arm.model.numpy.ik_elbow_up(np.array([-2.0, -0.0]), paper_arm.params)[0] == np.pi

@@ -89,10 +89,7 @@ class SerialArm:
     def _check_moves(self) -> None:
         """Refuse a model whose mass matrix is not positive definite (it could not be accelerated)."""
         rng = np.random.default_rng(0)
-        lo, hi = np.array(self.joint_limits).T
-        span_lo = np.where(np.isfinite(lo), lo, -np.pi)
-        span_hi = np.where(np.isfinite(hi), hi, np.pi)
-        qs = rng.uniform(span_lo, span_hi, size=(_MODEL_CHECK_SAMPLES, self.n))
+        qs = rng.uniform(*self.sampling_box, size=(_MODEL_CHECK_SAMPLES, self.n))
         m = self._model.numpy.mass_matrix(qs, self._params)
         if not np.isfinite(m).all():
             raise InvalidModelError(f"{self.name}: the mass matrix is not finite for these parameters")
@@ -132,6 +129,12 @@ class SerialArm:
     def joint_limits(self) -> tuple[tuple[float, float], ...]:
         """``(lower, upper)`` of each joint, rad or m (infinite where unlimited)."""
         return self._model.joint_limits
+
+    @property
+    def sampling_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)``, shape (n,) each: the joint limits, with (-pi, pi) where a joint is unlimited."""
+        lo, hi = (np.array(v, dtype=float) for v in zip(*self.joint_limits))
+        return np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
 
     @property
     def params(self) -> np.ndarray:
@@ -301,7 +304,7 @@ class SerialArm:
         if not isinstance(tol, (int, float)) or not 1e-15 <= tol <= 1.0:
             raise ValueError(f"tol = {tol!r} must be a number from 1e-15 to 1")
         lo, hi = (np.array(v, dtype=float) for v in zip(*self.joint_limits))
-        box_lo, box_hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+        box_lo, box_hi = self.sampling_box
         rng = np.random.default_rng(seed)
         starts = [np.clip(as_array("q0", q0, self.n), lo, hi)] if q0 is not None else [(box_lo + box_hi) / 2]
         starts += [rng.uniform(box_lo, box_hi) for _ in range(seeds - 1)]

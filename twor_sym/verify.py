@@ -61,8 +61,7 @@ def _import(name: str) -> Any:
 def random_states(arm: SerialArm, samples: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Seeded random ``(q, dq, ddq, tau)``, each shape (samples, n), SI units; ``q`` within the joint limits."""
     rng = np.random.default_rng(seed)
-    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
-    q = rng.uniform(np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi), (samples, arm.n))
+    q = rng.uniform(*arm.sampling_box, (samples, arm.n))
     dq = rng.uniform(-4.0, 4.0, (samples, arm.n))
     ddq = rng.uniform(-20.0, 20.0, (samples, arm.n))
     tau = arm.inverse_dynamics(q, dq, rng.uniform(-20.0, 20.0, (samples, arm.n)))
