@@ -58,51 +58,9 @@ static int all_finite(const double *x, npy_intp n) {
   return bad == 0;
 }
 
-// Single-sample results are recycled: a pool of a few arrays per function, and an array is handed out again
-// only when the pool holds the one reference left (the caller dropped it; nothing views it, no weak reference),
-// with its shape, type and flags as made. The caller cannot tell it from a new array; it saves the NumPy
-// allocation, most of the cost of one call. An array the caller only weakly references is released at the
-// next call of the same function instead (its weak references die then).
-#define POOL_SIZE 4
-
-typedef struct {
-  PyObject *slot[POOL_SIZE];
-  int next;
-} Pool;
-
-static int recyclable(PyObject *obj, int nd, const npy_intp *dims) {
-  PyArrayObject *a = (PyArrayObject *)obj;
-  if (Py_REFCNT(obj) != 1 || ((PyArrayObject_fields *)a)->weakreflist != NULL) return 0;
-  if (PyArray_NDIM(a) != nd || PyArray_BASE(a) != NULL || !PyArray_CHKFLAGS(a, NPY_ARRAY_CARRAY | NPY_ARRAY_OWNDATA))
-    return 0;
-  // The caller may have changed the array in place before dropping it (its dtype, its byte order).
-  if (PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_ISNOTSWAPPED(a) || PyArray_ITEMSIZE(a) != (npy_intp)sizeof(double))
-    return 0;
-  return PyArray_CompareLists(PyArray_DIMS(a), dims, nd);
-}
-
-static PyObject *pooled_output(Pool *pool, int nd, const npy_intp *dims) {
-  for (int k = 0; k < POOL_SIZE; ++k) {
-    PyObject *obj = pool->slot[k];
-    if (obj != NULL && Py_REFCNT(obj) == 1 && ((PyArrayObject_fields *)obj)->weakreflist != NULL) {
-      Py_CLEAR(pool->slot[k]);  // only weakly referenced by the caller: let it die now, never reuse it
-      continue;
-    }
-    if (obj != NULL && recyclable(obj, nd, dims)) {
-      Py_INCREF(obj);
-      return obj;
-    }
-  }
-  PyObject *obj = PyArray_SimpleNew(nd, (npy_intp *)dims, NPY_DOUBLE);
-  if (obj == NULL) return NULL;
-  const int k = pool->next;
-  pool->next = (k + 1) % POOL_SIZE;
-  Py_XDECREF(pool->slot[k]);
-  Py_INCREF(obj);
-  pool->slot[k] = obj;
-  return obj;
-}
-
+// Every result is a new array, as from a Python function: nothing is recycled, so a caller may resize it,
+// change its dtype or keep views of it. (A pool of recycled single-sample results saved nothing measurable
+// once NumPy's own small-allocation cache serves the data: 146 ns per 2-R fk call either way, same run.)
 static PyObject *new_output(PyArrayObject *shape_of, int keep, const npy_intp *tail, int ntail) {
   npy_intp dims[NPY_MAXDIMS];
   int nd = 0;
@@ -133,13 +91,7 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 4, 4 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 2, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *base_T_ee = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -182,13 +134,7 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[3] = { 2, 4, 4 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 3, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
   if (out == NULL) return NULL;
   double *base_T_links = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -231,13 +177,7 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 1, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *p = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -280,13 +220,7 @@ static PyObject *py_end_effector_angle(PyObject *self, PyObject *const *args, Py
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1 && 0) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 0, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *phi = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -329,13 +263,7 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 2, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *J = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -378,13 +306,7 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 2, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *p_com = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -431,13 +353,7 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 2, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *v_com = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -480,13 +396,7 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 2, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *M = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -533,13 +443,7 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[2] = { 2, 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 2, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *C = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -582,13 +486,7 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 1, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *G = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -639,13 +537,7 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 1, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *tau = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -696,13 +588,7 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(tau, PyArray_SIZE(tau_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp tail[1] = { 2 };
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 1, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *ddq = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -749,13 +635,7 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1 && 0) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 0, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *K = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -798,13 +678,7 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
-  PyObject *out;
-  if (PyArray_NDIM(q_a) == 1 && 0) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 0, tail);
-  } else {
-    out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
-  }
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *V = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -847,13 +721,7 @@ static PyObject *py_reach_margin(PyObject *self, PyObject *const *args, Py_ssize
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(p, PyArray_SIZE(p_a)))) Py_RETURN_NOTIMPLEMENTED;
   const npy_intp *tail = NULL;
-  PyObject *out;
-  if (PyArray_NDIM(p_a) == 1 && 0) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 0, tail);
-  } else {
-    out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 0);
-  }
+  PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *margin = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -910,13 +778,7 @@ static PyObject *py_ik_elbow_up(PyObject *self, PyObject *const *args, Py_ssize_
     if (!ok) Py_RETURN_NOTIMPLEMENTED;
   }
   const npy_intp tail[1] = { 2 };
-  PyObject *out;
-  if (PyArray_NDIM(p_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 1, tail);
-  } else {
-    out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
-  }
+  PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {
@@ -969,13 +831,7 @@ static PyObject *py_ik_elbow_down(PyObject *self, PyObject *const *args, Py_ssiz
     if (!ok) Py_RETURN_NOTIMPLEMENTED;
   }
   const npy_intp tail[1] = { 2 };
-  PyObject *out;
-  if (PyArray_NDIM(p_a) == 1) {
-    static Pool pool = {{NULL}, 0};
-    out = pooled_output(&pool, 1, tail);
-  } else {
-    out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
-  }
+  PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
   if (count == 1) {

@@ -4,7 +4,8 @@ Run as a child process by ``test_calling_surface.py`` (so that a crash fails the
 run); prints one JSON line with the counts. For each method it tries arrays of every dtype, byte order,
 alignment, memory order and stride, every dimension count from 0 to 64, broadcasting combinations, NaN and
 infinity in each input of batches longer than one processing block, and positional, keyword, too few and too
-many arguments. Each case must give, on both paths, the reference result (the NumPy path on a clean float64
+many arguments; and that each result is a fresh array the caller owns (it can be resized). Each case must
+give, on both paths, the reference result (the NumPy path on a clean float64
 copy of the same numbers, to 1e-12) or the same error (type and message), which must be a ``TypeError`` or a
 ``ValueError`` subclass.
 """
@@ -164,6 +165,19 @@ def run() -> dict[str, Any]:
                 if not same(outcome(lambda b=again, a=args: b(*a)), outcome(lambda b=bound, a=args: b(*a))):
                     counts["wrong"] += 1
                     problems.append(f"{name}.{method}: pickled method differs")
+                # a result is indistinguishable from a fresh array: the caller owns it and may resize it
+                for path, arm in (("compiled", fast), ("numpy", slow)):
+                    counts["cases"] += 1
+                    result = getattr(arm, method)(*args)
+                    if not isinstance(result, np.ndarray) or result.ndim == 0:
+                        continue
+                    try:
+                        if not (result.flags.owndata and sys.getrefcount(result) == 2):
+                            raise ValueError(f"owndata {result.flags.owndata}, {sys.getrefcount(result)} references")
+                        result.resize(result.size + 1, refcheck=True)
+                    except ValueError as exc:
+                        counts["wrong"] += 1
+                        problems.append(f"{name}.{method} on the {path} path: not a fresh array ({exc})")
     return {**counts, "problems": problems[:40]}
 
 

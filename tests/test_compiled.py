@@ -91,25 +91,29 @@ def test_without_the_extension_the_numpy_path_runs_and_says_so_once():
     assert_allclose(json.loads(out[1]), ref, rtol=1e-12)
 
 
-def test_recycled_single_results_never_change_under_the_caller(rng):
-    """Single-sample results come from a small pool: a result the caller still holds (or views, or weakly
-    references) is never handed out again, so it never changes."""
-    import weakref
-
+def test_compiled_results_are_fresh_arrays(rng):
+    """Every compiled result is a new array owned by the caller: nothing is recycled, so a result the caller
+    holds, views, retypes or resizes never changes under them and never changes the next result."""
     arm = TwoR()
     qs = rng.uniform(-2, 2, (50, 2))
-    held = [arm.fk(q) for q in qs]  # more results than the pool has arrays
+    held = [arm.fk(q) for q in qs]
     views = [arm.mass_matrix(q)[0] for q in qs]
-    weak_target = arm.fk(qs[0])
-    weak = weakref.ref(weak_target)
-    del weak_target
     for _ in range(10):
         arm.fk(qs[1])
     for q, p, v in zip(qs, held, views):
         assert_allclose(p, gen.fk(q, arm.params), rtol=1e-12)
         assert_allclose(v, gen.mass_matrix(q, arm.params)[0], rtol=1e-12)
-    assert weak() is None  # a weakly referenced result was not kept alive by the pool
-    a = arm.fk(qs[2])
-    a[0] = 123.0  # results are ordinary writable arrays
-    b = arm.fk(qs[2])
+    q = qs[2]
+    fresh = arm.fk(q)
+    assert sys.getrefcount(fresh) == 2  # the variable and the call's argument: no hidden owner
+    assert fresh.flags.owndata and fresh.flags.writeable and fresh.base is None
+    fresh.resize(4, refcheck=True)  # what a fresh array allows
+    assert fresh.shape == (4,)
+    retyped = arm.fk(q)
+    retyped.dtype = np.int64  # reinterpreting a result in place, then dropping it
+    del retyped
+    assert_allclose(arm.fk(q), gen.fk(q, arm.params), rtol=1e-12)
+    a = arm.fk(q)
+    a[0] = 123.0
+    b = arm.fk(q)
     assert b[0] != 123.0 and a is not b
