@@ -19,6 +19,7 @@ from typing import Any
 import jinja2
 import sympy as sp
 
+from derive import regressor
 from derive.functions import FunctionSpec, function_specs
 from derive.model import ArmModel
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
@@ -201,6 +202,7 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
         return str(printer.doprint(sp.sympify(e).xreplace(at_zero)))
 
     inertia_keys = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+    base = regressor.base_parameters(arm)
     return {
         "a": [code(r.a) for r in arm.dh],
         "alpha": [code(r.alpha) for r in arm.dh],
@@ -210,6 +212,12 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
         "com": [[code(c) for c in link.com] for link in arm.links],
         "inertia": [[code(link.inertia[i, j]) for i, j in inertia_keys] for link in arm.links],
         "gravity": [code(g) for g in arm.gravity],
+        "inertial": [code(e) for e in regressor.standard_parameters(arm)],
+        "grouping": [(r, c, code(e)) for (r, c), e in sorted(base.grouping.todok().items())],
+        "inertial_names": regressor.parameter_names(arm),
+        "inertial_units": regressor.UNITS * arm.n,
+        "base_names": base.names,
+        "base_columns": base.columns,
     }
 
 

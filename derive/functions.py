@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import dynamics, ik, kinematics, newton_euler
+from derive import dynamics, ik, kinematics, newton_euler, regressor
 from derive.model import ArmModel
 
 
@@ -106,13 +106,24 @@ def _lagrange_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> di
     }
     if arm.planar:
         out["end_effector_angle"] = _Derived((kinematics.end_effector_angle(arm),), kinematics.end_effector_angle)
-    return out
+    newton_euler.clear_caches()
+    regressor.clear_caches()
+    return {**out, **_regressor_sources(arm)}
+
+
+def _regressor_sources(arm: ArmModel) -> dict[str, _Derived]:
+    """The regressor and the base regressor, in the arm's Newton-Euler program (``derive.regressor``)."""
+    return {
+        "regressor": _Derived(_flat(regressor.regressor(arm)), regressor.regressor),
+        "base_regressor": _Derived(_flat(regressor.base_regressor(arm)), regressor.base_parameters),
+    }
 
 
 def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> dict[str, _Derived]:
     """Every function's outputs as atoms of the arm's Newton-Euler program (``derive.newton_euler``)."""
     ne = newton_euler
     ne.clear_caches()
+    regressor.clear_caches()
     n = arm.n
     poses = ne.recursion(arm).base_t
     jac = ne.end_effector_jacobian(arm)
@@ -133,7 +144,7 @@ def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> d
     }
     if arm.planar:
         out["end_effector_angle"] = _Derived((kinematics.end_effector_angle(arm),), kinematics.end_effector_angle)
-    return out
+    return {**out, **_regressor_sources(arm)}
 
 
 def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
@@ -153,13 +164,16 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
     k = len(rows)
     recursive = arm.method == "newton_euler"
     src = (_recursive_sources if recursive else _lagrange_sources)(arm, rows, jac_rows)
-    program = tuple(newton_euler.recursion(arm).program.assignments) if recursive else ()
+    # The regressor is always read from the Newton-Euler program; the other functions of an Euler-Lagrange arm
+    # are closed forms.
+    recursive_program = tuple(newton_euler.recursion(arm).program.assignments)
     how = "Newton-Euler" if recursive else "Euler-Lagrange equations"
 
     def spec(
         name: str, summary: str, inputs: tuple[Argument, ...], out: str, doc: str, shape: tuple[int, ...]
     ) -> FunctionSpec:
         d = src[name]
+        program = recursive_program if recursive or name in ("regressor", "base_regressor") else ()
         return FunctionSpec(name, summary, _doc_of(d.source), inputs, out, doc, shape, d.exprs, program=program)
 
     specs = [
@@ -263,6 +277,27 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
             "V",
             "energy, J",
             (),
+        ),
+    ]
+    p = 10 * n
+    r = len(regressor.base_parameters(arm).columns)
+    specs += [
+        spec(
+            "regressor",
+            f"Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the {p} standard parameters "
+            "(XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).",
+            (q, dq, ddq, params),
+            "Y",
+            "regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg",
+            (n, p),
+        ),
+        spec(
+            "base_regressor",
+            f"Base regressor: the {r} independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).",
+            (q, dq, ddq, params),
+            "Y_base",
+            "base regressor, one row per joint",
+            (n, r),
         ),
     ]
     if arm.closed_form_ik:

@@ -157,21 +157,26 @@ def potential_energy(arm: ArmModel) -> sp.Expr:
     return prog.let(sp.Add(*[-link.mass * (arm.gravity.T * p)[0, 0] for link, p in zip(arm.links, com_positions(arm))]))
 
 
-def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) -> list[sp.Expr]:
-    """Joint torques (N m) or forces (N) by the recursive Newton-Euler algorithm, in the arm's program.
+@dataclass
+class LinkMotion:
+    """The motion of one link in its own frame, from the forward pass of the recursion."""
 
-    ``dq`` and ``ddq`` may hold zeros (the recursion then drops every term they would feed); ``gravity``
-    includes the base acceleration ``-g``.
-    """
+    omega: sp.Matrix  # angular velocity, rad/s
+    domega: sp.Matrix  # angular acceleration, rad/s^2
+    u: sp.Matrix  # Khalil's U = S(domega) + S(omega)^2: the acceleration of a point x of the link is dv + U x
+    dv: sp.Matrix  # linear acceleration of the frame origin, gravity included as the base's acceleration -g
+
+
+def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) -> list[LinkMotion]:
+    """The forward pass of Newton-Euler: every link's velocity and acceleration, in the arm's program."""
     rec = recursion(arm)
     prog = rec.program
-    n = arm.n
     omega, domega = sp.zeros(3, 1), sp.zeros(3, 1)
-    u = sp.zeros(3, 3)  # U = S(domega) + S(omega) S(omega) of the previous link: U x = domega x x + omega x (omega x x)
+    u = sp.zeros(3, 3)
     dv = prog.vector(-arm.gravity) if gravity else sp.zeros(3, 1)
-    forces, moments = [], []
-    for i in range(n):
-        row, link, rot, p = arm.dh[i], arm.links[i], rec.rotations[i], rec.offsets[i]
+    out = []
+    for i in range(arm.n):
+        row, rot, p = arm.dh[i], rec.rotations[i], rec.offsets[i]
         rt = rot.T
         revolute = row.joint == "revolute"
         if arm.convention == "standard":
@@ -196,36 +201,62 @@ def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) ->
             else:
                 w_new, dw_new = w_rot, prog.vector(rt * domega)
                 dv = prog.vector(carried + 2 * _cross(w_new, Z * dq[i]) + Z * ddq[i])
-        if arm.convention == "modified":
             u_new = _u_matrix(prog, w_new, dw_new)
         omega, domega, u = w_new, dw_new, u_new
-        dvc = prog.vector(dv + u * link.com)
-        inertia = link.inertia
-        forces.append(prog.vector(link.mass * dvc))
-        if all(inertia[j, k] == 0 for j in range(3) for k in range(3) if j != k):
-            gyro = _gyroscopic(prog, inertia, _products(prog, omega))  # principal axes: one product per row
-        else:
-            gyro = _cross(omega, prog.vector(inertia * omega))
-        moments.append(prog.vector(inertia * domega + gyro))
+        out.append(LinkMotion(omega, domega, u, dv))
+    return out
+
+
+def transmit(
+    arm: ArmModel, forces: list[sp.Matrix], moments: list[sp.Matrix], points: list[sp.Matrix]
+) -> list[sp.Expr]:
+    """The backward pass of Newton-Euler: joint torques (N m) or forces (N) from each link's inertial wrench.
+
+    ``forces[i]`` acts at ``points[i]`` (frame i+1 coordinates, m) and ``moments[i]`` is the moment about that
+    point, both in link i+1's frame; zero wrenches add no terms.
+    """
+    rec = recursion(arm)
+    prog = rec.program
+    n = arm.n
     tau: list[sp.Expr] = [sp.S.Zero] * n
     f_next, n_next = sp.zeros(3, 1), sp.zeros(3, 1)
     for i in reversed(range(n)):
-        row, link, p = arm.dh[i], arm.links[i], rec.offsets[i]
+        row, p, point = arm.dh[i], rec.offsets[i], points[i]
         rot_next = rec.rotations[i + 1] if i + 1 < n else sp.eye(3)
         f_carried = prog.vector(rot_next * f_next)
         n_carried = prog.vector(rot_next * n_next)
         if arm.convention == "standard":
-            moment = n_carried + _cross(p, f_carried) + _cross(p + link.com, forces[i]) + moments[i]
+            moment = n_carried + _cross(p, f_carried) + _cross(p + point, forces[i]) + moments[i]
             axis = rec.rotations[i].T * Z
         else:
             p_next = rec.offsets[i + 1] if i + 1 < n else sp.zeros(3, 1)
-            moment = moments[i] + n_carried + _cross(link.com, forces[i]) + _cross(p_next, f_carried)
+            moment = moments[i] + n_carried + _cross(point, forces[i]) + _cross(p_next, f_carried)
             axis = Z
         f_next = prog.vector(f_carried + forces[i])
         n_next = prog.vector(moment)
         carrier = n_next if row.joint == "revolute" else f_next
         tau[i] = prog.let((carrier.T * axis)[0, 0])
     return tau
+
+
+def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) -> list[sp.Expr]:
+    """Joint torques (N m) or forces (N) by the recursive Newton-Euler algorithm, in the arm's program.
+
+    ``dq`` and ``ddq`` may hold zeros (the recursion then drops every term they would feed); ``gravity``
+    includes the base acceleration ``-g``. Each link's wrench is taken at its centre of mass.
+    """
+    prog = recursion(arm).program
+    forces, moments = [], []
+    for link, motion in zip(arm.links, link_motions(arm, dq, ddq, gravity)):
+        dvc = prog.vector(motion.dv + motion.u * link.com)
+        inertia = link.inertia
+        forces.append(prog.vector(link.mass * dvc))
+        if all(inertia[j, k] == 0 for j in range(3) for k in range(3) if j != k):
+            gyro = _gyroscopic(prog, inertia, _products(prog, motion.omega))  # principal axes: one product per row
+        else:
+            gyro = _cross(motion.omega, prog.vector(inertia * motion.omega))
+        moments.append(prog.vector(inertia * motion.domega + gyro))
+    return transmit(arm, forces, moments, [link.com for link in arm.links])
 
 
 def _products(prog: Program, omega: sp.Matrix) -> dict[tuple[int, int, int], sp.Expr]:

@@ -660,6 +660,108 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
   return PyArray_Return((PyArrayObject *)out);
 }
 
+static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+  (void)self;
+  if (nargs != 4) {
+    PyErr_SetString(PyExc_TypeError, "regressor() takes 4 arguments (q, dq, ddq, params)");
+    return NULL;
+  }
+  PyArrayObject *q_a = fast_array(args[0], 6);
+  if (q_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *dq_a = fast_array(args[1], 6);
+  if (dq_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *ddq_a = fast_array(args[2], 6);
+  if (ddq_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *params_a = fast_array(args[3], 0);
+  if (params_a == NULL || PyArray_NDIM(params_a) != 1) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, dq_a)) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, ddq_a)) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp count = PyArray_SIZE(q_a) / 6;
+  const double *q = (const double *)PyArray_DATA(q_a);
+  const double *dq = (const double *)PyArray_DATA(dq_a);
+  const double *ddq = (const double *)PyArray_DATA(ddq_a);
+  const double *params = (const double *)PyArray_DATA(params_a);
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp tail[2] = { 6, 60 };
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  if (out == NULL) return NULL;
+  double *Y = (double *)PyArray_DATA((PyArrayObject *)out);
+  if (count == 1) {
+    puma560_regressor(q, dq, ddq, params, Y);
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 6, m * 6) || !all_finite(dq + base * 6, m * 6) || !all_finite(ddq + base * 6, m * 6)) {
+      finite = 0;
+      break;
+    }
+    puma560_regressor_packed((size_t)m, q + base * 6, dq + base * 6, ddq + base * 6, params, Y + base * 360);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
+  }
+  return PyArray_Return((PyArrayObject *)out);
+}
+
+static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+  (void)self;
+  if (nargs != 4) {
+    PyErr_SetString(PyExc_TypeError, "base_regressor() takes 4 arguments (q, dq, ddq, params)");
+    return NULL;
+  }
+  PyArrayObject *q_a = fast_array(args[0], 6);
+  if (q_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *dq_a = fast_array(args[1], 6);
+  if (dq_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *ddq_a = fast_array(args[2], 6);
+  if (ddq_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *params_a = fast_array(args[3], 0);
+  if (params_a == NULL || PyArray_NDIM(params_a) != 1) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, dq_a)) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, ddq_a)) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp count = PyArray_SIZE(q_a) / 6;
+  const double *q = (const double *)PyArray_DATA(q_a);
+  const double *dq = (const double *)PyArray_DATA(dq_a);
+  const double *ddq = (const double *)PyArray_DATA(ddq_a);
+  const double *params = (const double *)PyArray_DATA(params_a);
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp tail[2] = { 6, 36 };
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
+  if (out == NULL) return NULL;
+  double *Y_base = (double *)PyArray_DATA((PyArrayObject *)out);
+  if (count == 1) {
+    puma560_base_regressor(q, dq, ddq, params, Y_base);
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 6, m * 6) || !all_finite(dq + base * 6, m * 6) || !all_finite(ddq + base * 6, m * 6)) {
+      finite = 0;
+      break;
+    }
+    puma560_base_regressor_packed((size_t)m, q + base * 6, dq + base * 6, ddq + base * 6, params, Y_base + base * 216);
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
+  }
+  return PyArray_Return((PyArrayObject *)out);
+}
+
 // ---- bound kernels: a function with its params and a fallback, callable with the state inputs only.
 // TwoR stores one per method, so a call from Python costs one C call: the kernel, or, when it declines, the
 // fallback (the validated Python path) with the same arguments.
@@ -684,6 +786,8 @@ static const struct {
     {"forward_dynamics", py_forward_dynamics, 3},
     {"kinetic_energy", py_kinetic_energy, 2},
     {"potential_energy", py_potential_energy, 1},
+    {"regressor", py_regressor, 3},
+    {"base_regressor", py_base_regressor, 3},
 };
 
 typedef struct {
@@ -824,6 +928,8 @@ static PyMethodDef methods[] = {
     {"forward_dynamics", (PyCFunction)(void (*)(void))py_forward_dynamics, METH_FASTCALL, "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2."},
     {"kinetic_energy", (PyCFunction)(void (*)(void))py_kinetic_energy, METH_FASTCALL, "Total kinetic energy K = sum K_i, J."},
     {"potential_energy", (PyCFunction)(void (*)(void))py_potential_energy, METH_FASTCALL, "Total potential energy V = -sum m_i g . p_ci (zero at the base origin), J."},
+    {"regressor", (PyCFunction)(void (*)(void))py_regressor, METH_FASTCALL, "Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 60 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes)."},
+    {"base_regressor", (PyCFunction)(void (*)(void))py_base_regressor, METH_FASTCALL, "Base regressor: the 36 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES)."},
     {"bind", (PyCFunction)(void (*)(void))py_bind, METH_FASTCALL,
      "bind(name, params, fallback): the function `name` with `params` bound, calling `fallback` when it declines."},
     {NULL, NULL, 0, NULL},

@@ -79,6 +79,8 @@ FUNCTIONS = (
     "forward_dynamics",
     "kinetic_energy",
     "potential_energy",
+    "regressor",
+    "base_regressor",
 )
 FUNCTION_INPUTS = {
     "pose": ("q", "params"),
@@ -95,6 +97,8 @@ FUNCTION_INPUTS = {
     "forward_dynamics": ("q", "dq", "tau", "params"),
     "kinetic_energy": ("q", "dq", "params"),
     "potential_energy": ("q", "params"),
+    "regressor": ("q", "dq", "ddq", "params"),
+    "base_regressor": ("q", "dq", "ddq", "params"),
 }
 OUTPUT_SHAPES = {
     "pose": (4, 4),
@@ -111,6 +115,8 @@ OUTPUT_SHAPES = {
     "forward_dynamics": (3,),
     "kinetic_energy": (),
     "potential_energy": (),
+    "regressor": (3, 30),
+    "base_regressor": (3, 9),
 }
 
 
@@ -145,6 +151,169 @@ def model_table(params):
         "inertia": np.array([[0, 0, I1, 0, 0, 0], [0, 0, I2, 0, 0, 0], [0, 0, I3, 0, 0, 0]], dtype=float),
         "gravity": np.array([0, -g, 0], dtype=float),
     }
+
+
+# The standard inertial parameters pi (the regressor's columns): per link XX, XY, XZ, YY, YZ, ZZ (kg m^2, the
+# inertia about the link's frame origin, in its axes), MX, MY, MZ (kg m, the first moments), M (kg).
+INERTIAL_PARAMETER_NAMES = (
+    "XX1",
+    "XY1",
+    "XZ1",
+    "YY1",
+    "YZ1",
+    "ZZ1",
+    "MX1",
+    "MY1",
+    "MZ1",
+    "M1",
+    "XX2",
+    "XY2",
+    "XZ2",
+    "YY2",
+    "YZ2",
+    "ZZ2",
+    "MX2",
+    "MY2",
+    "MZ2",
+    "M2",
+    "XX3",
+    "XY3",
+    "XZ3",
+    "YY3",
+    "YZ3",
+    "ZZ3",
+    "MX3",
+    "MY3",
+    "MZ3",
+    "M3",
+)
+INERTIAL_PARAMETER_UNITS = (
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m",
+    "kg m",
+    "kg m",
+    "kg",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m",
+    "kg m",
+    "kg m",
+    "kg",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m",
+    "kg m",
+    "kg m",
+    "kg",
+)
+# The base parameters: pi_base = base_grouping(params) @ pi, and Y_base = Y[..., BASE_COLUMNS].
+BASE_PARAMETER_NAMES = ("ZZ1R", "MX1R", "MY1", "ZZ2R", "MX2R", "MY2", "ZZ3R", "MX3R", "MY3")
+BASE_COLUMNS = (5, 6, 7, 15, 16, 17, 25, 26, 27)
+
+
+def inertial_parameters(params):
+    """The standard inertial parameters pi of the arm for ``params`` (shape (p,)), shape (30,)."""
+    l1 = float(params[0])
+    l2 = float(params[1])
+    l3 = float(params[2])
+    m1 = float(params[3])
+    m2 = float(params[4])
+    m3 = float(params[5])
+    lc1 = float(params[6])
+    lc2 = float(params[7])
+    lc3 = float(params[8])
+    I1 = float(params[9])
+    I2 = float(params[10])
+    I3 = float(params[11])
+    g = float(params[12])
+    return np.array(
+        [
+            0,
+            0,
+            0,
+            l1**2 * m1 - 2 * l1 * lc1 * m1 + lc1**2 * m1,
+            0,
+            I1 + l1**2 * m1 - 2 * l1 * lc1 * m1 + lc1**2 * m1,
+            -l1 * m1 + lc1 * m1,
+            0,
+            0,
+            m1,
+            0,
+            0,
+            0,
+            l2**2 * m2 - 2 * l2 * lc2 * m2 + lc2**2 * m2,
+            0,
+            I2 + l2**2 * m2 - 2 * l2 * lc2 * m2 + lc2**2 * m2,
+            -l2 * m2 + lc2 * m2,
+            0,
+            0,
+            m2,
+            0,
+            0,
+            0,
+            l3**2 * m3 - 2 * l3 * lc3 * m3 + lc3**2 * m3,
+            0,
+            I3 + l3**2 * m3 - 2 * l3 * lc3 * m3 + lc3**2 * m3,
+            -l3 * m3 + lc3 * m3,
+            0,
+            0,
+            m3,
+        ],
+        dtype=float,
+    )
+
+
+def base_grouping(params):
+    """The matrix K of the base parameters, pi_base = K pi (derive.regressor.base_parameters), shape (9, 30)."""
+    l1 = float(params[0])
+    l2 = float(params[1])
+    l3 = float(params[2])
+    m1 = float(params[3])
+    m2 = float(params[4])
+    m3 = float(params[5])
+    lc1 = float(params[6])
+    lc2 = float(params[7])
+    lc3 = float(params[8])
+    I1 = float(params[9])
+    I2 = float(params[10])
+    I3 = float(params[11])
+    g = float(params[12])
+    k = np.zeros((9, 30))
+    k[0, 5] = 1
+    k[0, 9] = -(l1**2)
+    k[0, 19] = -(l1**2)
+    k[0, 29] = -(l1**2)
+    k[1, 6] = 1
+    k[1, 9] = l1
+    k[1, 19] = l1
+    k[1, 29] = l1
+    k[2, 7] = 1
+    k[3, 15] = 1
+    k[3, 19] = -(l2**2)
+    k[3, 29] = -(l2**2)
+    k[4, 16] = 1
+    k[4, 19] = l2
+    k[4, 29] = l2
+    k[5, 17] = 1
+    k[6, 25] = 1
+    k[6, 29] = -(l3**2)
+    k[7, 26] = 1
+    k[7, 29] = l3
+    k[8, 27] = 1
+    return k
 
 
 def pose(q, params):
@@ -618,36 +787,36 @@ def mass_matrix(q, params):
     t5 = np.cos(q2)
     t13 = np.sin(q3)
     t14 = np.cos(q3)
-    t45 = lc1 * m1
-    t46 = t4 * l1
-    t47 = l2 + t5 * l1
-    t48 = t47 + lc2 - l2
-    t49 = t46 * m2
-    t50 = t48 * m2
-    t51 = t13 * t47 + t14 * t46
-    t52 = l3 + t14 * t47 - t13 * t46
-    t53 = t52 + lc3 - l3
-    t54 = t51 * m3
+    t45 = t4 * l1
+    t46 = l2 + t5 * l1
+    t47 = t13 * t46 + t14 * t45
+    t48 = l3 + t14 * t46 - t13 * t45
+    t49 = lc1 * m1
+    t50 = t46 + lc2 - l2
+    t51 = t45 * m2
+    t52 = t50 * m2
+    t53 = t48 + lc3 - l3
+    t54 = t47 * m3
     t55 = t53 * m3
     t56 = I3 + t55 * lc3
     t57 = t14 * t54 - t13 * t55
     t58 = t13 * t54 + t14 * t55
-    t59 = t49 + t57
-    t60 = t50 + t58
-    t61 = t56 + I2 + t50 * lc2 + t58 * l2
+    t59 = t51 + t57
+    t60 = t52 + t58
+    t61 = t56 + I2 + t52 * lc2 + t58 * l2
     t63 = t4 * t59 + t5 * t60
-    t65 = t61 + I1 + t45 * lc1 + t63 * l1
-    t66 = lc2 * m2
-    t67 = t13 * l2
-    t68 = l3 + t14 * l2
-    t69 = t68 + lc3 - l3
-    t70 = t67 * m3
+    t65 = t61 + I1 + t49 * lc1 + t63 * l1
+    t66 = t13 * l2
+    t67 = l3 + t14 * l2
+    t68 = lc2 * m2
+    t69 = t67 + lc3 - l3
+    t70 = t66 * m3
     t71 = t69 * m3
     t72 = I3 + t71 * lc3
     t73 = t14 * t70 - t13 * t71
     t74 = t13 * t70 + t14 * t71
-    t75 = t66 + t74
-    t76 = t72 + I2 + t66 * lc2 + t74 * l2
+    t75 = t68 + t74
+    t76 = t72 + I2 + t68 * lc2 + t74 * l2
     t78 = t4 * t73 + t5 * t75
     t79 = t76 + t78 * l1
     t80 = lc3 * m3
@@ -705,52 +874,52 @@ def coriolis(q, dq, params):
     t5 = np.cos(q2)
     t13 = np.sin(q3)
     t14 = np.cos(q3)
-    t46 = t4 * l1
-    t47 = l2 + t5 * l1
-    t48 = t47 + lc2 - l2
-    t49 = t46 * m2
-    t50 = t48 * m2
-    t51 = t13 * t47 + t14 * t46
-    t52 = l3 + t14 * t47 - t13 * t46
-    t53 = t52 + lc3 - l3
-    t54 = t51 * m3
+    t45 = t4 * l1
+    t46 = l2 + t5 * l1
+    t47 = t13 * t46 + t14 * t45
+    t48 = l3 + t14 * t46 - t13 * t45
+    t50 = t46 + lc2 - l2
+    t51 = t45 * m2
+    t52 = t50 * m2
+    t53 = t48 + lc3 - l3
+    t54 = t47 * m3
     t55 = t53 * m3
     t57 = t14 * t54 - t13 * t55
     t58 = t13 * t54 + t14 * t55
-    t59 = t49 + t57
-    t60 = t50 + t58
-    t66 = lc2 * m2
-    t67 = t13 * l2
-    t68 = l3 + t14 * l2
-    t69 = t68 + lc3 - l3
-    t70 = t67 * m3
+    t59 = t51 + t57
+    t60 = t52 + t58
+    t66 = t13 * l2
+    t67 = l3 + t14 * l2
+    t68 = lc2 * m2
+    t69 = t67 + lc3 - l3
+    t70 = t66 * m3
     t71 = t69 * m3
     t73 = t14 * t70 - t13 * t71
     t74 = t13 * t70 + t14 * t71
-    t75 = t66 + t74
+    t75 = t68 + t74
     t77 = t5 * t73 - t4 * t75
     t80 = lc3 * m3
     t82 = -t13 * t80
     t83 = t14 * t80
     t85 = t5 * t82 - t4 * t83
     t127 = t5 * l1
-    t128 = t127 * m2
-    t129 = t127 * t14 - t13 * t46
-    t130 = -t127 * t13 - t14 * t46
-    t131 = t129 * m3
-    t132 = t130 * m3
+    t128 = t127 * t14 - t13 * t45
+    t129 = -t127 * t13 - t14 * t45
+    t130 = t127 * m2
+    t131 = t128 * m3
+    t132 = t129 * m3
     t133 = t132 * lc3
     t134 = t131 * t14 - t13 * t132
     t135 = t13 * t131 + t132 * t14
-    t136 = t128 + t134
-    t137 = t135 - t49
-    t138 = t133 + t135 * l2 - t49 * lc2
+    t136 = t130 + t134
+    t137 = t135 - t51
+    t138 = t133 + t135 * l2 - t51 * lc2
     t140 = t136 * t4 + t137 * t5 + t5 * t59 - t4 * t60
     t141 = t138 + t140 * l1
     t143 = t77 * l1
     t145 = t85 * l1
-    t168 = t14 * t47 - t13 * t46
-    t169 = -t13 * t47 - t14 * t46
+    t168 = t14 * t46 - t13 * t45
+    t169 = -t13 * t46 - t14 * t45
     t170 = t168 * m3
     t171 = t169 * m3
     t172 = t171 * lc3
@@ -827,23 +996,23 @@ def gravity(q, params):
     t14 = np.cos(q3)
     t221 = t0 * g
     t222 = t1 * g
-    t224 = t222 * m1
-    t225 = t221 * t5 + t222 * t4
-    t226 = t222 * t5 - t221 * t4
-    t227 = t225 * m2
-    t228 = t226 * m2
-    t229 = t13 * t226 + t14 * t225
-    t230 = t14 * t226 - t13 * t225
-    t231 = t229 * m3
-    t232 = t230 * m3
+    t223 = t221 * t5 + t222 * t4
+    t224 = t222 * t5 - t221 * t4
+    t225 = t13 * t224 + t14 * t223
+    t226 = t14 * t224 - t13 * t223
+    t228 = t222 * m1
+    t229 = t223 * m2
+    t230 = t224 * m2
+    t231 = t225 * m3
+    t232 = t226 * m3
     t233 = t232 * lc3
     t234 = t14 * t231 - t13 * t232
     t235 = t13 * t231 + t14 * t232
-    t236 = t227 + t234
-    t237 = t228 + t235
-    t238 = t233 + t228 * lc2 + t235 * l2
+    t236 = t229 + t234
+    t237 = t230 + t235
+    t238 = t233 + t230 * lc2 + t235 * l2
     t240 = t236 * t4 + t237 * t5
-    t243 = t238 + t224 * lc1 + t240 * l1
+    t243 = t238 + t228 * lc1 + t240 * l1
     out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + (3,))
     out[..., 0] = t243
     out[..., 1] = t238
@@ -903,37 +1072,37 @@ def inverse_dynamics(q, dq, ddq, params):
     t244 = dq1**2
     t245 = t0 * g - t244 * l1
     t246 = t1 * g + ddq1 * l1
-    t248 = t246 + ddq1 * (lc1 - l1)
-    t250 = t248 * m1
-    t251 = ddq1 * I1
-    t252 = dq1 + dq2
-    t253 = ddq1 + ddq2
+    t247 = dq1 + dq2
+    t248 = ddq1 + ddq2
+    t249 = t247**2
+    t250 = t245 * t5 + t246 * t4 - t249 * l2
+    t251 = t246 * t5 + t248 * l2 - t245 * t4
+    t252 = t247 + dq3
+    t253 = t248 + ddq3
     t254 = t252**2
-    t255 = t245 * t5 + t246 * t4 - t254 * l2
-    t256 = t246 * t5 + t253 * l2 - t245 * t4
-    t257 = t255 - t254 * (lc2 - l2)
-    t258 = t256 + t253 * (lc2 - l2)
-    t259 = t257 * m2
-    t260 = t258 * m2
-    t261 = t253 * I2
-    t262 = t252 + dq3
-    t263 = t253 + ddq3
-    t264 = t262**2
-    t265 = t13 * t256 + t14 * t255 - t264 * l3
-    t266 = t14 * t256 + t263 * l3 - t13 * t255
-    t267 = t265 - t264 * (lc3 - l3)
-    t268 = t266 + t263 * (lc3 - l3)
+    t255 = t13 * t251 + t14 * t250 - t254 * l3
+    t256 = t14 * t251 + t253 * l3 - t13 * t250
+    t258 = t246 + ddq1 * (lc1 - l1)
+    t260 = t258 * m1
+    t261 = ddq1 * I1
+    t262 = t250 - t249 * (lc2 - l2)
+    t263 = t251 + t248 * (lc2 - l2)
+    t264 = t262 * m2
+    t265 = t263 * m2
+    t266 = t248 * I2
+    t267 = t255 - t254 * (lc3 - l3)
+    t268 = t256 + t253 * (lc3 - l3)
     t269 = t267 * m3
     t270 = t268 * m3
-    t271 = t263 * I3
+    t271 = t253 * I3
     t272 = t271 + t270 * lc3
     t273 = t14 * t269 - t13 * t270
     t274 = t13 * t269 + t14 * t270
-    t275 = t259 + t273
-    t276 = t260 + t274
-    t277 = t261 + t272 + t260 * lc2 + t274 * l2
+    t275 = t264 + t273
+    t276 = t265 + t274
+    t277 = t266 + t272 + t265 * lc2 + t274 * l2
     t279 = t275 * t4 + t276 * t5
-    t282 = t251 + t277 + t250 * lc1 + t279 * l1
+    t282 = t261 + t277 + t260 * lc1 + t279 * l1
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (3,))
     out[..., 0] = t282
     out[..., 1] = t277
@@ -990,36 +1159,36 @@ def forward_dynamics(q, dq, tau, params):
     t5 = np.cos(q2)
     t13 = np.sin(q3)
     t14 = np.cos(q3)
-    t45 = lc1 * m1
-    t46 = t4 * l1
-    t47 = l2 + t5 * l1
-    t48 = t47 + lc2 - l2
-    t49 = t46 * m2
-    t50 = t48 * m2
-    t51 = t13 * t47 + t14 * t46
-    t52 = l3 + t14 * t47 - t13 * t46
-    t53 = t52 + lc3 - l3
-    t54 = t51 * m3
+    t45 = t4 * l1
+    t46 = l2 + t5 * l1
+    t47 = t13 * t46 + t14 * t45
+    t48 = l3 + t14 * t46 - t13 * t45
+    t49 = lc1 * m1
+    t50 = t46 + lc2 - l2
+    t51 = t45 * m2
+    t52 = t50 * m2
+    t53 = t48 + lc3 - l3
+    t54 = t47 * m3
     t55 = t53 * m3
     t56 = I3 + t55 * lc3
     t57 = t14 * t54 - t13 * t55
     t58 = t13 * t54 + t14 * t55
-    t59 = t49 + t57
-    t60 = t50 + t58
-    t61 = t56 + I2 + t50 * lc2 + t58 * l2
+    t59 = t51 + t57
+    t60 = t52 + t58
+    t61 = t56 + I2 + t52 * lc2 + t58 * l2
     t63 = t4 * t59 + t5 * t60
-    t65 = t61 + I1 + t45 * lc1 + t63 * l1
-    t66 = lc2 * m2
-    t67 = t13 * l2
-    t68 = l3 + t14 * l2
-    t69 = t68 + lc3 - l3
-    t70 = t67 * m3
+    t65 = t61 + I1 + t49 * lc1 + t63 * l1
+    t66 = t13 * l2
+    t67 = l3 + t14 * l2
+    t68 = lc2 * m2
+    t69 = t67 + lc3 - l3
+    t70 = t66 * m3
     t71 = t69 * m3
     t72 = I3 + t71 * lc3
     t73 = t14 * t70 - t13 * t71
     t74 = t13 * t70 + t14 * t71
-    t75 = t66 + t74
-    t76 = t72 + I2 + t66 * lc2 + t74 * l2
+    t75 = t68 + t74
+    t76 = t72 + I2 + t68 * lc2 + t74 * l2
     t78 = t4 * t73 + t5 * t75
     t79 = t76 + t78 * l1
     t80 = lc3 * m3
@@ -1030,31 +1199,31 @@ def forward_dynamics(q, dq, tau, params):
     t86 = t4 * t82 + t5 * t83
     t87 = t84 + t86 * l1
     t222 = t1 * g
-    t224 = t222 * m1
+    t228 = t222 * m1
     t244 = dq1**2
     t245 = t0 * g - t244 * l1
-    t252 = dq1 + dq2
+    t247 = dq1 + dq2
+    t249 = t247**2
+    t252 = t247 + dq3
     t254 = t252**2
-    t262 = t252 + dq3
-    t264 = t262**2
-    t283 = t222 * t4 + t245 * t5 - t254 * l2
+    t283 = t222 * t4 + t245 * t5 - t249 * l2
     t284 = t222 * t5 - t245 * t4
-    t285 = t283 - t254 * (lc2 - l2)
-    t286 = t285 * m2
-    t287 = t284 * m2
-    t288 = t13 * t284 + t14 * t283 - t264 * l3
-    t289 = t14 * t284 - t13 * t283
-    t290 = t288 - t264 * (lc3 - l3)
+    t285 = t13 * t284 + t14 * t283 - t254 * l3
+    t286 = t14 * t284 - t13 * t283
+    t287 = t283 - t249 * (lc2 - l2)
+    t288 = t287 * m2
+    t289 = t284 * m2
+    t290 = t285 - t254 * (lc3 - l3)
     t291 = t290 * m3
-    t292 = t289 * m3
+    t292 = t286 * m3
     t293 = t292 * lc3
     t294 = t14 * t291 - t13 * t292
     t295 = t13 * t291 + t14 * t292
-    t296 = t286 + t294
-    t297 = t287 + t295
-    t298 = t293 + t287 * lc2 + t295 * l2
+    t296 = t288 + t294
+    t297 = t289 + t295
+    t298 = t293 + t289 * lc2 + t295 * l2
     t300 = t296 * t4 + t297 * t5
-    t303 = t298 + t224 * lc1 + t300 * l1
+    t303 = t298 + t228 * lc1 + t300 * l1
     t304 = tau1 - t303
     t305 = tau2 - t298
     t306 = tau3 - t293
@@ -1153,14 +1322,14 @@ def kinetic_energy(q, dq, params):
     t42 = t31 - t10
     t43 = t39 * dq2 + t41 * dq3 - t32 * dq1
     t44 = t31 * dq1 + t40 * dq2 + t42 * dq3
-    t252 = dq1 + dq2
-    t262 = t252 + dq3
+    t247 = dq1 + dq2
+    t252 = t247 + dq3
     t320 = (1 / 2) * m1 * (t33**2 + t34**2)
     t321 = (1 / 2) * I1 * dq1**2
     t322 = (1 / 2) * m2 * (t37**2 + t38**2)
-    t323 = (1 / 2) * I2 * t252**2
+    t323 = (1 / 2) * I2 * t247**2
     t324 = (1 / 2) * m3 * (t43**2 + t44**2)
-    t325 = (1 / 2) * I3 * t262**2
+    t325 = (1 / 2) * I3 * t252**2
     t326 = t320 + t321 + t322 + t323 + t324 + t325
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], params.shape[:-1]) + ())
     out[...] = t326
@@ -1219,4 +1388,283 @@ def potential_energy(q, params):
     t327 = t28 * g * m1 + t30 * g * m2 + t32 * g * m3
     out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + ())
     out[...] = t327
+    return out
+
+
+def regressor(q, dq, ddq, params):
+    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 30 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 3)
+        joint positions, rad
+    dq : ndarray, shape (..., 3)
+        joint velocities, rad/s
+    ddq : ndarray, shape (..., 3)
+        joint accelerations, rad/s^2
+    params : ndarray, shape (..., 13)
+        physical parameters l1, l2, l3, m1, m2, m3, lc1, lc2, lc3, I1, I2, I3, g
+
+    Returns
+    -------
+    Y : ndarray, shape (..., 3, 30)
+        regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg
+
+    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    q3 = q[..., 2]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    dq3 = dq[..., 2]
+    ddq1 = ddq[..., 0]
+    ddq2 = ddq[..., 1]
+    ddq3 = ddq[..., 2]
+    l1 = params[..., 0]
+    l2 = params[..., 1]
+    l3 = params[..., 2]
+    g = params[..., 12]
+    t0 = np.sin(q1)
+    t1 = np.cos(q1)
+    t4 = np.sin(q2)
+    t5 = np.cos(q2)
+    t13 = np.sin(q3)
+    t14 = np.cos(q3)
+    t244 = dq1**2
+    t245 = t0 * g - t244 * l1
+    t246 = t1 * g + ddq1 * l1
+    t247 = dq1 + dq2
+    t248 = ddq1 + ddq2
+    t249 = t247**2
+    t250 = t245 * t5 + t246 * t4 - t249 * l2
+    t251 = t246 * t5 + t248 * l2 - t245 * t4
+    t252 = t247 + dq3
+    t253 = t248 + ddq3
+    t254 = t252**2
+    t255 = t13 * t251 + t14 * t250 - t254 * l3
+    t256 = t14 * t251 + t253 * l3 - t13 * t250
+    t328 = t246 + ddq1 * l1
+    t329 = -t245 - t244 * l1
+    t330 = t246 * l1
+    t331 = t248 * t5 - t249 * t4
+    t333 = -t248 * t4 - t249 * t5
+    t334 = t251 + t248 * l2
+    t335 = t334 + t331 * l1
+    t336 = -t250 - t249 * l2
+    t338 = t336 + t333 * l1
+    t341 = t251 * l2
+    t342 = t250 * t4 + t251 * t5
+    t343 = t341 + t342 * l1
+    t344 = t14 * t253 - t13 * t254
+    t348 = -t13 * t253 - t14 * t254
+    t350 = t344 * t5 + t348 * t4
+    t351 = t256 + t253 * l3
+    t352 = t351 + t344 * l2
+    t353 = t352 + t350 * l1
+    t354 = -t255 - t254 * l3
+    t355 = t13 * t254 - t14 * t253
+    t356 = t354 + t348 * l2
+    t358 = t348 * t5 + t355 * t4
+    t359 = t356 + t358 * l1
+    t361 = t14 * t255 - t13 * t256
+    t364 = t256 * l3
+    t365 = t13 * t255 + t14 * t256
+    t366 = t364 + t365 * l2
+    t368 = t361 * t4 + t365 * t5
+    t369 = t366 + t368 * l1
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (3, 30))
+    out[..., 0, 0] = 0
+    out[..., 0, 1] = 0
+    out[..., 0, 2] = 0
+    out[..., 0, 3] = 0
+    out[..., 0, 4] = 0
+    out[..., 0, 5] = ddq1
+    out[..., 0, 6] = t328
+    out[..., 0, 7] = t329
+    out[..., 0, 8] = 0
+    out[..., 0, 9] = t330
+    out[..., 0, 10] = 0
+    out[..., 0, 11] = 0
+    out[..., 0, 12] = 0
+    out[..., 0, 13] = 0
+    out[..., 0, 14] = 0
+    out[..., 0, 15] = t248
+    out[..., 0, 16] = t335
+    out[..., 0, 17] = t338
+    out[..., 0, 18] = 0
+    out[..., 0, 19] = t343
+    out[..., 0, 20] = 0
+    out[..., 0, 21] = 0
+    out[..., 0, 22] = 0
+    out[..., 0, 23] = 0
+    out[..., 0, 24] = 0
+    out[..., 0, 25] = t253
+    out[..., 0, 26] = t353
+    out[..., 0, 27] = t359
+    out[..., 0, 28] = 0
+    out[..., 0, 29] = t369
+    out[..., 1, 0] = 0
+    out[..., 1, 1] = 0
+    out[..., 1, 2] = 0
+    out[..., 1, 3] = 0
+    out[..., 1, 4] = 0
+    out[..., 1, 5] = 0
+    out[..., 1, 6] = 0
+    out[..., 1, 7] = 0
+    out[..., 1, 8] = 0
+    out[..., 1, 9] = 0
+    out[..., 1, 10] = 0
+    out[..., 1, 11] = 0
+    out[..., 1, 12] = 0
+    out[..., 1, 13] = 0
+    out[..., 1, 14] = 0
+    out[..., 1, 15] = t248
+    out[..., 1, 16] = t334
+    out[..., 1, 17] = t336
+    out[..., 1, 18] = 0
+    out[..., 1, 19] = t341
+    out[..., 1, 20] = 0
+    out[..., 1, 21] = 0
+    out[..., 1, 22] = 0
+    out[..., 1, 23] = 0
+    out[..., 1, 24] = 0
+    out[..., 1, 25] = t253
+    out[..., 1, 26] = t352
+    out[..., 1, 27] = t356
+    out[..., 1, 28] = 0
+    out[..., 1, 29] = t366
+    out[..., 2, 0] = 0
+    out[..., 2, 1] = 0
+    out[..., 2, 2] = 0
+    out[..., 2, 3] = 0
+    out[..., 2, 4] = 0
+    out[..., 2, 5] = 0
+    out[..., 2, 6] = 0
+    out[..., 2, 7] = 0
+    out[..., 2, 8] = 0
+    out[..., 2, 9] = 0
+    out[..., 2, 10] = 0
+    out[..., 2, 11] = 0
+    out[..., 2, 12] = 0
+    out[..., 2, 13] = 0
+    out[..., 2, 14] = 0
+    out[..., 2, 15] = 0
+    out[..., 2, 16] = 0
+    out[..., 2, 17] = 0
+    out[..., 2, 18] = 0
+    out[..., 2, 19] = 0
+    out[..., 2, 20] = 0
+    out[..., 2, 21] = 0
+    out[..., 2, 22] = 0
+    out[..., 2, 23] = 0
+    out[..., 2, 24] = 0
+    out[..., 2, 25] = t253
+    out[..., 2, 26] = t351
+    out[..., 2, 27] = t354
+    out[..., 2, 28] = 0
+    out[..., 2, 29] = t364
+    return out
+
+
+def base_regressor(q, dq, ddq, params):
+    """Base regressor: the 9 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 3)
+        joint positions, rad
+    dq : ndarray, shape (..., 3)
+        joint velocities, rad/s
+    ddq : ndarray, shape (..., 3)
+        joint accelerations, rad/s^2
+    params : ndarray, shape (..., 13)
+        physical parameters l1, l2, l3, m1, m2, m3, lc1, lc2, lc3, I1, I2, I3, g
+
+    Returns
+    -------
+    Y_base : ndarray, shape (..., 3, 9)
+        base regressor, one row per joint
+
+    Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    q3 = q[..., 2]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    dq3 = dq[..., 2]
+    ddq1 = ddq[..., 0]
+    ddq2 = ddq[..., 1]
+    ddq3 = ddq[..., 2]
+    l1 = params[..., 0]
+    l2 = params[..., 1]
+    l3 = params[..., 2]
+    g = params[..., 12]
+    t0 = np.sin(q1)
+    t1 = np.cos(q1)
+    t4 = np.sin(q2)
+    t5 = np.cos(q2)
+    t13 = np.sin(q3)
+    t14 = np.cos(q3)
+    t244 = dq1**2
+    t245 = t0 * g - t244 * l1
+    t246 = t1 * g + ddq1 * l1
+    t247 = dq1 + dq2
+    t248 = ddq1 + ddq2
+    t249 = t247**2
+    t250 = t245 * t5 + t246 * t4 - t249 * l2
+    t251 = t246 * t5 + t248 * l2 - t245 * t4
+    t252 = t247 + dq3
+    t253 = t248 + ddq3
+    t254 = t252**2
+    t255 = t13 * t251 + t14 * t250 - t254 * l3
+    t256 = t14 * t251 + t253 * l3 - t13 * t250
+    t328 = t246 + ddq1 * l1
+    t329 = -t245 - t244 * l1
+    t331 = t248 * t5 - t249 * t4
+    t333 = -t248 * t4 - t249 * t5
+    t334 = t251 + t248 * l2
+    t335 = t334 + t331 * l1
+    t336 = -t250 - t249 * l2
+    t338 = t336 + t333 * l1
+    t344 = t14 * t253 - t13 * t254
+    t348 = -t13 * t253 - t14 * t254
+    t350 = t344 * t5 + t348 * t4
+    t351 = t256 + t253 * l3
+    t352 = t351 + t344 * l2
+    t353 = t352 + t350 * l1
+    t354 = -t255 - t254 * l3
+    t355 = t13 * t254 - t14 * t253
+    t356 = t354 + t348 * l2
+    t358 = t348 * t5 + t355 * t4
+    t359 = t356 + t358 * l1
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (3, 9))
+    out[..., 0, 0] = ddq1
+    out[..., 0, 1] = t328
+    out[..., 0, 2] = t329
+    out[..., 0, 3] = t248
+    out[..., 0, 4] = t335
+    out[..., 0, 5] = t338
+    out[..., 0, 6] = t253
+    out[..., 0, 7] = t353
+    out[..., 0, 8] = t359
+    out[..., 1, 0] = 0
+    out[..., 1, 1] = 0
+    out[..., 1, 2] = 0
+    out[..., 1, 3] = t248
+    out[..., 1, 4] = t334
+    out[..., 1, 5] = t336
+    out[..., 1, 6] = t253
+    out[..., 1, 7] = t352
+    out[..., 1, 8] = t356
+    out[..., 2, 0] = 0
+    out[..., 2, 1] = 0
+    out[..., 2, 2] = 0
+    out[..., 2, 3] = 0
+    out[..., 2, 4] = 0
+    out[..., 2, 5] = 0
+    out[..., 2, 6] = t253
+    out[..., 2, 7] = t351
+    out[..., 2, 8] = t354
     return out

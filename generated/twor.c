@@ -407,6 +407,142 @@ void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride,
   }
 }
 
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
+// Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+void twor_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y) {
+  const double q1 = q[0];
+  const double q2 = q[1];
+  const double dq1 = dq[0];
+  const double dq2 = dq[1];
+  const double ddq1 = ddq[0];
+  const double ddq2 = ddq[1];
+  const double l1 = params[0];
+  const double l2 = params[1];
+  const double g = params[8];
+  const double t0 = sin(q1);
+  const double t1 = cos(q1);
+  const double t4 = sin(q2);
+  const double t5 = cos(q2);
+  const double t13 = (dq1*dq1);
+  const double t14 = g*t0 - l1*t13;
+  const double t15 = ddq1*l1 + g*t1;
+  const double t16 = dq1 + dq2;
+  const double t17 = ddq1 + ddq2;
+  const double t18 = (t16*t16);
+  const double t19 = -l2*t18 + t14*t5 + t15*t4;
+  const double t20 = l2*t17 - t14*t4 + t15*t5;
+  const double t21 = ddq1*l1 + t15;
+  const double t22 = -l1*t13 - t14;
+  const double t23 = l1*t15;
+  const double t24 = t17*t5 - t18*t4;
+  const double t26 = -t17*t4 - t18*t5;
+  const double t27 = l2*t17 + t20;
+  const double t28 = l1*t24 + t27;
+  const double t29 = -l2*t18 - t19;
+  const double t31 = l1*t26 + t29;
+  const double t34 = l2*t20;
+  const double t35 = t19*t4 + t20*t5;
+  const double t36 = l1*t35 + t34;
+  Y[0] = 0;
+  Y[1] = 0;
+  Y[2] = 0;
+  Y[3] = 0;
+  Y[4] = 0;
+  Y[5] = ddq1;
+  Y[6] = t21;
+  Y[7] = t22;
+  Y[8] = 0;
+  Y[9] = t23;
+  Y[10] = 0;
+  Y[11] = 0;
+  Y[12] = 0;
+  Y[13] = 0;
+  Y[14] = 0;
+  Y[15] = t17;
+  Y[16] = t28;
+  Y[17] = t31;
+  Y[18] = 0;
+  Y[19] = t36;
+  Y[20] = 0;
+  Y[21] = 0;
+  Y[22] = 0;
+  Y[23] = 0;
+  Y[24] = 0;
+  Y[25] = 0;
+  Y[26] = 0;
+  Y[27] = 0;
+  Y[28] = 0;
+  Y[29] = 0;
+  Y[30] = 0;
+  Y[31] = 0;
+  Y[32] = 0;
+  Y[33] = 0;
+  Y[34] = 0;
+  Y[35] = t17;
+  Y[36] = t27;
+  Y[37] = t29;
+  Y[38] = 0;
+  Y[39] = t34;
+}
+
+void twor_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y) {
+  for (size_t i = 0; i < count; ++i) {
+    twor_regressor(q + i * q_stride, dq + i * dq_stride, ddq + i * ddq_stride, params + i * params_stride, Y + i * 40);
+  }
+}
+
+// Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+// Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
+void twor_base_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y_base) {
+  const double q1 = q[0];
+  const double q2 = q[1];
+  const double dq1 = dq[0];
+  const double dq2 = dq[1];
+  const double ddq1 = ddq[0];
+  const double ddq2 = ddq[1];
+  const double l1 = params[0];
+  const double l2 = params[1];
+  const double g = params[8];
+  const double t0 = sin(q1);
+  const double t1 = cos(q1);
+  const double t4 = sin(q2);
+  const double t5 = cos(q2);
+  const double t13 = (dq1*dq1);
+  const double t14 = g*t0 - l1*t13;
+  const double t15 = ddq1*l1 + g*t1;
+  const double t16 = dq1 + dq2;
+  const double t17 = ddq1 + ddq2;
+  const double t18 = (t16*t16);
+  const double t19 = -l2*t18 + t14*t5 + t15*t4;
+  const double t20 = l2*t17 - t14*t4 + t15*t5;
+  const double t21 = ddq1*l1 + t15;
+  const double t22 = -l1*t13 - t14;
+  const double t24 = t17*t5 - t18*t4;
+  const double t26 = -t17*t4 - t18*t5;
+  const double t27 = l2*t17 + t20;
+  const double t28 = l1*t24 + t27;
+  const double t29 = -l2*t18 - t19;
+  const double t31 = l1*t26 + t29;
+  Y_base[0] = ddq1;
+  Y_base[1] = t21;
+  Y_base[2] = t22;
+  Y_base[3] = t17;
+  Y_base[4] = t28;
+  Y_base[5] = t31;
+  Y_base[6] = 0;
+  Y_base[7] = 0;
+  Y_base[8] = 0;
+  Y_base[9] = t17;
+  Y_base[10] = t27;
+  Y_base[11] = t29;
+}
+
+void twor_base_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y_base) {
+  for (size_t i = 0; i < count; ++i) {
+    twor_base_regressor(q + i * q_stride, dq + i * dq_stride, ddq + i * ddq_stride, params + i * params_stride, Y_base + i * 12);
+  }
+}
+
 // Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable.
 // Derivation: derive.ik.reach_margin: How far inside the reachable annulus the target is, m, plus the tolerance: ``>= 0`` exactly when reachable.
 TWOR_EXACT
@@ -1070,6 +1206,192 @@ void twor_potential_energy_packed(size_t count, const double *restrict q, const 
       const double tr1 = tr1_buf[i];
       const double x0 = g*tr0;
       V[(base + i) * 1 + 0] = g*lc2*m2*tr1 + l1*m2*x0 + lc1*m1*x0;
+    }
+  }
+}
+
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes). Packed samples, one params vector.
+TWOR_CLONES
+void twor_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  double out_buf[40][TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double ddq1 = ddq[(base + i) * 2 + 0];
+      const double ddq2 = ddq[(base + i) * 2 + 1];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double t0 = tr0;
+      const double t1 = tr2;
+      const double t4 = tr1;
+      const double t5 = tr3;
+      const double t13 = (dq1*dq1);
+      const double t14 = g*t0 - l1*t13;
+      const double t15 = ddq1*l1 + g*t1;
+      const double t16 = dq1 + dq2;
+      const double t17 = ddq1 + ddq2;
+      const double t18 = (t16*t16);
+      const double t19 = -l2*t18 + t14*t5 + t15*t4;
+      const double t20 = l2*t17 - t14*t4 + t15*t5;
+      const double t21 = ddq1*l1 + t15;
+      const double t22 = -l1*t13 - t14;
+      const double t23 = l1*t15;
+      const double t24 = t17*t5 - t18*t4;
+      const double t26 = -t17*t4 - t18*t5;
+      const double t27 = l2*t17 + t20;
+      const double t28 = l1*t24 + t27;
+      const double t29 = -l2*t18 - t19;
+      const double t31 = l1*t26 + t29;
+      const double t34 = l2*t20;
+      const double t35 = t19*t4 + t20*t5;
+      const double t36 = l1*t35 + t34;
+      out_buf[0][i] = 0;
+      out_buf[1][i] = 0;
+      out_buf[2][i] = 0;
+      out_buf[3][i] = 0;
+      out_buf[4][i] = 0;
+      out_buf[5][i] = ddq1;
+      out_buf[6][i] = t21;
+      out_buf[7][i] = t22;
+      out_buf[8][i] = 0;
+      out_buf[9][i] = t23;
+      out_buf[10][i] = 0;
+      out_buf[11][i] = 0;
+      out_buf[12][i] = 0;
+      out_buf[13][i] = 0;
+      out_buf[14][i] = 0;
+      out_buf[15][i] = t17;
+      out_buf[16][i] = t28;
+      out_buf[17][i] = t31;
+      out_buf[18][i] = 0;
+      out_buf[19][i] = t36;
+      out_buf[20][i] = 0;
+      out_buf[21][i] = 0;
+      out_buf[22][i] = 0;
+      out_buf[23][i] = 0;
+      out_buf[24][i] = 0;
+      out_buf[25][i] = 0;
+      out_buf[26][i] = 0;
+      out_buf[27][i] = 0;
+      out_buf[28][i] = 0;
+      out_buf[29][i] = 0;
+      out_buf[30][i] = 0;
+      out_buf[31][i] = 0;
+      out_buf[32][i] = 0;
+      out_buf[33][i] = 0;
+      out_buf[34][i] = 0;
+      out_buf[35][i] = t17;
+      out_buf[36][i] = t27;
+      out_buf[37][i] = t29;
+      out_buf[38][i] = 0;
+      out_buf[39][i] = t34;
+    }
+    for (size_t k = 0; k < 40; ++k) {
+      for (size_t i = 0; i < m; ++i) Y[(base + i) * 40 + k] = out_buf[k][i];
+    }
+  }
+}
+
+// Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Packed samples, one params vector.
+TWOR_CLONES
+void twor_base_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y_base) {
+  const double l1 = params[0];
+  const double l2 = params[1];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  double out_buf[12][TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr2_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double ddq1 = ddq[(base + i) * 2 + 0];
+      const double ddq2 = ddq[(base + i) * 2 + 1];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double t0 = tr0;
+      const double t1 = tr2;
+      const double t4 = tr1;
+      const double t5 = tr3;
+      const double t13 = (dq1*dq1);
+      const double t14 = g*t0 - l1*t13;
+      const double t15 = ddq1*l1 + g*t1;
+      const double t16 = dq1 + dq2;
+      const double t17 = ddq1 + ddq2;
+      const double t18 = (t16*t16);
+      const double t19 = -l2*t18 + t14*t5 + t15*t4;
+      const double t20 = l2*t17 - t14*t4 + t15*t5;
+      const double t21 = ddq1*l1 + t15;
+      const double t22 = -l1*t13 - t14;
+      const double t24 = t17*t5 - t18*t4;
+      const double t26 = -t17*t4 - t18*t5;
+      const double t27 = l2*t17 + t20;
+      const double t28 = l1*t24 + t27;
+      const double t29 = -l2*t18 - t19;
+      const double t31 = l1*t26 + t29;
+      out_buf[0][i] = ddq1;
+      out_buf[1][i] = t21;
+      out_buf[2][i] = t22;
+      out_buf[3][i] = t17;
+      out_buf[4][i] = t28;
+      out_buf[5][i] = t31;
+      out_buf[6][i] = 0;
+      out_buf[7][i] = 0;
+      out_buf[8][i] = 0;
+      out_buf[9][i] = t17;
+      out_buf[10][i] = t27;
+      out_buf[11][i] = t29;
+    }
+    for (size_t k = 0; k < 12; ++k) {
+      for (size_t i = 0; i < m; ++i) Y_base[(base + i) * 12 + k] = out_buf[k][i];
     }
   }
 }

@@ -102,6 +102,16 @@ void twor_potential_energy(const double *q, const double *params, double *V);
 void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *V);
 void twor_potential_energy_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict V);
 
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes). Output Y: 40 doubles, shape (2, 20).
+void twor_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y);
+void twor_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y);
+void twor_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y);
+
+// Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Output Y_base: 12 doubles, shape (2, 6).
+void twor_base_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y_base);
+void twor_base_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y_base);
+void twor_base_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y_base);
+
 // Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable. Output margin: 1 doubles, shape ().
 void twor_reach_margin(const double *p, const double *params, double *margin);
 void twor_reach_margin_batch(size_t count, const double *p, size_t p_stride, const double *params, size_t params_stride, double *margin);

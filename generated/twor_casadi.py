@@ -568,6 +568,164 @@ def potential_energy():
     )
 
 
+def regressor():
+    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
+
+    Inputs: q (2: joint positions, rad); dq (2: joint velocities, rad/s); ddq (2: joint accelerations, rad/s^2); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
+    Output: Y (2, 20) (regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg).
+
+    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+    """
+    q = ca.SX.sym("q", 2)
+    dq = ca.SX.sym("dq", 2)
+    ddq = ca.SX.sym("ddq", 2)
+    params = ca.SX.sym("params", 9)
+    q1 = q[0]
+    q2 = q[1]
+    dq1 = dq[0]
+    dq2 = dq[1]
+    ddq1 = ddq[0]
+    ddq2 = ddq[1]
+    l1 = params[0]
+    l2 = params[1]
+    g = params[8]
+    t0 = ca.sin(q1)
+    t1 = ca.cos(q1)
+    t4 = ca.sin(q2)
+    t5 = ca.cos(q2)
+    t13 = dq1**2
+    t14 = g * t0 - l1 * t13
+    t15 = ddq1 * l1 + g * t1
+    t16 = dq1 + dq2
+    t17 = ddq1 + ddq2
+    t18 = t16**2
+    t19 = -l2 * t18 + t14 * t5 + t15 * t4
+    t20 = l2 * t17 - t14 * t4 + t15 * t5
+    t21 = ddq1 * l1 + t15
+    t22 = -l1 * t13 - t14
+    t23 = l1 * t15
+    t24 = t17 * t5 - t18 * t4
+    t26 = -t17 * t4 - t18 * t5
+    t27 = l2 * t17 + t20
+    t28 = l1 * t24 + t27
+    t29 = -l2 * t18 - t19
+    t31 = l1 * t26 + t29
+    t34 = l2 * t20
+    t35 = t19 * t4 + t20 * t5
+    t36 = l1 * t35 + t34
+    out = ca.SX.zeros(2, 20)
+    out[0, 0] = 0
+    out[0, 1] = 0
+    out[0, 2] = 0
+    out[0, 3] = 0
+    out[0, 4] = 0
+    out[0, 5] = ddq1
+    out[0, 6] = t21
+    out[0, 7] = t22
+    out[0, 8] = 0
+    out[0, 9] = t23
+    out[0, 10] = 0
+    out[0, 11] = 0
+    out[0, 12] = 0
+    out[0, 13] = 0
+    out[0, 14] = 0
+    out[0, 15] = t17
+    out[0, 16] = t28
+    out[0, 17] = t31
+    out[0, 18] = 0
+    out[0, 19] = t36
+    out[1, 0] = 0
+    out[1, 1] = 0
+    out[1, 2] = 0
+    out[1, 3] = 0
+    out[1, 4] = 0
+    out[1, 5] = 0
+    out[1, 6] = 0
+    out[1, 7] = 0
+    out[1, 8] = 0
+    out[1, 9] = 0
+    out[1, 10] = 0
+    out[1, 11] = 0
+    out[1, 12] = 0
+    out[1, 13] = 0
+    out[1, 14] = 0
+    out[1, 15] = t17
+    out[1, 16] = t27
+    out[1, 17] = t29
+    out[1, 18] = 0
+    out[1, 19] = t34
+    return ca.Function(
+        "regressor",
+        [q, dq, ddq, params],
+        [out],
+        ["q", "dq", "ddq", "params"],
+        ["Y"],
+    )
+
+
+def base_regressor():
+    """Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+
+    Inputs: q (2: joint positions, rad); dq (2: joint velocities, rad/s); ddq (2: joint accelerations, rad/s^2); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
+    Output: Y_base (2, 6) (base regressor, one row per joint).
+
+    Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
+    """
+    q = ca.SX.sym("q", 2)
+    dq = ca.SX.sym("dq", 2)
+    ddq = ca.SX.sym("ddq", 2)
+    params = ca.SX.sym("params", 9)
+    q1 = q[0]
+    q2 = q[1]
+    dq1 = dq[0]
+    dq2 = dq[1]
+    ddq1 = ddq[0]
+    ddq2 = ddq[1]
+    l1 = params[0]
+    l2 = params[1]
+    g = params[8]
+    t0 = ca.sin(q1)
+    t1 = ca.cos(q1)
+    t4 = ca.sin(q2)
+    t5 = ca.cos(q2)
+    t13 = dq1**2
+    t14 = g * t0 - l1 * t13
+    t15 = ddq1 * l1 + g * t1
+    t16 = dq1 + dq2
+    t17 = ddq1 + ddq2
+    t18 = t16**2
+    t19 = -l2 * t18 + t14 * t5 + t15 * t4
+    t20 = l2 * t17 - t14 * t4 + t15 * t5
+    t21 = ddq1 * l1 + t15
+    t22 = -l1 * t13 - t14
+    t24 = t17 * t5 - t18 * t4
+    t26 = -t17 * t4 - t18 * t5
+    t27 = l2 * t17 + t20
+    t28 = l1 * t24 + t27
+    t29 = -l2 * t18 - t19
+    t31 = l1 * t26 + t29
+    out = ca.SX.zeros(2, 6)
+    out[0, 0] = ddq1
+    out[0, 1] = t21
+    out[0, 2] = t22
+    out[0, 3] = t17
+    out[0, 4] = t28
+    out[0, 5] = t31
+    out[1, 0] = 0
+    out[1, 1] = 0
+    out[1, 2] = 0
+    out[1, 3] = t17
+    out[1, 4] = t27
+    out[1, 5] = t29
+    return ca.Function(
+        "base_regressor",
+        [q, dq, ddq, params],
+        [out],
+        ["q", "dq", "ddq", "params"],
+        ["Y_base"],
+    )
+
+
 def reach_margin():
     """Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable.
 
@@ -679,6 +837,8 @@ BUILDERS = {
     "forward_dynamics": forward_dynamics,
     "kinetic_energy": kinetic_energy,
     "potential_energy": potential_energy,
+    "regressor": regressor,
+    "base_regressor": base_regressor,
     "reach_margin": reach_margin,
     "ik_elbow_up": ik_elbow_up,
     "ik_elbow_down": ik_elbow_down,

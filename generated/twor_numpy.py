@@ -67,6 +67,8 @@ FUNCTIONS = (
     "forward_dynamics",
     "kinetic_energy",
     "potential_energy",
+    "regressor",
+    "base_regressor",
     "reach_margin",
     "ik_elbow_up",
     "ik_elbow_down",
@@ -86,6 +88,8 @@ FUNCTION_INPUTS = {
     "forward_dynamics": ("q", "dq", "tau", "params"),
     "kinetic_energy": ("q", "dq", "params"),
     "potential_energy": ("q", "params"),
+    "regressor": ("q", "dq", "ddq", "params"),
+    "base_regressor": ("q", "dq", "ddq", "params"),
     "reach_margin": ("p", "params"),
     "ik_elbow_up": ("p", "params"),
     "ik_elbow_down": ("p", "params"),
@@ -105,6 +109,8 @@ OUTPUT_SHAPES = {
     "forward_dynamics": (2,),
     "kinetic_energy": (),
     "potential_energy": (),
+    "regressor": (2, 20),
+    "base_regressor": (2, 6),
     "reach_margin": (),
     "ik_elbow_up": (2,),
     "ik_elbow_down": (2,),
@@ -138,6 +144,122 @@ def model_table(params):
         "inertia": np.array([[0, 0, I1, 0, 0, 0], [0, 0, I2, 0, 0, 0]], dtype=float),
         "gravity": np.array([0, -g, 0], dtype=float),
     }
+
+
+# The standard inertial parameters pi (the regressor's columns): per link XX, XY, XZ, YY, YZ, ZZ (kg m^2, the
+# inertia about the link's frame origin, in its axes), MX, MY, MZ (kg m, the first moments), M (kg).
+INERTIAL_PARAMETER_NAMES = (
+    "XX1",
+    "XY1",
+    "XZ1",
+    "YY1",
+    "YZ1",
+    "ZZ1",
+    "MX1",
+    "MY1",
+    "MZ1",
+    "M1",
+    "XX2",
+    "XY2",
+    "XZ2",
+    "YY2",
+    "YZ2",
+    "ZZ2",
+    "MX2",
+    "MY2",
+    "MZ2",
+    "M2",
+)
+INERTIAL_PARAMETER_UNITS = (
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m",
+    "kg m",
+    "kg m",
+    "kg",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m^2",
+    "kg m",
+    "kg m",
+    "kg m",
+    "kg",
+)
+# The base parameters: pi_base = base_grouping(params) @ pi, and Y_base = Y[..., BASE_COLUMNS].
+BASE_PARAMETER_NAMES = ("ZZ1R", "MX1R", "MY1", "ZZ2R", "MX2R", "MY2")
+BASE_COLUMNS = (5, 6, 7, 15, 16, 17)
+
+
+def inertial_parameters(params):
+    """The standard inertial parameters pi of the arm for ``params`` (shape (p,)), shape (20,)."""
+    l1 = float(params[0])
+    l2 = float(params[1])
+    m1 = float(params[2])
+    m2 = float(params[3])
+    lc1 = float(params[4])
+    lc2 = float(params[5])
+    I1 = float(params[6])
+    I2 = float(params[7])
+    g = float(params[8])
+    return np.array(
+        [
+            0,
+            0,
+            0,
+            l1**2 * m1 - 2 * l1 * lc1 * m1 + lc1**2 * m1,
+            0,
+            I1 + l1**2 * m1 - 2 * l1 * lc1 * m1 + lc1**2 * m1,
+            -l1 * m1 + lc1 * m1,
+            0,
+            0,
+            m1,
+            0,
+            0,
+            0,
+            l2**2 * m2 - 2 * l2 * lc2 * m2 + lc2**2 * m2,
+            0,
+            I2 + l2**2 * m2 - 2 * l2 * lc2 * m2 + lc2**2 * m2,
+            -l2 * m2 + lc2 * m2,
+            0,
+            0,
+            m2,
+        ],
+        dtype=float,
+    )
+
+
+def base_grouping(params):
+    """The matrix K of the base parameters, pi_base = K pi (derive.regressor.base_parameters), shape (6, 20)."""
+    l1 = float(params[0])
+    l2 = float(params[1])
+    m1 = float(params[2])
+    m2 = float(params[3])
+    lc1 = float(params[4])
+    lc2 = float(params[5])
+    I1 = float(params[6])
+    I2 = float(params[7])
+    g = float(params[8])
+    k = np.zeros((6, 20))
+    k[0, 5] = 1
+    k[0, 9] = -(l1**2)
+    k[0, 19] = -(l1**2)
+    k[1, 6] = 1
+    k[1, 9] = l1
+    k[1, 19] = l1
+    k[2, 7] = 1
+    k[3, 15] = 1
+    k[3, 19] = -(l2**2)
+    k[4, 16] = 1
+    k[4, 19] = l2
+    k[5, 17] = 1
+    return k
 
 
 def pose(q, params):
@@ -713,6 +835,170 @@ def potential_energy(q, params):
     x0 = g * np.sin(q1)
     out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + ())
     out[...] = g * lc2 * m2 * np.sin(q1 + q2) + l1 * m2 * x0 + lc1 * m1 * x0
+    return out
+
+
+def regressor(q, dq, ddq, params):
+    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 2)
+        joint positions, rad
+    dq : ndarray, shape (..., 2)
+        joint velocities, rad/s
+    ddq : ndarray, shape (..., 2)
+        joint accelerations, rad/s^2
+    params : ndarray, shape (..., 9)
+        physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g
+
+    Returns
+    -------
+    Y : ndarray, shape (..., 2, 20)
+        regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg
+
+    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    ddq1 = ddq[..., 0]
+    ddq2 = ddq[..., 1]
+    l1 = params[..., 0]
+    l2 = params[..., 1]
+    g = params[..., 8]
+    t0 = np.sin(q1)
+    t1 = np.cos(q1)
+    t4 = np.sin(q2)
+    t5 = np.cos(q2)
+    t13 = dq1**2
+    t14 = g * t0 - l1 * t13
+    t15 = ddq1 * l1 + g * t1
+    t16 = dq1 + dq2
+    t17 = ddq1 + ddq2
+    t18 = t16**2
+    t19 = -l2 * t18 + t14 * t5 + t15 * t4
+    t20 = l2 * t17 - t14 * t4 + t15 * t5
+    t21 = ddq1 * l1 + t15
+    t22 = -l1 * t13 - t14
+    t23 = l1 * t15
+    t24 = t17 * t5 - t18 * t4
+    t26 = -t17 * t4 - t18 * t5
+    t27 = l2 * t17 + t20
+    t28 = l1 * t24 + t27
+    t29 = -l2 * t18 - t19
+    t31 = l1 * t26 + t29
+    t34 = l2 * t20
+    t35 = t19 * t4 + t20 * t5
+    t36 = l1 * t35 + t34
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 20))
+    out[..., 0, 0] = 0
+    out[..., 0, 1] = 0
+    out[..., 0, 2] = 0
+    out[..., 0, 3] = 0
+    out[..., 0, 4] = 0
+    out[..., 0, 5] = ddq1
+    out[..., 0, 6] = t21
+    out[..., 0, 7] = t22
+    out[..., 0, 8] = 0
+    out[..., 0, 9] = t23
+    out[..., 0, 10] = 0
+    out[..., 0, 11] = 0
+    out[..., 0, 12] = 0
+    out[..., 0, 13] = 0
+    out[..., 0, 14] = 0
+    out[..., 0, 15] = t17
+    out[..., 0, 16] = t28
+    out[..., 0, 17] = t31
+    out[..., 0, 18] = 0
+    out[..., 0, 19] = t36
+    out[..., 1, 0] = 0
+    out[..., 1, 1] = 0
+    out[..., 1, 2] = 0
+    out[..., 1, 3] = 0
+    out[..., 1, 4] = 0
+    out[..., 1, 5] = 0
+    out[..., 1, 6] = 0
+    out[..., 1, 7] = 0
+    out[..., 1, 8] = 0
+    out[..., 1, 9] = 0
+    out[..., 1, 10] = 0
+    out[..., 1, 11] = 0
+    out[..., 1, 12] = 0
+    out[..., 1, 13] = 0
+    out[..., 1, 14] = 0
+    out[..., 1, 15] = t17
+    out[..., 1, 16] = t27
+    out[..., 1, 17] = t29
+    out[..., 1, 18] = 0
+    out[..., 1, 19] = t34
+    return out
+
+
+def base_regressor(q, dq, ddq, params):
+    """Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 2)
+        joint positions, rad
+    dq : ndarray, shape (..., 2)
+        joint velocities, rad/s
+    ddq : ndarray, shape (..., 2)
+        joint accelerations, rad/s^2
+    params : ndarray, shape (..., 9)
+        physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g
+
+    Returns
+    -------
+    Y_base : ndarray, shape (..., 2, 6)
+        base regressor, one row per joint
+
+    Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    ddq1 = ddq[..., 0]
+    ddq2 = ddq[..., 1]
+    l1 = params[..., 0]
+    l2 = params[..., 1]
+    g = params[..., 8]
+    t0 = np.sin(q1)
+    t1 = np.cos(q1)
+    t4 = np.sin(q2)
+    t5 = np.cos(q2)
+    t13 = dq1**2
+    t14 = g * t0 - l1 * t13
+    t15 = ddq1 * l1 + g * t1
+    t16 = dq1 + dq2
+    t17 = ddq1 + ddq2
+    t18 = t16**2
+    t19 = -l2 * t18 + t14 * t5 + t15 * t4
+    t20 = l2 * t17 - t14 * t4 + t15 * t5
+    t21 = ddq1 * l1 + t15
+    t22 = -l1 * t13 - t14
+    t24 = t17 * t5 - t18 * t4
+    t26 = -t17 * t4 - t18 * t5
+    t27 = l2 * t17 + t20
+    t28 = l1 * t24 + t27
+    t29 = -l2 * t18 - t19
+    t31 = l1 * t26 + t29
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 6))
+    out[..., 0, 0] = ddq1
+    out[..., 0, 1] = t21
+    out[..., 0, 2] = t22
+    out[..., 0, 3] = t17
+    out[..., 0, 4] = t28
+    out[..., 0, 5] = t31
+    out[..., 1, 0] = 0
+    out[..., 1, 1] = 0
+    out[..., 1, 2] = 0
+    out[..., 1, 3] = t17
+    out[..., 1, 4] = t27
+    out[..., 1, 5] = t29
     return out
 
 

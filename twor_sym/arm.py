@@ -37,6 +37,8 @@ METHODS = (
     "forward_dynamics",
     "kinetic_energy",
     "potential_energy",
+    "regressor",
+    "base_regressor",
 )
 # Configurations sampled when a model is built, to refuse one whose mass matrix is not positive definite.
 _MODEL_CHECK_SAMPLES = 16
@@ -255,6 +257,46 @@ class SerialArm:
     def potential_energy(self, q: Any) -> np.ndarray:
         """Total potential energy ``V = -sum m_i g . p_ci`` (zero at the base origin), J, shape (...)."""
         return self._call("potential_energy", q)
+
+    # ----------------------------------------------------------------- the inertial parameters (identification)
+    def regressor(self, q: Any, dq: Any, ddq: Any) -> np.ndarray:
+        """Inertial-parameter regressor ``Y``, shape (..., n, 10 n): ``Y @ inertial_parameters()`` is ``tau``.
+
+        Column ``10 (i - 1) + k`` belongs to parameter ``k`` of link ``i`` in the order of
+        ``inertial_parameter_names`` (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M, about the link's D-H frame origin, in
+        its axes).
+        """
+        return self._call("regressor", q, dq, ddq)
+
+    def base_regressor(self, q: Any, dq: Any, ddq: Any) -> np.ndarray:
+        """The independent columns of the regressor, shape (..., n, r): ``Y_base @ base_parameters()`` is ``tau``."""
+        return self._call("base_regressor", q, dq, ddq)
+
+    @property
+    def inertial_parameter_names(self) -> tuple[str, ...]:
+        """The names of the standard inertial parameters, ``XX1 .. M1, XX2 .. Mn`` (the regressor's columns)."""
+        return tuple(self._model.numpy.INERTIAL_PARAMETER_NAMES)
+
+    @property
+    def base_parameter_names(self) -> tuple[str, ...]:
+        """The names of the base parameters: each is its pivot's name, with ``R`` when others regroup into it."""
+        return tuple(self._model.numpy.BASE_PARAMETER_NAMES)
+
+    def inertial_parameters(self) -> np.ndarray:
+        """The standard inertial parameters ``pi`` of this arm, shape (10 n,), SI units (kg m^2, kg m, kg).
+
+        Per link: the inertia about the link's D-H frame origin in its axes, ``J = I_c + m (|c|^2 E - c c^T)``
+        (XX, XY, XZ, YY, YZ, ZZ), the first moments ``m c`` (MX, MY, MZ) and the mass M.
+        """
+        return self._model.numpy.inertial_parameters(self._params)
+
+    def base_grouping(self) -> np.ndarray:
+        """The matrix ``K`` of this arm's base parameters, ``pi_base = K pi``, shape (r, 10 n)."""
+        return self._model.numpy.base_grouping(self._params)
+
+    def base_parameters(self) -> np.ndarray:
+        """The base parameters of this arm, ``K pi``, shape (r,): ``base_regressor @ base_parameters()`` is ``tau``."""
+        return self.base_grouping() @ self.inertial_parameters()
 
     def unchecked_forward_dynamics(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
         """``f(q, dq, tau) -> ddq`` for inputs already validated (finite float64, one shape): for integrators."""

@@ -1,0 +1,217 @@
+"""The inertial-parameter regressor and the base parameters, for any arm: ``tau = Y(q, dq, ddq) pi``.
+
+The joint torques are linear in each link's ten standard inertial parameters, taken about the origin of the
+link's own D-H frame and in its axes (Khalil and Dombre, *Modeling, Identification and Control of Robots*,
+ch. 9; the content of Pinocchio's dynamic parameters, in another order):
+
+    pi_i = (XX_i, XY_i, XZ_i, YY_i, YZ_i, ZZ_i, MX_i, MY_i, MZ_i, M_i)
+
+with ``J_i = [[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]] = I_ci + M_i (|c_i|^2 E - c_i c_i^T)`` (kg m^2), the
+first moments ``(MX, MY, MZ) = M_i c_i`` (kg m) and the mass ``M_i`` (kg); ``pi`` stacks link 1 first.
+
+``regressor`` builds ``Y`` in the arm's Newton-Euler program, linear in ``pi`` by construction: the forward pass
+is the one the inverse dynamics uses, and each column is the backward pass of the wrench that one unit
+parameter of one link produces about that link's frame origin (``F = M dv + U MS``, ``N = J domega +
+omega x J omega + MS x dv``). Its size is quadratic in the number of joints.
+
+``base_parameters`` finds the base parameters: the columns of ``Y`` that are independent for all states and
+how the others regroup into them, ``pi_base = K pi`` with ``Y = Y_base K``. The columns' linear relations hold
+identically in the state, with coefficients that are functions of the D-H constants (for the 2-R,
+``ZZ1R = ZZ1 + l1**2 M2``). They are found exactly: ``Y`` is evaluated in exact rational arithmetic at random
+rational states (sines and cosines on rational points of the unit circle), keeping the arm's symbolic D-H
+constants as symbols, and the reduced row echelon form of the stacked samples over that field gives ``K`` in
+closed form. Earlier columns are preferred as pivots, so parameters of outer links regroup into inner ones as
+in Khalil's rules.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, replace
+from functools import cache
+
+import sympy as sp
+from sympy.polys.matrices import DomainMatrix
+
+from derive import newton_euler as ne
+from derive.model import ArmModel
+from derive.program import prune
+
+PARAMETERS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
+UNITS = ("kg m^2",) * 6 + ("kg m",) * 3 + ("kg",)
+# The symmetric basis matrix of each inertia parameter: J = sum_k pi_k E_k.
+_INERTIA_BASIS = {
+    "XX": ((0, 0),),
+    "XY": ((0, 1), (1, 0)),
+    "XZ": ((0, 2), (2, 0)),
+    "YY": ((1, 1),),
+    "YZ": ((1, 2), (2, 1)),
+    "ZZ": ((2, 2),),
+}
+# Samples beyond the number needed to reach the rank: the chance that random rational states miss a relation of
+# the columns is then nil, and a test checks the rank against floating-point samples.
+_EXTRA_SAMPLES = 4
+
+
+def parameter_names(arm: ArmModel) -> tuple[str, ...]:
+    """``XX1, XY1, ..., M1, XX2, ..., Mn``: the order of ``pi`` and of the regressor's columns."""
+    return tuple(f"{name}{i}" for i in range(1, arm.n + 1) for name in PARAMETERS)
+
+
+def standard_parameters(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``pi`` of ``arm`` from each link's mass, centre of mass and inertia about it, shape (10 n,)."""
+    out: list[sp.Expr] = []
+    for link in arm.links:
+        c = sp.Matrix(link.com)
+        m = link.mass
+        j = sp.Matrix(link.inertia) + m * ((c.T * c)[0, 0] * sp.eye(3) - c * c.T)
+        out += [j[0, 0], j[0, 1], j[0, 2], j[1, 1], j[1, 2], j[2, 2], m * c[0], m * c[1], m * c[2], m]
+    return tuple(sp.expand(e) for e in out)
+
+
+def _unit_wrench(arm: ArmModel, motion: ne.LinkMotion, name: str) -> tuple[sp.Matrix, sp.Matrix]:
+    """The force and the moment about the frame origin that one unit parameter of a link produces."""
+    prog = ne.recursion(arm).program
+    zero = sp.zeros(3, 1)
+    if name == "M":
+        return motion.dv, zero
+    if name.startswith("M"):
+        k = "XYZ".index(name[1])
+        e = sp.Matrix([1 if i == k else 0 for i in range(3)])
+        return prog.vector(motion.u[:, k]), prog.vector(ne._cross(e, motion.dv))
+    basis = sp.zeros(3, 3)
+    for r, c in _INERTIA_BASIS[name]:
+        basis[r, c] = 1
+    w = motion.omega
+    return zero, prog.vector(basis * motion.domega + ne._cross(w, basis * w))
+
+
+@cache
+def regressor(arm: ArmModel) -> sp.Matrix:
+    """``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program."""
+    n = arm.n
+    motions = ne.link_motions(arm, list(arm.dq), list(arm.ddq), gravity=True)
+    zero = sp.zeros(3, 1)
+    columns = []
+    for j, motion in enumerate(motions):
+        for name in PARAMETERS:
+            force, moment = _unit_wrench(arm, motion, name)
+            forces = [force if i == j else zero for i in range(n)]
+            moments = [moment if i == j else zero for i in range(n)]
+            columns.append(ne.transmit(arm, forces, moments, [zero] * n))
+    return sp.Matrix(n, 10 * n, lambda i, k: columns[k][i])
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    """The base parameters of an arm: ``pi_base = grouping * pi`` and ``Y_base = Y[:, columns]``."""
+
+    columns: tuple[int, ...]  # the independent columns of Y (0-based), in order
+    names: tuple[str, ...]  # each base parameter: its pivot's name, with "R" when others regroup into it
+    grouping: sp.Matrix  # shape (r, 10 n), entries functions of the D-H constants
+
+
+def _rational(e: sp.Expr) -> sp.Expr:
+    """``e`` with every float replaced by the exact decimal it was written as (0.4318 -> 2159/5000)."""
+    floats = e.atoms(sp.Float)
+    return e.xreplace({f: sp.Rational(str(f)) for f in floats}) if floats else e
+
+
+def _decimal(e: sp.Expr) -> sp.Expr:
+    """``e`` with every non-integer rational as a 17-digit float (the double the generated code reads)."""
+    fractions = [r for r in e.atoms(sp.Rational) if not r.is_Integer]
+    return e.xreplace({r: sp.Float(r, 17) for r in fractions}) if fractions else e
+
+
+def _unit_circle_point(rng: random.Random) -> tuple[sp.Rational, sp.Rational]:
+    """A random rational point (cos, sin) of the unit circle."""
+    t = sp.Rational(rng.randint(-40, 40), rng.randint(1, 40))
+    return (1 - t**2) / (1 + t**2), 2 * t / (1 + t**2)
+
+
+def _sample_values(arm: ArmModel, rng: random.Random) -> tuple[dict[sp.Expr, sp.Expr], dict[sp.Symbol, sp.Expr]]:
+    """Exact values of the joint functions at one random state: ``{sin(q_i): s, cos(q_i): c}`` and the symbols."""
+    trig: dict[sp.Expr, sp.Expr] = {}
+    symbols: dict[sp.Symbol, sp.Expr] = {}
+    for row, q, dq, ddq in zip(arm.dh, arm.q, arm.dq, arm.ddq):
+        if row.joint == "revolute":
+            c, s = _unit_circle_point(rng)
+            trig[sp.sin(q)], trig[sp.cos(q)] = s, c
+        else:
+            symbols[q] = sp.Rational(rng.randint(-20, 20), rng.randint(1, 20))
+        symbols[dq] = sp.Rational(rng.randint(-20, 20), rng.randint(1, 20))
+        symbols[ddq] = sp.Rational(rng.randint(-20, 20), rng.randint(1, 20))
+    return trig, symbols
+
+
+def _evaluate(assignments: list[tuple[sp.Symbol, sp.Expr]], outputs: list[sp.Expr], trig, symbols) -> list[sp.Expr]:
+    """The outputs of a program at exact values; the remaining symbols (D-H constants, gravity) stay symbols."""
+    values: dict[sp.Basic, sp.Expr] = dict(symbols)
+    joints = {f.args[0] for f in trig}
+    for lhs, rhs in assignments:
+        if rhs.has(sp.sin, sp.cos) and rhs.free_symbols & joints:
+            e = sp.expand_trig(rhs).xreplace(trig)  # sin(q + offset) = sin q cos offset + cos q sin offset
+        else:
+            e = rhs
+        e = _rational(e.xreplace(values))
+        values[lhs] = sp.expand(e) if e.free_symbols else e
+    out = []
+    for e in outputs:
+        v = _rational(sp.sympify(e).xreplace(values))
+        out.append(sp.expand(v) if v.free_symbols else v)
+    return out
+
+
+def _exact(arm: ArmModel) -> ArmModel:
+    """``arm`` with every float of its D-H table and gravity written as the exact decimal it was typed as.
+
+    The regressor of the arm itself folds products of floats while it is built (``0.4318**2`` rounded), which
+    breaks the columns' exact relations by an ulp; the exact arm keeps them exact.
+    """
+    rows = tuple(
+        replace(r, a=_rational(r.a), alpha=_rational(r.alpha), d=_rational(r.d), theta=_rational(r.theta))
+        for r in arm.dh
+    )
+    return replace(arm, dh=rows, gravity=sp.ImmutableMatrix(arm.gravity.applyfunc(_rational)))
+
+
+@cache
+def base_parameters(arm: ArmModel) -> BaseParameters:
+    """The base parameters of ``arm`` in closed form (see the module docstring)."""
+    arm = _exact(arm)
+    y = regressor(arm)
+    n, p = y.shape
+    outputs = list(y)
+    assignments = prune(ne.recursion(arm).program.assignments, outputs)
+    rng = random.Random(20261215)  # fixed: the generated text must not change between runs
+    rows: list[list[sp.Expr]] = []
+    for _ in range(math.ceil(p / n) + _EXTRA_SAMPLES):
+        trig, symbols = _sample_values(arm, rng)
+        values = _evaluate(assignments, outputs, trig, symbols)
+        left = set().union(*(sp.sympify(v).free_symbols for v in values)) & (set(arm.q) | set(arm.dq) | set(arm.ddq))
+        if left:
+            raise AssertionError(f"{arm.name}: the regressor still depends on {sorted(map(str, left))} at a sample")
+        rows += [values[i * p : (i + 1) * p] for i in range(n)]
+    reduced, pivots = DomainMatrix.from_Matrix(sp.Matrix(rows)).to_field().rref()
+    # Exact decimals back to floats (17 digits, so the generated code reads the same double).
+    grouping = reduced.to_Matrix()[: len(pivots), :].applyfunc(lambda e: _decimal(sp.factor(e)))
+    names = []
+    base = parameter_names(arm)
+    for r, c in enumerate(pivots):
+        regrouped = any(grouping[r, k] != 0 for k in range(p) if k != c)
+        names.append(base[c] + ("R" if regrouped else ""))
+    return BaseParameters(tuple(int(c) for c in pivots), tuple(names), grouping)
+
+
+def base_regressor(arm: ArmModel) -> sp.Matrix:
+    """``Y_base``: the independent columns of ``Y``, shape (n, r), with ``tau = Y_base pi_base``."""
+    y = regressor(arm)
+    cols = base_parameters(arm).columns
+    return sp.Matrix(arm.n, len(cols), lambda i, k: y[i, cols[k]])
+
+
+def clear_caches() -> None:
+    """Forget the derived regressor (it lives in the arm's program, which ``newton_euler.clear_caches`` resets)."""
+    regressor.cache_clear()
+    base_parameters.cache_clear()

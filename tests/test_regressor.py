@@ -1,0 +1,190 @@
+"""The regressor and the base parameters, against the inverse dynamics, Pinocchio and the numeric rank."""
+
+import warnings
+
+import numpy as np
+import pytest
+from conftest import numpy_only
+from numpy.testing import assert_allclose
+
+from derive.description import load_description
+from derive.regressor import base_parameters, regressor
+from twor_sym import models, verify
+
+pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
+
+ALL = ("twor", "threer", "puma560", "stanford", "panda")
+# Base parameters of the ten standard parameters per link (no rotor inertia, no friction): the 2-R in its
+# vertical plane 6 of 20, the PUMA 560 36 of 60 (the issue's figures), the Stanford arm 33 of 60 and the
+# Panda 43 of 70 (as FIGAROH and the literature on the Panda report without friction).
+BASE_COUNTS = {"twor": 6, "threer": 9, "puma560": 36, "stanford": 33, "panda": 43}
+
+
+def _arm(name, path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        arm = models.by_name(name)
+    return arm if path == "compiled" else numpy_only(arm)
+
+
+@pytest.fixture(params=[(n, p) for n in ALL for p in ("compiled", "numpy")], ids=lambda p: "-".join(p))
+def arm(request):
+    return _arm(*request.param)
+
+
+def test_regressor_times_parameters_is_the_inverse_dynamics(arm):
+    q, dq, ddq, _ = verify.random_states(arm, 50, seed=3)
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    y = arm.regressor(q, dq, ddq)
+    assert y.shape == (50, arm.n, 10 * arm.n)
+    assert_allclose(np.einsum("...ij,j->...i", y, arm.inertial_parameters()), tau, rtol=1e-10, atol=1e-10)
+    yb = arm.base_regressor(q, dq, ddq)
+    assert yb.shape == (50, arm.n, BASE_COUNTS[arm.name])
+    assert_allclose(yb @ arm.base_parameters(), tau, rtol=1e-10, atol=1e-10)
+    # Y = Y_base K: the grouping is exact, not only on this arm's parameters
+    assert_allclose(yb @ arm.base_grouping(), y, rtol=1e-10, atol=1e-10)
+
+
+def _pin_from_ours(rotation, offset):
+    """The 10 x 10 map from our link parameters (about the D-H frame B) to Pinocchio's (about the joint frame
+    A, ``x_A = R x_B + p``), by the parallel-axis and rotation rules written out here."""
+
+    def skew(v):
+        return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+    out = np.zeros((10, 10))
+    for k in range(10):
+        e = np.zeros(10)
+        e[k] = 1.0
+        jb = np.array([[e[0], e[1], e[2]], [e[1], e[3], e[4]], [e[2], e[4], e[5]]])
+        hb, m = e[6:9], e[9]
+        rh = rotation @ hb
+        sp_, sh = skew(offset), skew(rh)
+        ja = rotation @ jb @ rotation.T - sp_ @ sh - sh @ sp_ - m * sp_ @ sp_
+        ha = rh + m * offset
+        out[:, k] = [m, *ha, ja[0, 0], ja[0, 1], ja[1, 1], ja[0, 2], ja[1, 2], ja[2, 2]]
+    return out
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_regressor_matches_pinocchios_after_the_change_of_frame(name):
+    """Y = Y_pin T: Pinocchio's computeJointTorqueRegressor on the exported URDF, its parameters about each
+    joint frame mapped from ours about each D-H frame; and Y_pin pi_pin = tau (Pinocchio's rnea), 1e-10."""
+    arm = _arm(name, "compiled")
+    model = verify.pinocchio_model(arm)
+    data = model.createData()
+    assert model.nv == arm.n and model.njoints == arm.n + 1
+    q, dq, ddq, _ = verify.random_states(arm, 10, seed=8)
+    maps = None
+    for k in range(len(q)):
+        pin.forwardKinematics(model, data, q[k])
+        poses = arm.link_poses(q[k])
+        blocks = []
+        for i in range(arm.n):
+            placement = data.oMi[i + 1].homogeneous
+            x = np.linalg.solve(placement, poses[i])  # D-H frame i in joint frame i: fixed
+            blocks.append(x)
+        if maps is None:
+            maps = blocks
+        for a, b in zip(blocks, maps):
+            assert_allclose(a, b, atol=1e-12)
+        t = np.zeros((10 * arm.n, 10 * arm.n))
+        for i, x in enumerate(blocks):
+            t[10 * i : 10 * i + 10, 10 * i : 10 * i + 10] = _pin_from_ours(x[:3, :3], x[:3, 3])
+        y_pin = pin.computeJointTorqueRegressor(model, data, q[k], dq[k], ddq[k])
+        ours = arm.regressor(q[k], dq[k], ddq[k])
+        scale = max(1.0, np.abs(ours).max())
+        assert np.abs(y_pin @ t - ours).max() <= 1e-10 * scale
+        pi_pin = np.concatenate([model.inertias[i + 1].toDynamicParameters() for i in range(arm.n)])
+        tau_pin = pin.rnea(model, data, q[k], dq[k], ddq[k])
+        assert_allclose(y_pin @ pi_pin, tau_pin, rtol=1e-10, atol=1e-10)
+        assert_allclose(t @ arm.inertial_parameters(), pi_pin, rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_base_parameter_count_is_the_numeric_rank(name):
+    """The closed-form grouping's count against the rank of Y stacked over random states (SVD)."""
+    arm = _arm(name, "compiled")
+    q, dq, ddq, _ = verify.random_states(arm, 40, seed=21)
+    stacked = arm.regressor(q, dq, ddq).reshape(-1, 10 * arm.n)
+    sv = np.linalg.svd(stacked, compute_uv=False)
+    rank = int((sv > sv[0] * 1e-10).sum())
+    assert rank == len(arm.base_parameter_names) == BASE_COUNTS[name]
+    base = arm.base_regressor(q, dq, ddq).reshape(-1, rank)
+    assert np.linalg.matrix_rank(base, tol=sv[0] * 1e-10) == rank  # the base columns are independent
+
+
+def test_the_2r_groups_as_khalils_rules_say():
+    """The 2-R in standard D-H (frame i at the distal end of link i, first moments about it)."""
+    import sympy as sp
+
+    from derive.model import planar_2r
+
+    base = base_parameters(planar_2r())
+    l1, l2 = sp.symbols("l1 l2", positive=True)
+    names = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
+    pi = sp.Matrix([sp.Symbol(f"{k}{i}") for i in (1, 2) for k in names])
+    grouped = dict(zip(base.names, base.grouping * pi))
+    zz1, m1, m2, mx1, mx2, zz2 = (sp.Symbol(s) for s in ("ZZ1", "M1", "M2", "MX1", "MX2", "ZZ2"))
+    assert set(grouped) == {"ZZ1R", "MX1R", "MY1", "ZZ2R", "MX2R", "MY2"}
+    assert sp.expand(grouped["ZZ1R"] - (zz1 - l1**2 * (m1 + m2))) == 0
+    assert sp.expand(grouped["MX1R"] - (mx1 + l1 * (m1 + m2))) == 0
+    assert sp.expand(grouped["ZZ2R"] - (zz2 - l2**2 * m2)) == 0
+    assert sp.expand(grouped["MX2R"] - (mx2 + l2 * m2)) == 0
+
+
+PUMA_MODIFIED = """
+name = "puma_mdh"
+convention = "modified"
+inertia_check = "psd"  # the published link 3 inertia violates the triangle inequality, as in the shipped PUMA
+gravity = [0.0, 0.0, -9.81]
+[[joint]]
+a = 0.0
+alpha = 0.0
+d = 0.0
+mass = 1.0
+inertia = { xx = 0.2, yy = 0.2, zz = 0.35 }
+[[joint]]
+a = 0.0
+alpha = { deg = -90 }
+d = 0.0
+mass = 17.4
+com = [0.068, 0.006, -0.016]
+inertia = { xx = 0.13, yy = 0.524, zz = 0.539 }
+[[joint]]
+a = 0.4318
+alpha = 0.0
+d = 0.15005
+mass = 4.8
+com = [0.0, -0.070, 0.014]
+inertia = { xx = 0.066, yy = 0.0125, zz = 0.086 }
+[[joint]]
+a = 0.0203
+alpha = { deg = -90 }
+d = 0.4318
+mass = 0.82
+com = [0.0, 0.0, -0.019]
+inertia = { xx = 0.0018, yy = 0.0018, zz = 0.0013 }
+[[joint]]
+a = 0.0
+alpha = { deg = 90 }
+d = 0.0
+mass = 0.34
+inertia = { xx = 0.0003, yy = 0.0003, zz = 0.0004 }
+[[joint]]
+a = 0.0
+alpha = { deg = -90 }
+d = 0.0
+mass = 0.09
+com = [0.0, 0.0, 0.032]
+inertia = { xx = 0.00015, yy = 0.00015, zz = 0.00004 }
+"""
+
+
+def test_the_puma_in_modified_dh_has_36_base_parameters_too(tmp_path):
+    """Craig's modified D-H table of the PUMA 560: the count does not depend on the convention."""
+    path = tmp_path / "puma_mdh.toml"
+    path.write_text(PUMA_MODIFIED)
+    arm = load_description(path)
+    base = base_parameters(arm)
+    assert len(base.columns) == 36 and regressor(arm).shape == (6, 60)
