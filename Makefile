@@ -9,7 +9,7 @@ EXT    := $(VENV)/.extensions-stamp
 OUT    ?= paper-out
 
 .DEFAULT_GOAL := help
-.PHONY: help setup tex derive check-generated test lint paper verify bench wheel clean
+.PHONY: help setup tex derive check-generated test lint paper verify identify bench wheel clean
 
 ## ---- setup ---------------------------------------------------------------------------------------------
 
@@ -19,10 +19,10 @@ help: ## List the targets.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip "setuptools>=77" wheel
-	$(PY) -m pip install --quiet -e ".[derive,paper,verify,test,dev]"
+	$(PY) -m pip install --quiet -e ".[derive,paper,verify,identify,test,dev]"
 	touch $(STAMP)
 
-setup: $(EXT) ## Create .venv and install twor-sym with every extra (derive, paper, verify, test, dev).
+setup: $(EXT) ## Create .venv and install twor-sym with every extra (derive, paper, verify, identify, test, dev).
 
 # The compiled extensions are built from the generated C: rebuilt in place whenever make derive changed it.
 $(EXT): $(STAMP) setup.py $(wildcard generated/*.c generated/*.h)
@@ -68,6 +68,9 @@ paper: $(EXT) ## Reproduce the paper's study on its arm into $(OUT)/ (report.md,
 verify: $(EXT) ## Check the model against Pinocchio and MuJoCo and print the table.
 	$(VENV)/bin/twor-sym verify
 
+identify: $(EXT) ## The synthetic identification benchmark (ARM=twor, or another shipped arm) into identify-out/.
+	$(VENV)/bin/twor-sym identify --synthetic --arm $(or $(ARM),twor) --out identify-out
+
 bench: $(EXT) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
 	$(PY) -m benchmarks.run
 
@@ -75,4 +78,4 @@ wheel: $(STAMP) ## Build the wheel into dist/.
 	$(PY) -m pip wheel --no-deps -w dist .
 
 clean: ## Remove build products and caches (keeps .venv).
-	rm -rf build dist *.egg-info .pytest_cache .mypy_cache .ruff_cache $(OUT)
+	rm -rf build dist *.egg-info .pytest_cache .mypy_cache .ruff_cache $(OUT) identify-out

@@ -70,6 +70,49 @@ def dh_table(arm: ArmModel, names: dict[sp.Symbol, str]) -> list[tuple[int, str,
     return rows
 
 
+_TERMS_PER_LINE = 3
+
+
+def base_parameter_rules(arm: ArmModel) -> list[tuple[str, list[str]]]:
+    """Each base parameter as LaTeX ``(name, the lines of its closed form in the standard parameters)``."""
+    from derive import regressor
+
+    base = regressor.base_parameters(arm)
+    names = symbol_names(arm)
+
+    def tex_name(name: str, regrouped: bool = False) -> str:
+        letters = name.rstrip("0123456789R") if regrouped else name.rstrip("0123456789")
+        index = name[len(letters) :].rstrip("R")
+        return rf"\mathit{{{letters}}}_{{{index}}}" + ("^{R}" if regrouped else "")
+
+    standard = [sp.Symbol(n) for n in regressor.parameter_names(arm)]
+    names = {**names, **{s: tex_name(str(s)) for s in standard}}
+    rules = []
+    for k, name in enumerate(base.names):
+        # terms grouped by equal coefficient (m_2 + m_3 + ... share l_1^2), the pivot's own parameter first
+        groups: dict[tuple[sp.Expr, int], list[sp.Symbol]] = {}
+        for c in sorted(range(len(standard)), key=lambda c: c != base.columns[k]):
+            coeff = base.grouping[k, c]
+            if coeff != 0:
+                key = (coeff, c) if abs(coeff) == 1 else (coeff, -1)  # unit coefficients are not grouped
+                groups.setdefault(key, []).append(standard[c])
+        terms = [
+            sp.latex(
+                sp.Mul(coeff, sp.Add(*ps, evaluate=False), evaluate=False) if len(ps) > 1 else coeff * ps[0],
+                symbol_names=names,
+            )
+            for (coeff, _), ps in groups.items()
+        ]
+        lines = [
+            ("+ " if i else "") + " + ".join(terms[i : i + _TERMS_PER_LINE])
+            for i in range(0, len(terms), _TERMS_PER_LINE)
+        ]
+        rules.append(
+            (tex_name(name, name.endswith("R")), [" ".join(line.replace("+ -", "- ").split()) for line in lines])
+        )
+    return rules
+
+
 def latex_context(arm: ArmModel) -> dict[str, Any]:
     """Equations of ``arm`` for the LaTeX templates: every entry a LaTeX string or a list of them."""
     names = symbol_names(arm)
@@ -102,6 +145,7 @@ def latex_context(arm: ArmModel) -> dict[str, Any]:
             )
         )
     ctx["lagrange_steps"] = steps
+    ctx["base_rules"] = base_parameter_rules(arm)
     ctx["values"] = [
         (sp.latex(p, symbol_names=names), f"{value:g}", doc.rpartition(", ")[0], doc.rpartition(", ")[2])
         for p, value, (_, doc) in zip(arm.params, (v for _, v in arm.defaults), arm.param_docs)
@@ -138,4 +182,5 @@ def recursion_context(arm: ArmModel) -> dict[str, Any]:
         "link_transforms": [matrix_latex(arm, a) for a in kinematics.link_transforms(arm)],
         "steps": [(sp.latex(s, symbol_names=xnames), sp.latex(e, symbol_names=xnames)) for s, e in steps],
         "torques": [sp.latex(t, symbol_names=xnames) for t in torques],
+        "base_rules": base_parameter_rules(arm),
     }

@@ -145,7 +145,12 @@ def _sample_values(arm: ArmModel, rng: random.Random) -> tuple[dict[sp.Expr, sp.
     return trig, symbols
 
 
-def _evaluate(assignments: list[tuple[sp.Symbol, sp.Expr]], outputs: list[sp.Expr], trig, symbols) -> list[sp.Expr]:
+def _evaluate(
+    assignments: list[tuple[sp.Symbol, sp.Expr]],
+    outputs: list[sp.Expr],
+    trig: dict[sp.Expr, sp.Expr],
+    symbols: dict[sp.Symbol, sp.Expr],
+) -> list[sp.Expr]:
     """The outputs of a program at exact values; the remaining symbols (D-H constants, gravity) stay symbols."""
     values: dict[sp.Basic, sp.Expr] = dict(symbols)
     joints = {f.args[0] for f in trig}

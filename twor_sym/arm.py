@@ -295,7 +295,7 @@ class SerialArm:
         return self._model.numpy.base_grouping(self._params)
 
     def base_parameters(self) -> np.ndarray:
-        """The base parameters of this arm, ``K pi``, shape (r,): ``base_regressor @ base_parameters()`` is ``tau``."""
+        """The base parameters ``K pi`` of this arm, shape (r,): the base regressor times them is ``tau``."""
         return self.base_grouping() @ self.inertial_parameters()
 
     def unchecked_forward_dynamics(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:

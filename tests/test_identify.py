@@ -1,0 +1,270 @@
+"""Identification: excitation, measurements, estimates and the synthetic benchmark, against independent checks."""
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from twor_sym import models
+from twor_sym.cli import main
+from twor_sym.identify import (
+    FourierTrajectory,
+    Measurements,
+    identify,
+    least_squares,
+    optimise_excitation,
+    physically_consistent,
+    read_csv,
+    synthetic_benchmark,
+    synthetic_measurements,
+    weighted_least_squares,
+    with_derivatives,
+    write_csv,
+)
+from twor_sym.identify.estimate import pseudo_inertia
+from twor_sym.identify.run import observations
+
+pytest.importorskip("scipy", reason="the identify extra: pip install 'twor-sym[identify]'")
+pytest.importorskip("cvxpy", reason="the identify extra: pip install 'twor-sym[identify]'")
+
+
+def _random_fourier(n, rng, period=10.0, harmonics=4, scale=0.3):
+    return FourierTrajectory(
+        period, rng.uniform(-0.5, 0.5, n), rng.normal(0, scale, (n, harmonics)), rng.normal(0, scale, (n, harmonics))
+    )
+
+
+def test_fourier_derivatives_and_period(rng):
+    """dq and ddq against central differences of q; q(t + period) = q(t)."""
+    traj = _random_fourier(3, rng)
+    t = np.linspace(0.3, 9.0, 50)
+    h = 1e-5
+    q, dq, ddq = traj(t)
+    qp, qm = traj(t + h)[0], traj(t - h)[0]
+    assert_allclose(dq, (qp - qm) / (2 * h), atol=1e-8)
+    assert_allclose(ddq, (qp - 2 * q + qm) / h**2, atol=1e-4)
+    assert_allclose(traj(t + traj.period)[0], q, atol=1e-12)
+
+
+def test_excitation_of_the_2r_is_well_conditioned_and_within_its_limits():
+    """cond <= 20 (the issue's target); the limits re-checked here on a fresh grid with the NumPy path."""
+    arm = models.twor()
+    result = optimise_excitation(arm, seed=0, dq_max=1.5, tau_max=600.0)
+    assert result.condition <= 20 < result.initial_condition * 2
+    t = np.linspace(0, result.trajectory.period, 5000)
+    q, dq, ddq = result.trajectory(t)
+    assert (np.abs(q) <= np.pi + 1e-9).all()
+    assert (np.abs(dq) <= 1.5 * (1 + 1e-9)).all()
+    assert (np.abs(arm.inverse_dynamics(q, dq, ddq)) <= 600.0 * (1 + 1e-9)).all()
+    # the reported condition number is the stacked base regressor's at the samples
+    ts = np.linspace(0, result.trajectory.period, result.samples, endpoint=False)
+    w = arm.base_regressor(*result.trajectory(ts)).reshape(-1, len(arm.base_parameter_names))
+    assert np.linalg.cond(w) == pytest.approx(result.condition, rel=1e-9)
+
+
+def test_excitation_refuses_bad_arguments():
+    arm = models.twor()
+    for kwargs, message in (
+        ({"harmonics": 0}, "harmonics"),
+        ({"samples": 3}, "samples"),
+        ({"period": -1.0}, "period"),
+        ({"dq_max": 0.0}, "dq_max"),
+        ({"tau_max": np.nan}, "tau_max"),
+        ({"q_limits": [[1.0, 0.0], [0.0, 1.0]]}, "q_limits"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            optimise_excitation(arm, **kwargs)
+    with pytest.raises(ValueError, match="cannot hold its posture"):
+        optimise_excitation(arm, tau_max=1.0)  # gravity alone needs hundreds of N m
+
+
+def test_least_squares_is_exact_without_noise_and_its_deviations_are_honest(rng):
+    """Noise-free data give the true base parameters; with noise, the reported standard deviations match the
+    spread of the estimates over repeated noise (Monte Carlo), within sampling error."""
+    arm = models.twor()
+    traj = optimise_excitation(arm, seed=1).trajectory
+    t = np.linspace(0, traj.period, 400, endpoint=False)
+    q, dq, ddq = traj(t)
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    names, n = arm.base_parameter_names, arm.n
+    w = arm.base_regressor(q, dq, ddq).reshape(-1, len(names))
+    exact = least_squares(w, tau.ravel(), names, n)
+    assert_allclose(exact.values, arm.base_parameters(), rtol=1e-9, atol=1e-9)
+    sigma = np.array([2.0, 0.5])  # N m per joint
+    runs, stds = [], []
+    for _ in range(200):
+        noisy = tau + sigma * rng.standard_normal(tau.shape)
+        est = weighted_least_squares(w, noisy.ravel(), names, n)
+        runs.append(est.values)
+        stds.append(est.std)
+    spread = np.std(runs, axis=0)
+    assert_allclose(np.mean(stds, axis=0), spread, rtol=0.2)
+    ols_spread = np.std(
+        [least_squares(w, (tau + sigma * rng.standard_normal(tau.shape)).ravel(), names, n).values for _ in range(200)],
+        axis=0,
+    )
+    assert (spread <= ols_spread * 1.15).all()  # weighting by each joint's noise never does worse
+
+
+def test_estimates_refuse_what_cannot_be_estimated():
+    arm = models.twor()
+    names = arm.base_parameter_names
+    q = np.zeros((50, 2))
+    w = arm.base_regressor(q, q, q).reshape(-1, len(names))  # at rest in one posture: nothing is excited
+    with pytest.raises(ValueError, match="determine only"):
+        least_squares(w, np.zeros(w.shape[0]), names, 2)
+    with pytest.raises(ValueError, match="equations for"):
+        least_squares(w[:4], np.zeros(4), names, 2)
+    with pytest.raises(ValueError, match="NaN"):
+        least_squares(w, np.full(w.shape[0], np.nan), names, 2)
+
+
+def test_the_physically_consistent_estimate_holds_every_constraint(rng):
+    """Each link's pseudo-inertia PSD (mass >= 0, inertia PSD within the triangle inequalities), checked here
+    through the inertia about the centre of mass; and its base combinations fit the data like least squares."""
+    arm = models.puma560()
+    traj = _random_fourier(6, rng, scale=0.4)
+    t = np.linspace(0, traj.period, 600, endpoint=False)
+    q, dq, ddq = traj(t)
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    noisy = tau + 0.01 * np.sqrt(np.mean(tau**2, axis=0)) * rng.standard_normal(tau.shape)
+    wf = arm.regressor(q, dq, ddq).reshape(-1, 60)
+    est = physically_consistent(wf, noisy.ravel(), arm.inertial_parameter_names, 6)
+    for link in est.values.reshape(6, 10):
+        assert np.linalg.eigvalsh(pseudo_inertia(link))[0] >= -1e-7
+        m, h = link[9], link[6:9]
+        assert m >= -1e-9
+        if m > 1e-6:
+            c = h / m
+            j = np.array([[link[0], link[1], link[2]], [link[1], link[3], link[4]], [link[2], link[4], link[5]]])
+            ic = j - m * (c @ c * np.eye(3) - np.outer(c, c))
+            moments = np.linalg.eigvalsh(ic)
+            assert moments[0] >= -1e-6 and moments[2] <= moments[0] + moments[1] + 1e-6
+    wb = arm.base_regressor(q, dq, ddq).reshape(-1, 36)
+    ols = least_squares(wb, noisy.ravel(), arm.base_parameter_names, 6)
+    assert est.residual_rms.max() <= ols.residual_rms.max() * 1.05
+
+
+def test_measurements_round_trip_and_derivatives(tmp_path, rng):
+    """CSV round trip to the bit; the Savitzky-Golay derivatives against the analytic ones."""
+    arm = models.twor()
+    traj = _random_fourier(2, rng)
+    data = synthetic_measurements(arm, traj, duration=10.0, rate=500.0, torque_noise=0.0, encoder_counts=2**40)
+    path = tmp_path / "m.csv"
+    path.write_text(write_csv(data))
+    back = read_csv(path, 2)
+    for a, b in ((back.t, data.t), (back.q, data.q), (back.tau, data.tau)):
+        np.testing.assert_array_equal(a, b)
+    d = with_derivatives(back, 51)
+    _, dq, ddq = traj(d.t)
+    assert_allclose(d.dq, dq, atol=1e-6)
+    assert_allclose(d.ddq, ddq, atol=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("", "empty"),
+        ("t,q1,q2,tau1\n" + "0,0,0,0\n" * 20, "missing columns tau2"),
+        ("t,q1,q2,tau1,tau2\n0,0,0,0\n", "line 2: 4 fields"),
+        (
+            "t,q1,q2,tau1,tau2\n" + "".join(f"{i},0,x,0,0\n" for i in range(20)),
+            "line 2, column q2: 'x' is not a number",
+        ),
+        ("t,q1,q2,tau1,tau2\n" + "".join(f"{i},0,nan,0,0\n" for i in range(20)), "is not finite"),
+        ("t,q1,q2,tau1,tau2\n" + "".join(f"{i % 5},0,0,0,0\n" for i in range(20)), "increase strictly"),
+        ("t,q1,q2,tau1,tau2\n0,0,0,0,0\n", "at least 10"),
+        ("t,q1,q2,tau1,tau2,dq1,dq2\n" + "".join(f"{i},0,0,0,0,0,0\n" for i in range(20)), "both dq1"),
+        ("t,t,q1,q2,tau1,tau2\n" + "".join(f"{i},{i},0,0,0,0\n" for i in range(20)), "repeats"),
+    ],
+)
+def test_malformed_measurement_files_name_the_file_and_line(tmp_path, text, message):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message) as info:
+        read_csv(path, 2)
+    assert str(path) in str(info.value)
+
+
+def test_synthetic_benchmark_of_the_2r():
+    """The issue's figures: base parameters within 1 %, validation torque error <= 2 % RMS, the consistent
+    estimate feasible, the energy of a move predicted within 1 %."""
+    r = synthetic_benchmark(models.twor())
+    assert r.condition <= 20
+    assert set(r.significant) == {"ZZ1R", "MX1R", "ZZ2R", "MX2R"}  # MY1, MY2 are zero for the paper's arm
+    assert r.significant_max_relative_error <= 0.01
+    assert r.other_max_torque_error <= 0.01
+    assert r.validation_relative_rms <= 0.02
+    assert r.consistent_min_eigenvalue >= -1e-9 and r.consistent_base_max_relative_error <= 0.01
+    assert r.work_identified == pytest.approx(r.work_true, rel=0.01)
+    # the work of the move re-computed independently: the true model's inverse dynamics, Simpson's rule
+    from scipy.integrate import simpson
+
+    arm = models.twor()
+    v = r.validation_measurements.q
+    a, b = v.min(axis=0), v.max(axis=0)
+    t = np.linspace(0, 1, 4001)
+    s = 10 * t**3 - 15 * t**4 + 6 * t**5
+    ds, dds = 30 * t**2 - 60 * t**3 + 30 * t**4, 60 * t - 180 * t**2 + 120 * t**3
+    q, dq, ddq = a + np.outer(s, b - a), np.outer(ds, b - a), np.outer(dds, b - a)
+    work = simpson(np.abs(arm.inverse_dynamics(q, dq, ddq) * dq).sum(axis=1), x=t)
+    assert r.work_true == pytest.approx(work, rel=1e-4)
+
+
+def test_synthetic_benchmark_of_the_puma():
+    r = synthetic_benchmark(models.puma560())
+    assert r.condition < r.initial_condition / 10
+    assert r.significant_max_relative_error <= 0.01
+    assert r.other_max_torque_error <= 0.01
+    assert r.validation_relative_rms <= 0.02
+    assert r.consistent_min_eigenvalue >= -1e-9
+    assert r.work_identified == pytest.approx(r.work_true, rel=0.01)
+
+
+def test_identify_command_end_to_end(tmp_path, capsys):
+    out = tmp_path / "synthetic"
+    assert main(["identify", "--synthetic", "--arm", "twor", "--out", str(out)]) == 0
+    bench = json.loads((out / "benchmark.json").read_text())
+    assert bench["validation_relative_rms"] <= 0.02
+    again = tmp_path / "again"
+    assert (
+        main(["identify", str(out / "data.csv"), "--validate", str(out / "validation.csv"), "--out", str(again)]) == 0
+    )
+    summary = json.loads((again / "summary.json").read_text())
+    assert summary["base_parameters"] == 6 and summary["validation_total_relative_rms"] <= 0.02
+    assert {p.name for p in again.iterdir()} == {"summary.json", "estimates.csv", "torques.png", "report.md"}
+    arm = models.twor()
+    wls = np.array([summary["estimates"][k]["wls"] for k in arm.base_parameter_names])
+    true = arm.base_parameters()
+    big = np.abs(true) > 1.0
+    assert_allclose(wls[big], true[big], rtol=0.01)
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["identify", "--out", "{tmp}/o"], "give a DATA.csv file, or --synthetic"),
+        (["identify", "{tmp}/missing.csv", "--out", "{tmp}/o"], "cannot be read"),
+        (["identify", "{tmp}/d.csv", "--arm", "nope", "--out", "{tmp}/o"], "neither a shipped arm"),
+        (["identify", "{tmp}/d.csv", "--window", "8", "--out", "{tmp}/o"], "odd number"),
+        (["identify", "{tmp}/d.csv", "--out", "{tmp}/d.csv"], "not a directory"),
+        (["identify", "{tmp}/d.csv", "--arm", "puma560", "--out", "{tmp}/o"], "missing columns"),
+    ],
+)
+def test_identify_command_errors_are_one_line(tmp_path, capsys, args, message):
+    (tmp_path / "d.csv").write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{i},0,0,0,0\n" for i in range(200)))
+    code = main([a.replace("{tmp}", str(tmp_path)) for a in args])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_measurements_need_their_derivatives_for_the_observations():
+    arm = models.twor()
+    data = Measurements(np.arange(20.0), np.zeros((20, 2)), np.zeros((20, 2)))
+    with pytest.raises(ValueError, match="need dq and ddq"):
+        observations(arm, data)
+    with pytest.raises(ValueError, match="2 joints"):
+        identify(arm, Measurements(np.arange(20.0), np.zeros((20, 3)), np.zeros((20, 3))))

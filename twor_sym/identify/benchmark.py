@@ -1,0 +1,123 @@
+"""The synthetic identification benchmark: known parameters in, estimates out, errors measured.
+
+1. An exciting trajectory is optimised for the arm (``optimise_excitation``).
+2. The arm with its known parameters is measured along it (``synthetic_measurements``: 1 % torque noise,
+   encoder quantisation; velocities and accelerations differentiated from the positions).
+3. The parameters are estimated (``identify``), and validated on a different motion (another Fourier
+   trajectory, not optimised).
+4. Errors: each base parameter that carries at least 1 % of the RMS torque on the validation motion, relative
+   to its true value; every other base parameter (those that are zero for this arm included) by the torque its
+   error makes, relative to the RMS torque; the validation torque error; the physically consistent estimate's
+   constraints; and the absolute work ``sum_i int |tau_i dq_i| dt`` of a quintic rest-to-rest move across the
+   validation range, predicted by the identified model against the true one.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from twor_sym.arm import SerialArm
+from twor_sym.identify.data import Measurements
+from twor_sym.identify.excitation import FourierTrajectory, optimise_excitation
+from twor_sym.identify.run import Identification, identify, observations
+from twor_sym.identify.synthetic import synthetic_measurements
+
+
+@dataclass(frozen=True)
+class BenchmarkResult:
+    """The figures of one benchmark run (see the module docstring); times in s."""
+
+    arm: str
+    condition: float
+    initial_condition: float
+    excitation_seconds: float
+    identify_seconds: float
+    samples: int
+    significant: tuple[str, ...]
+    significant_max_relative_error: float
+    other_max_torque_error: float
+    validation_relative_rms: float
+    validation_per_joint: tuple[float, ...]
+    consistent_min_eigenvalue: float
+    consistent_base_max_relative_error: float
+    work_true: float
+    work_identified: float
+    identification: Identification
+    measurements: Measurements  # the synthetic measurements as recorded (t, quantised q, noisy tau)
+    validation_measurements: Measurements
+
+    def to_json(self) -> dict[str, Any]:
+        """Every figure, without the identification and the measurements."""
+        skip = ("identification", "measurements", "validation_measurements")
+        return {k: v for k, v in vars(self).items() if k not in skip}
+
+
+def _quintic_work(arm: SerialArm, params: np.ndarray, start: np.ndarray, goal: np.ndarray, duration: float) -> float:
+    """``sum_i int |tau_i dq_i| dt`` of a quintic rest-to-rest move with torques ``Y_base(q, dq, ddq) params``."""
+    t = np.linspace(0.0, duration, 2001)
+    s = t / duration
+    shape = 10 * s**3 - 15 * s**4 + 6 * s**5
+    dshape = (30 * s**2 - 60 * s**3 + 30 * s**4) / duration
+    ddshape = (60 * s - 180 * s**2 + 120 * s**3) / duration**2
+    delta = goal - start
+    q = start + np.outer(shape, delta)
+    dq, ddq = np.outer(dshape, delta), np.outer(ddshape, delta)
+    tau = arm.base_regressor(q, dq, ddq) @ params
+    power = np.abs(tau * dq).sum(axis=1)
+    return float(np.sum((power[1:] + power[:-1]) / 2 * np.diff(t)))
+
+
+def synthetic_benchmark(
+    arm: SerialArm, *, seed: int = 0, periods: int = 6, rate: float = 200.0, max_iterations: int = 100
+) -> BenchmarkResult:
+    """Run the benchmark on ``arm`` (see the module docstring)."""
+    excitation = optimise_excitation(arm, seed=seed, max_iterations=max_iterations)
+    traj = excitation.trajectory
+    data = synthetic_measurements(arm, traj, duration=periods * traj.period, rate=rate, seed=seed + 1)
+    # a different motion for the validation: the same offsets, other harmonics, smaller amplitudes
+    other = FourierTrajectory(traj.period, traj.offset, traj.a[:, ::-1] * 0.7, traj.b * 0.5)
+    check = synthetic_measurements(arm, other, duration=traj.period, rate=rate, seed=seed + 2)
+    start = time.perf_counter()
+    result = identify(arm, data, check)
+    seconds = time.perf_counter() - start
+    true = arm.base_parameters()
+    est = result.wls.values
+    w, y = observations(arm, result.validation.data)
+    scale = np.linalg.norm(y)
+    share = np.linalg.norm(w * true, axis=0) / scale
+    significant = share >= 0.01
+    rel = np.abs(est - true)[significant] / np.abs(true[significant])
+    others = np.linalg.norm(w[:, ~significant] * (est - true)[~significant], axis=0) / scale
+    consistent_base = result.consistent_base
+    assert consistent_base is not None
+    eig = result.pseudo_inertia_eigenvalues()
+    assert eig is not None
+    cons_rel = np.abs(consistent_base - true)[significant] / np.abs(true[significant])
+    q_val = check.q
+    a, b = q_val.min(axis=0), q_val.max(axis=0)
+    work_true = _quintic_work(arm, true, a, b, 1.0)
+    work_identified = _quintic_work(arm, est, a, b, 1.0)
+    return BenchmarkResult(
+        arm.name,
+        excitation.condition,
+        excitation.initial_condition,
+        excitation.seconds,
+        seconds,
+        result.samples,
+        tuple(n for n, s in zip(result.wls.names, significant) if s),
+        float(rel.max()),
+        float(others.max()) if others.size else 0.0,
+        result.validation.total_relative_rms,
+        tuple(float(v) for v in result.validation.relative_rms),
+        float(eig.min()),
+        float(cons_rel.max()),
+        work_true,
+        work_identified,
+        result,
+        data,
+        check,
+    )
