@@ -68,7 +68,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         ours = optimise_excitation(arm, seed=0)
         entry: dict[str, Any] = {
             "base_parameters": len(arm.base_parameter_names),
-            "standard_parameters": 10 * arm.n,
+            "standard_parameters": len(arm.inertial_parameter_names),
             "regressor_single_s": _regressor_single(arm, quick),
             "excitation": {
                 "initial_condition": ours.initial_condition,

@@ -215,7 +215,7 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
         "inertial": [code(e) for e in regressor.standard_parameters(arm)],
         "grouping": [(r, c, code(e)) for (r, c), e in sorted(base.grouping.todok().items())],
         "inertial_names": regressor.parameter_names(arm),
-        "inertial_units": regressor.UNITS * arm.n,
+        "inertial_units": regressor.parameter_units(arm),
         "base_names": base.names,
         "base_columns": base.columns,
     }

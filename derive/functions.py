@@ -279,13 +279,14 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
             (),
         ),
     ]
-    p = 10 * n
+    p = regressor.PER_LINK * n
     r = len(regressor.base_parameters(arm).columns)
     specs += [
         spec(
             "regressor",
             f"Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the {p} standard parameters "
-            "(XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).",
+            "(XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; "
+            "Ia, Fv, Fc of its joint's drive).",
             (q, dq, ddq, params),
             "Y",
             "regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg",

@@ -64,6 +64,7 @@ class CasadiPrinter(PythonCodePrinter):
         "exp": "ca.exp",
         "log": "ca.log",
         "Abs": "ca.fabs",
+        "sign": "ca.sign",
     }
 
     def _print_Function(self, expr: sp.Function) -> str:
@@ -72,7 +73,7 @@ class CasadiPrinter(PythonCodePrinter):
             raise NotImplementedError(f"no CasADi translation for {name}")
         return f"{self._FUNCTIONS[name]}({', '.join(self._print(a) for a in expr.args)})"
 
-    _print_sin = _print_cos = _print_tan = _print_atan2 = _print_exp = _print_log = _print_Function
+    _print_sin = _print_cos = _print_tan = _print_atan2 = _print_exp = _print_log = _print_sign = _print_Function
 
     def _print_Abs(self, expr: sp.Abs) -> str:
         return f"ca.fabs({self._print(expr.args[0])})"

@@ -2,12 +2,14 @@
 
 The joint torques are linear in each link's ten standard inertial parameters, taken about the origin of the
 link's own D-H frame and in its axes (Khalil and Dombre, *Modeling, Identification and Control of Robots*,
-ch. 9; the content of Pinocchio's dynamic parameters, in another order):
+ch. 9; the content of Pinocchio's dynamic parameters, in another order), and in the three parameters of its
+joint's drive (rotor inertia reflected to the joint, viscous and Coulomb friction):
 
-    pi_i = (XX_i, XY_i, XZ_i, YY_i, YZ_i, ZZ_i, MX_i, MY_i, MZ_i, M_i)
+    pi_i = (XX_i, XY_i, XZ_i, YY_i, YZ_i, ZZ_i, MX_i, MY_i, MZ_i, M_i, Ia_i, Fv_i, Fc_i)
 
 with ``J_i = [[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]] = I_ci + M_i (|c_i|^2 E - c_i c_i^T)`` (kg m^2), the
-first moments ``(MX, MY, MZ) = M_i c_i`` (kg m) and the mass ``M_i`` (kg); ``pi`` stacks link 1 first.
+first moments ``(MX, MY, MZ) = M_i c_i`` (kg m), the mass ``M_i`` (kg), and the drive's ``tau_i += Ia_i ddq_i +
+Fv_i dq_i + Fc_i sign(dq_i)``; ``pi`` stacks link 1 first.
 
 ``regressor`` builds ``Y`` in the arm's Newton-Euler program, linear in ``pi`` by construction: the forward pass
 is the one the inverse dynamics uses, and each column is the backward pass of the wrench that one unit
@@ -38,8 +40,14 @@ from derive import newton_euler as ne
 from derive.model import ArmModel
 from derive.program import prune
 
-PARAMETERS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
-UNITS = ("kg m^2",) * 6 + ("kg m",) * 3 + ("kg",)
+INERTIAL = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
+# The drive of each joint: rotor inertia reflected to the joint (tau += Ia ddq), viscous (tau += Fv dq) and
+# Coulomb (tau += Fc sign(dq)) friction, as SymPyBotics and Khalil's identification models have them.
+DRIVE = ("Ia", "Fv", "Fc")
+PARAMETERS = INERTIAL + DRIVE
+PER_LINK = len(PARAMETERS)
+_INERTIAL_UNITS = ("kg m^2",) * 6 + ("kg m",) * 3 + ("kg",)
+_DRIVE_UNITS = {"revolute": ("kg m^2", "N m s", "N m"), "prismatic": ("kg", "N s/m", "N")}
 # The symmetric basis matrix of each inertia parameter: J = sum_k pi_k E_k.
 _INERTIA_BASIS = {
     "XX": ((0, 0),),
@@ -55,18 +63,28 @@ _EXTRA_SAMPLES = 4
 
 
 def parameter_names(arm: ArmModel) -> tuple[str, ...]:
-    """``XX1, XY1, ..., M1, XX2, ..., Mn``: the order of ``pi`` and of the regressor's columns."""
+    """``XX1, XY1, ..., M1, Ia1, Fv1, Fc1, XX2, ..., Fcn``: the order of ``pi`` and of the regressor's columns."""
     return tuple(f"{name}{i}" for i in range(1, arm.n + 1) for name in PARAMETERS)
 
 
+def parameter_units(arm: ArmModel) -> tuple[str, ...]:
+    """The SI unit of each parameter, in ``parameter_names`` order."""
+    return tuple(u for row in arm.dh for u in (*_INERTIAL_UNITS, *_DRIVE_UNITS[row.joint]))
+
+
 def standard_parameters(arm: ArmModel) -> tuple[sp.Expr, ...]:
-    """``pi`` of ``arm`` from each link's mass, centre of mass and inertia about it, shape (10 n,)."""
+    """``pi`` of ``arm`` from each link's mass, centre of mass and inertia about it, shape (13 n,).
+
+    The models have no drives (rotor inertia, friction): their three parameters per joint are zero here, and
+    identification estimates them.
+    """
     out: list[sp.Expr] = []
     for link in arm.links:
         c = sp.Matrix(link.com)
         m = link.mass
         j = sp.Matrix(link.inertia) + m * ((c.T * c)[0, 0] * sp.eye(3) - c * c.T)
         out += [j[0, 0], j[0, 1], j[0, 2], j[1, 1], j[1, 2], j[2, 2], m * c[0], m * c[1], m * c[2], m]
+        out += [sp.S.Zero] * len(DRIVE)
     return tuple(sp.expand(e) for e in out)
 
 
@@ -89,18 +107,22 @@ def _unit_wrench(arm: ArmModel, motion: ne.LinkMotion, name: str) -> tuple[sp.Ma
 
 @cache
 def regressor(arm: ArmModel) -> sp.Matrix:
-    """``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program."""
+    """``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 13 n), atoms of the arm's program."""
     n = arm.n
+    prog = ne.recursion(arm).program
     motions = ne.link_motions(arm, list(arm.dq), list(arm.ddq), gravity=True)
     zero = sp.zeros(3, 1)
     columns = []
     for j, motion in enumerate(motions):
-        for name in PARAMETERS:
+        for name in INERTIAL:
             force, moment = _unit_wrench(arm, motion, name)
             forces = [force if i == j else zero for i in range(n)]
             moments = [moment if i == j else zero for i in range(n)]
             columns.append(ne.transmit(arm, forces, moments, [zero] * n))
-    return sp.Matrix(n, 10 * n, lambda i, k: columns[k][i])
+        drive = (arm.ddq[j], arm.dq[j], prog.let(sp.sign(arm.dq[j])))
+        for value in drive:  # the joint's own torque only
+            columns.append([value if i == j else sp.S.Zero for i in range(n)])
+    return sp.Matrix(n, PER_LINK * n, lambda i, k: columns[k][i])
 
 
 @dataclass(frozen=True)
@@ -109,7 +131,7 @@ class BaseParameters:
 
     columns: tuple[int, ...]  # the independent columns of Y (0-based), in order
     names: tuple[str, ...]  # each base parameter: its pivot's name, with "R" when others regroup into it
-    grouping: sp.Matrix  # shape (r, 10 n), entries functions of the D-H constants
+    grouping: sp.Matrix  # shape (r, 13 n), entries functions of the D-H constants
 
 
 def _rational(e: sp.Expr) -> sp.Expr:

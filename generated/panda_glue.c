@@ -685,7 +685,7 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
   // block is in cache (one pass over memory, not two).
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
-  const npy_intp tail[2] = { 7, 70 };
+  const npy_intp tail[2] = { 7, 91 };
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y = (double *)PyArray_DATA((PyArrayObject *)out);
@@ -701,7 +701,7 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
       finite = 0;
       break;
     }
-    panda_regressor_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, Y + base * 490);
+    panda_regressor_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, Y + base * 637);
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -736,7 +736,7 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
   // block is in cache (one pass over memory, not two).
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
-  const npy_intp tail[2] = { 7, 43 };
+  const npy_intp tail[2] = { 7, 62 };
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y_base = (double *)PyArray_DATA((PyArrayObject *)out);
@@ -752,7 +752,7 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
       finite = 0;
       break;
     }
-    panda_base_regressor_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, Y_base + base * 301);
+    panda_base_regressor_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, Y_base + base * 434);
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -928,8 +928,8 @@ static PyMethodDef methods[] = {
     {"forward_dynamics", (PyCFunction)(void (*)(void))py_forward_dynamics, METH_FASTCALL, "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2."},
     {"kinetic_energy", (PyCFunction)(void (*)(void))py_kinetic_energy, METH_FASTCALL, "Total kinetic energy K = sum K_i, J."},
     {"potential_energy", (PyCFunction)(void (*)(void))py_potential_energy, METH_FASTCALL, "Total potential energy V = -sum m_i g . p_ci (zero at the base origin), J."},
-    {"regressor", (PyCFunction)(void (*)(void))py_regressor, METH_FASTCALL, "Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 70 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes)."},
-    {"base_regressor", (PyCFunction)(void (*)(void))py_base_regressor, METH_FASTCALL, "Base regressor: the 43 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES)."},
+    {"regressor", (PyCFunction)(void (*)(void))py_regressor, METH_FASTCALL, "Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 91 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive)."},
+    {"base_regressor", (PyCFunction)(void (*)(void))py_base_regressor, METH_FASTCALL, "Base regressor: the 62 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES)."},
     {"bind", (PyCFunction)(void (*)(void))py_bind, METH_FASTCALL,
      "bind(name, params, fallback): the function `name` with `params` bound, calling `fallback` when it declines."},
     {NULL, NULL, 0, NULL},

@@ -97,12 +97,12 @@ void puma560_potential_energy(const double *q, const double *params, double *V);
 void puma560_potential_energy_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *V);
 void puma560_potential_energy_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict V);
 
-// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 60 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes). Output Y: 360 doubles, shape (6, 60).
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 78 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive). Output Y: 468 doubles, shape (6, 78).
 void puma560_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y);
 void puma560_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y);
 void puma560_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y);
 
-// Base regressor: the 36 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Output Y_base: 216 doubles, shape (6, 36).
+// Base regressor: the 52 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Output Y_base: 312 doubles, shape (6, 52).
 void puma560_base_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y_base);
 void puma560_base_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y_base);
 void puma560_base_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y_base);

@@ -102,12 +102,12 @@ void threer_potential_energy(const double *q, const double *params, double *V);
 void threer_potential_energy_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *V);
 void threer_potential_energy_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict V);
 
-// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 30 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes). Output Y: 90 doubles, shape (3, 30).
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 39 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive). Output Y: 117 doubles, shape (3, 39).
 void threer_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y);
 void threer_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y);
 void threer_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y);
 
-// Base regressor: the 9 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Output Y_base: 27 doubles, shape (3, 9).
+// Base regressor: the 17 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Output Y_base: 51 doubles, shape (3, 17).
 void threer_base_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y_base);
 void threer_base_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y_base);
 void threer_base_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y_base);

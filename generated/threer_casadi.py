@@ -1068,12 +1068,12 @@ def potential_energy():
 
 
 def regressor():
-    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 30 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
+    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 39 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive).
 
     Inputs: q (3: joint positions, rad); dq (3: joint velocities, rad/s); ddq (3: joint accelerations, rad/s^2); params (13: physical parameters l1, l2, l3, m1, m2, m3, lc1, lc2, lc3, I1, I2, I3, g).
-    Output: Y (3, 30) (regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg).
+    Output: Y (3, 39) (regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg).
 
-    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 13 n), atoms of the arm's program.
     """
     q = ca.SX.sym("q", 3)
     dq = ca.SX.sym("dq", 3)
@@ -1114,33 +1114,36 @@ def regressor():
     t328 = t246 + ddq1 * l1
     t329 = -t245 - t244 * l1
     t330 = t246 * l1
-    t331 = t248 * t5 - t249 * t4
-    t333 = -t248 * t4 - t249 * t5
-    t334 = t251 + t248 * l2
-    t335 = t334 + t331 * l1
-    t336 = -t250 - t249 * l2
-    t338 = t336 + t333 * l1
-    t341 = t251 * l2
-    t342 = t250 * t4 + t251 * t5
-    t343 = t341 + t342 * l1
-    t344 = t14 * t253 - t13 * t254
-    t348 = -t13 * t253 - t14 * t254
-    t350 = t344 * t5 + t348 * t4
-    t351 = t256 + t253 * l3
-    t352 = t351 + t344 * l2
-    t353 = t352 + t350 * l1
-    t354 = -t255 - t254 * l3
-    t355 = t13 * t254 - t14 * t253
-    t356 = t354 + t348 * l2
-    t358 = t348 * t5 + t355 * t4
-    t359 = t356 + t358 * l1
-    t361 = t14 * t255 - t13 * t256
-    t364 = t256 * l3
-    t365 = t13 * t255 + t14 * t256
-    t366 = t364 + t365 * l2
-    t368 = t361 * t4 + t365 * t5
-    t369 = t366 + t368 * l1
-    out = ca.SX.zeros(3, 30)
+    t331 = ca.sign(dq1)
+    t332 = t248 * t5 - t249 * t4
+    t334 = -t248 * t4 - t249 * t5
+    t335 = t251 + t248 * l2
+    t336 = t335 + t332 * l1
+    t337 = -t250 - t249 * l2
+    t339 = t337 + t334 * l1
+    t342 = t251 * l2
+    t343 = t250 * t4 + t251 * t5
+    t344 = t342 + t343 * l1
+    t345 = ca.sign(dq2)
+    t346 = t14 * t253 - t13 * t254
+    t350 = -t13 * t253 - t14 * t254
+    t352 = t346 * t5 + t350 * t4
+    t353 = t256 + t253 * l3
+    t354 = t353 + t346 * l2
+    t355 = t354 + t352 * l1
+    t356 = -t255 - t254 * l3
+    t357 = t13 * t254 - t14 * t253
+    t358 = t356 + t350 * l2
+    t360 = t350 * t5 + t357 * t4
+    t361 = t358 + t360 * l1
+    t363 = t14 * t255 - t13 * t256
+    t366 = t256 * l3
+    t367 = t13 * t255 + t14 * t256
+    t368 = t366 + t367 * l2
+    t370 = t363 * t4 + t367 * t5
+    t371 = t368 + t370 * l1
+    t372 = ca.sign(dq3)
+    out = ca.SX.zeros(3, 39)
     out[0, 0] = 0
     out[0, 1] = 0
     out[0, 2] = 0
@@ -1151,26 +1154,35 @@ def regressor():
     out[0, 7] = t329
     out[0, 8] = 0
     out[0, 9] = t330
-    out[0, 10] = 0
-    out[0, 11] = 0
-    out[0, 12] = 0
+    out[0, 10] = ddq1
+    out[0, 11] = dq1
+    out[0, 12] = t331
     out[0, 13] = 0
     out[0, 14] = 0
-    out[0, 15] = t248
-    out[0, 16] = t335
-    out[0, 17] = t338
-    out[0, 18] = 0
-    out[0, 19] = t343
-    out[0, 20] = 0
+    out[0, 15] = 0
+    out[0, 16] = 0
+    out[0, 17] = 0
+    out[0, 18] = t248
+    out[0, 19] = t336
+    out[0, 20] = t339
     out[0, 21] = 0
-    out[0, 22] = 0
+    out[0, 22] = t344
     out[0, 23] = 0
     out[0, 24] = 0
-    out[0, 25] = t253
-    out[0, 26] = t353
-    out[0, 27] = t359
+    out[0, 25] = 0
+    out[0, 26] = 0
+    out[0, 27] = 0
     out[0, 28] = 0
-    out[0, 29] = t369
+    out[0, 29] = 0
+    out[0, 30] = 0
+    out[0, 31] = t253
+    out[0, 32] = t355
+    out[0, 33] = t361
+    out[0, 34] = 0
+    out[0, 35] = t371
+    out[0, 36] = 0
+    out[0, 37] = 0
+    out[0, 38] = 0
     out[1, 0] = 0
     out[1, 1] = 0
     out[1, 2] = 0
@@ -1186,21 +1198,30 @@ def regressor():
     out[1, 12] = 0
     out[1, 13] = 0
     out[1, 14] = 0
-    out[1, 15] = t248
-    out[1, 16] = t334
-    out[1, 17] = t336
-    out[1, 18] = 0
-    out[1, 19] = t341
-    out[1, 20] = 0
+    out[1, 15] = 0
+    out[1, 16] = 0
+    out[1, 17] = 0
+    out[1, 18] = t248
+    out[1, 19] = t335
+    out[1, 20] = t337
     out[1, 21] = 0
-    out[1, 22] = 0
-    out[1, 23] = 0
-    out[1, 24] = 0
-    out[1, 25] = t253
-    out[1, 26] = t352
-    out[1, 27] = t356
+    out[1, 22] = t342
+    out[1, 23] = ddq2
+    out[1, 24] = dq2
+    out[1, 25] = t345
+    out[1, 26] = 0
+    out[1, 27] = 0
     out[1, 28] = 0
-    out[1, 29] = t366
+    out[1, 29] = 0
+    out[1, 30] = 0
+    out[1, 31] = t253
+    out[1, 32] = t354
+    out[1, 33] = t358
+    out[1, 34] = 0
+    out[1, 35] = t368
+    out[1, 36] = 0
+    out[1, 37] = 0
+    out[1, 38] = 0
     out[2, 0] = 0
     out[2, 1] = 0
     out[2, 2] = 0
@@ -1226,11 +1247,20 @@ def regressor():
     out[2, 22] = 0
     out[2, 23] = 0
     out[2, 24] = 0
-    out[2, 25] = t253
-    out[2, 26] = t351
-    out[2, 27] = t354
+    out[2, 25] = 0
+    out[2, 26] = 0
+    out[2, 27] = 0
     out[2, 28] = 0
-    out[2, 29] = t364
+    out[2, 29] = 0
+    out[2, 30] = 0
+    out[2, 31] = t253
+    out[2, 32] = t353
+    out[2, 33] = t356
+    out[2, 34] = 0
+    out[2, 35] = t366
+    out[2, 36] = ddq3
+    out[2, 37] = dq3
+    out[2, 38] = t372
     return ca.Function(
         "regressor",
         [q, dq, ddq, params],
@@ -1241,10 +1271,10 @@ def regressor():
 
 
 def base_regressor():
-    """Base regressor: the 9 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+    """Base regressor: the 17 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
 
     Inputs: q (3: joint positions, rad); dq (3: joint velocities, rad/s); ddq (3: joint accelerations, rad/s^2); params (13: physical parameters l1, l2, l3, m1, m2, m3, lc1, lc2, lc3, I1, I2, I3, g).
-    Output: Y_base (3, 9) (base regressor, one row per joint).
+    Output: Y_base (3, 17) (base regressor, one row per joint).
 
     Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
     """
@@ -1286,51 +1316,78 @@ def base_regressor():
     t256 = t14 * t251 + t253 * l3 - t13 * t250
     t328 = t246 + ddq1 * l1
     t329 = -t245 - t244 * l1
-    t331 = t248 * t5 - t249 * t4
-    t333 = -t248 * t4 - t249 * t5
-    t334 = t251 + t248 * l2
-    t335 = t334 + t331 * l1
-    t336 = -t250 - t249 * l2
-    t338 = t336 + t333 * l1
-    t344 = t14 * t253 - t13 * t254
-    t348 = -t13 * t253 - t14 * t254
-    t350 = t344 * t5 + t348 * t4
-    t351 = t256 + t253 * l3
-    t352 = t351 + t344 * l2
-    t353 = t352 + t350 * l1
-    t354 = -t255 - t254 * l3
-    t355 = t13 * t254 - t14 * t253
-    t356 = t354 + t348 * l2
-    t358 = t348 * t5 + t355 * t4
-    t359 = t356 + t358 * l1
-    out = ca.SX.zeros(3, 9)
+    t331 = ca.sign(dq1)
+    t332 = t248 * t5 - t249 * t4
+    t334 = -t248 * t4 - t249 * t5
+    t335 = t251 + t248 * l2
+    t336 = t335 + t332 * l1
+    t337 = -t250 - t249 * l2
+    t339 = t337 + t334 * l1
+    t345 = ca.sign(dq2)
+    t346 = t14 * t253 - t13 * t254
+    t350 = -t13 * t253 - t14 * t254
+    t352 = t346 * t5 + t350 * t4
+    t353 = t256 + t253 * l3
+    t354 = t353 + t346 * l2
+    t355 = t354 + t352 * l1
+    t356 = -t255 - t254 * l3
+    t357 = t13 * t254 - t14 * t253
+    t358 = t356 + t350 * l2
+    t360 = t350 * t5 + t357 * t4
+    t361 = t358 + t360 * l1
+    t372 = ca.sign(dq3)
+    out = ca.SX.zeros(3, 17)
     out[0, 0] = ddq1
     out[0, 1] = t328
     out[0, 2] = t329
-    out[0, 3] = t248
-    out[0, 4] = t335
-    out[0, 5] = t338
-    out[0, 6] = t253
-    out[0, 7] = t353
-    out[0, 8] = t359
+    out[0, 3] = dq1
+    out[0, 4] = t331
+    out[0, 5] = t248
+    out[0, 6] = t336
+    out[0, 7] = t339
+    out[0, 8] = 0
+    out[0, 9] = 0
+    out[0, 10] = 0
+    out[0, 11] = t253
+    out[0, 12] = t355
+    out[0, 13] = t361
+    out[0, 14] = 0
+    out[0, 15] = 0
+    out[0, 16] = 0
     out[1, 0] = 0
     out[1, 1] = 0
     out[1, 2] = 0
-    out[1, 3] = t248
-    out[1, 4] = t334
-    out[1, 5] = t336
-    out[1, 6] = t253
-    out[1, 7] = t352
-    out[1, 8] = t356
+    out[1, 3] = 0
+    out[1, 4] = 0
+    out[1, 5] = t248
+    out[1, 6] = t335
+    out[1, 7] = t337
+    out[1, 8] = ddq2
+    out[1, 9] = dq2
+    out[1, 10] = t345
+    out[1, 11] = t253
+    out[1, 12] = t354
+    out[1, 13] = t358
+    out[1, 14] = 0
+    out[1, 15] = 0
+    out[1, 16] = 0
     out[2, 0] = 0
     out[2, 1] = 0
     out[2, 2] = 0
     out[2, 3] = 0
     out[2, 4] = 0
     out[2, 5] = 0
-    out[2, 6] = t253
-    out[2, 7] = t351
-    out[2, 8] = t354
+    out[2, 6] = 0
+    out[2, 7] = 0
+    out[2, 8] = 0
+    out[2, 9] = 0
+    out[2, 10] = 0
+    out[2, 11] = t253
+    out[2, 12] = t353
+    out[2, 13] = t356
+    out[2, 14] = ddq3
+    out[2, 15] = dq3
+    out[2, 16] = t372
     return ca.Function(
         "base_regressor",
         [q, dq, ddq, params],

@@ -407,8 +407,8 @@ void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride,
   }
 }
 
-// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
-// Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 26 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive).
+// Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 13 n), atoms of the arm's program.
 void twor_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y) {
   const double q1 = q[0];
   const double q2 = q[1];
@@ -434,15 +434,17 @@ void twor_regressor(const double *q, const double *dq, const double *ddq, const 
   const double t21 = ddq1*l1 + t15;
   const double t22 = -l1*t13 - t14;
   const double t23 = l1*t15;
-  const double t24 = t17*t5 - t18*t4;
-  const double t26 = -t17*t4 - t18*t5;
-  const double t27 = l2*t17 + t20;
-  const double t28 = l1*t24 + t27;
-  const double t29 = -l2*t18 - t19;
-  const double t31 = l1*t26 + t29;
-  const double t34 = l2*t20;
-  const double t35 = t19*t4 + t20*t5;
-  const double t36 = l1*t35 + t34;
+  const double t24 = (((dq1) > 0) - ((dq1) < 0));
+  const double t25 = t17*t5 - t18*t4;
+  const double t27 = -t17*t4 - t18*t5;
+  const double t28 = l2*t17 + t20;
+  const double t29 = l1*t25 + t28;
+  const double t30 = -l2*t18 - t19;
+  const double t32 = l1*t27 + t30;
+  const double t35 = l2*t20;
+  const double t36 = t19*t4 + t20*t5;
+  const double t37 = l1*t36 + t35;
+  const double t38 = (((dq2) > 0) - ((dq2) < 0));
   Y[0] = 0;
   Y[1] = 0;
   Y[2] = 0;
@@ -453,19 +455,19 @@ void twor_regressor(const double *q, const double *dq, const double *ddq, const 
   Y[7] = t22;
   Y[8] = 0;
   Y[9] = t23;
-  Y[10] = 0;
-  Y[11] = 0;
-  Y[12] = 0;
+  Y[10] = ddq1;
+  Y[11] = dq1;
+  Y[12] = t24;
   Y[13] = 0;
   Y[14] = 0;
-  Y[15] = t17;
-  Y[16] = t28;
-  Y[17] = t31;
-  Y[18] = 0;
-  Y[19] = t36;
-  Y[20] = 0;
+  Y[15] = 0;
+  Y[16] = 0;
+  Y[17] = 0;
+  Y[18] = t17;
+  Y[19] = t29;
+  Y[20] = t32;
   Y[21] = 0;
-  Y[22] = 0;
+  Y[22] = t37;
   Y[23] = 0;
   Y[24] = 0;
   Y[25] = 0;
@@ -478,20 +480,32 @@ void twor_regressor(const double *q, const double *dq, const double *ddq, const 
   Y[32] = 0;
   Y[33] = 0;
   Y[34] = 0;
-  Y[35] = t17;
-  Y[36] = t27;
-  Y[37] = t29;
+  Y[35] = 0;
+  Y[36] = 0;
+  Y[37] = 0;
   Y[38] = 0;
-  Y[39] = t34;
+  Y[39] = 0;
+  Y[40] = 0;
+  Y[41] = 0;
+  Y[42] = 0;
+  Y[43] = 0;
+  Y[44] = t17;
+  Y[45] = t28;
+  Y[46] = t30;
+  Y[47] = 0;
+  Y[48] = t35;
+  Y[49] = ddq2;
+  Y[50] = dq2;
+  Y[51] = t38;
 }
 
 void twor_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y) {
   for (size_t i = 0; i < count; ++i) {
-    twor_regressor(q + i * q_stride, dq + i * dq_stride, ddq + i * ddq_stride, params + i * params_stride, Y + i * 40);
+    twor_regressor(q + i * q_stride, dq + i * dq_stride, ddq + i * ddq_stride, params + i * params_stride, Y + i * 52);
   }
 }
 
-// Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+// Base regressor: the 11 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
 // Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
 void twor_base_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y_base) {
   const double q1 = q[0];
@@ -517,29 +531,41 @@ void twor_base_regressor(const double *q, const double *dq, const double *ddq, c
   const double t20 = l2*t17 - t14*t4 + t15*t5;
   const double t21 = ddq1*l1 + t15;
   const double t22 = -l1*t13 - t14;
-  const double t24 = t17*t5 - t18*t4;
-  const double t26 = -t17*t4 - t18*t5;
-  const double t27 = l2*t17 + t20;
-  const double t28 = l1*t24 + t27;
-  const double t29 = -l2*t18 - t19;
-  const double t31 = l1*t26 + t29;
+  const double t24 = (((dq1) > 0) - ((dq1) < 0));
+  const double t25 = t17*t5 - t18*t4;
+  const double t27 = -t17*t4 - t18*t5;
+  const double t28 = l2*t17 + t20;
+  const double t29 = l1*t25 + t28;
+  const double t30 = -l2*t18 - t19;
+  const double t32 = l1*t27 + t30;
+  const double t38 = (((dq2) > 0) - ((dq2) < 0));
   Y_base[0] = ddq1;
   Y_base[1] = t21;
   Y_base[2] = t22;
-  Y_base[3] = t17;
-  Y_base[4] = t28;
-  Y_base[5] = t31;
-  Y_base[6] = 0;
-  Y_base[7] = 0;
+  Y_base[3] = dq1;
+  Y_base[4] = t24;
+  Y_base[5] = t17;
+  Y_base[6] = t29;
+  Y_base[7] = t32;
   Y_base[8] = 0;
-  Y_base[9] = t17;
-  Y_base[10] = t27;
-  Y_base[11] = t29;
+  Y_base[9] = 0;
+  Y_base[10] = 0;
+  Y_base[11] = 0;
+  Y_base[12] = 0;
+  Y_base[13] = 0;
+  Y_base[14] = 0;
+  Y_base[15] = 0;
+  Y_base[16] = t17;
+  Y_base[17] = t28;
+  Y_base[18] = t30;
+  Y_base[19] = ddq2;
+  Y_base[20] = dq2;
+  Y_base[21] = t38;
 }
 
 void twor_base_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y_base) {
   for (size_t i = 0; i < count; ++i) {
-    twor_base_regressor(q + i * q_stride, dq + i * dq_stride, ddq + i * ddq_stride, params + i * params_stride, Y_base + i * 12);
+    twor_base_regressor(q + i * q_stride, dq + i * dq_stride, ddq + i * ddq_stride, params + i * params_stride, Y_base + i * 22);
   }
 }
 
@@ -1210,7 +1236,7 @@ void twor_potential_energy_packed(size_t count, const double *restrict q, const 
   }
 }
 
-// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes). Packed samples, one params vector.
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 26 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive). Packed samples, one params vector.
 TWOR_CLONES
 void twor_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y) {
   const double l1 = params[0];
@@ -1220,7 +1246,7 @@ void twor_regressor_packed(size_t count, const double *restrict q, const double 
   double tr1_buf[TWOR_CHUNK];
   double tr2_buf[TWOR_CHUNK];
   double tr3_buf[TWOR_CHUNK];
-  double out_buf[40][TWOR_CHUNK];
+  double out_buf[52][TWOR_CHUNK];
   for (size_t base = 0; base < count; base += TWOR_CHUNK) {
     const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1263,15 +1289,17 @@ void twor_regressor_packed(size_t count, const double *restrict q, const double 
       const double t21 = ddq1*l1 + t15;
       const double t22 = -l1*t13 - t14;
       const double t23 = l1*t15;
-      const double t24 = t17*t5 - t18*t4;
-      const double t26 = -t17*t4 - t18*t5;
-      const double t27 = l2*t17 + t20;
-      const double t28 = l1*t24 + t27;
-      const double t29 = -l2*t18 - t19;
-      const double t31 = l1*t26 + t29;
-      const double t34 = l2*t20;
-      const double t35 = t19*t4 + t20*t5;
-      const double t36 = l1*t35 + t34;
+      const double t24 = (((dq1) > 0) - ((dq1) < 0));
+      const double t25 = t17*t5 - t18*t4;
+      const double t27 = -t17*t4 - t18*t5;
+      const double t28 = l2*t17 + t20;
+      const double t29 = l1*t25 + t28;
+      const double t30 = -l2*t18 - t19;
+      const double t32 = l1*t27 + t30;
+      const double t35 = l2*t20;
+      const double t36 = t19*t4 + t20*t5;
+      const double t37 = l1*t36 + t35;
+      const double t38 = (((dq2) > 0) - ((dq2) < 0));
       out_buf[0][i] = 0;
       out_buf[1][i] = 0;
       out_buf[2][i] = 0;
@@ -1282,19 +1310,19 @@ void twor_regressor_packed(size_t count, const double *restrict q, const double 
       out_buf[7][i] = t22;
       out_buf[8][i] = 0;
       out_buf[9][i] = t23;
-      out_buf[10][i] = 0;
-      out_buf[11][i] = 0;
-      out_buf[12][i] = 0;
+      out_buf[10][i] = ddq1;
+      out_buf[11][i] = dq1;
+      out_buf[12][i] = t24;
       out_buf[13][i] = 0;
       out_buf[14][i] = 0;
-      out_buf[15][i] = t17;
-      out_buf[16][i] = t28;
-      out_buf[17][i] = t31;
-      out_buf[18][i] = 0;
-      out_buf[19][i] = t36;
-      out_buf[20][i] = 0;
+      out_buf[15][i] = 0;
+      out_buf[16][i] = 0;
+      out_buf[17][i] = 0;
+      out_buf[18][i] = t17;
+      out_buf[19][i] = t29;
+      out_buf[20][i] = t32;
       out_buf[21][i] = 0;
-      out_buf[22][i] = 0;
+      out_buf[22][i] = t37;
       out_buf[23][i] = 0;
       out_buf[24][i] = 0;
       out_buf[25][i] = 0;
@@ -1307,19 +1335,31 @@ void twor_regressor_packed(size_t count, const double *restrict q, const double 
       out_buf[32][i] = 0;
       out_buf[33][i] = 0;
       out_buf[34][i] = 0;
-      out_buf[35][i] = t17;
-      out_buf[36][i] = t27;
-      out_buf[37][i] = t29;
+      out_buf[35][i] = 0;
+      out_buf[36][i] = 0;
+      out_buf[37][i] = 0;
       out_buf[38][i] = 0;
-      out_buf[39][i] = t34;
+      out_buf[39][i] = 0;
+      out_buf[40][i] = 0;
+      out_buf[41][i] = 0;
+      out_buf[42][i] = 0;
+      out_buf[43][i] = 0;
+      out_buf[44][i] = t17;
+      out_buf[45][i] = t28;
+      out_buf[46][i] = t30;
+      out_buf[47][i] = 0;
+      out_buf[48][i] = t35;
+      out_buf[49][i] = ddq2;
+      out_buf[50][i] = dq2;
+      out_buf[51][i] = t38;
     }
-    for (size_t k = 0; k < 40; ++k) {
-      for (size_t i = 0; i < m; ++i) Y[(base + i) * 40 + k] = out_buf[k][i];
+    for (size_t k = 0; k < 52; ++k) {
+      for (size_t i = 0; i < m; ++i) Y[(base + i) * 52 + k] = out_buf[k][i];
     }
   }
 }
 
-// Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Packed samples, one params vector.
+// Base regressor: the 11 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Packed samples, one params vector.
 TWOR_CLONES
 void twor_base_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y_base) {
   const double l1 = params[0];
@@ -1329,7 +1369,7 @@ void twor_base_regressor_packed(size_t count, const double *restrict q, const do
   double tr1_buf[TWOR_CHUNK];
   double tr2_buf[TWOR_CHUNK];
   double tr3_buf[TWOR_CHUNK];
-  double out_buf[12][TWOR_CHUNK];
+  double out_buf[22][TWOR_CHUNK];
   for (size_t base = 0; base < count; base += TWOR_CHUNK) {
     const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
     for (size_t i = 0; i < m; ++i) {
@@ -1371,27 +1411,39 @@ void twor_base_regressor_packed(size_t count, const double *restrict q, const do
       const double t20 = l2*t17 - t14*t4 + t15*t5;
       const double t21 = ddq1*l1 + t15;
       const double t22 = -l1*t13 - t14;
-      const double t24 = t17*t5 - t18*t4;
-      const double t26 = -t17*t4 - t18*t5;
-      const double t27 = l2*t17 + t20;
-      const double t28 = l1*t24 + t27;
-      const double t29 = -l2*t18 - t19;
-      const double t31 = l1*t26 + t29;
+      const double t24 = (((dq1) > 0) - ((dq1) < 0));
+      const double t25 = t17*t5 - t18*t4;
+      const double t27 = -t17*t4 - t18*t5;
+      const double t28 = l2*t17 + t20;
+      const double t29 = l1*t25 + t28;
+      const double t30 = -l2*t18 - t19;
+      const double t32 = l1*t27 + t30;
+      const double t38 = (((dq2) > 0) - ((dq2) < 0));
       out_buf[0][i] = ddq1;
       out_buf[1][i] = t21;
       out_buf[2][i] = t22;
-      out_buf[3][i] = t17;
-      out_buf[4][i] = t28;
-      out_buf[5][i] = t31;
-      out_buf[6][i] = 0;
-      out_buf[7][i] = 0;
+      out_buf[3][i] = dq1;
+      out_buf[4][i] = t24;
+      out_buf[5][i] = t17;
+      out_buf[6][i] = t29;
+      out_buf[7][i] = t32;
       out_buf[8][i] = 0;
-      out_buf[9][i] = t17;
-      out_buf[10][i] = t27;
-      out_buf[11][i] = t29;
+      out_buf[9][i] = 0;
+      out_buf[10][i] = 0;
+      out_buf[11][i] = 0;
+      out_buf[12][i] = 0;
+      out_buf[13][i] = 0;
+      out_buf[14][i] = 0;
+      out_buf[15][i] = 0;
+      out_buf[16][i] = t17;
+      out_buf[17][i] = t28;
+      out_buf[18][i] = t30;
+      out_buf[19][i] = ddq2;
+      out_buf[20][i] = dq2;
+      out_buf[21][i] = t38;
     }
-    for (size_t k = 0; k < 12; ++k) {
-      for (size_t i = 0; i < m; ++i) Y_base[(base + i) * 12 + k] = out_buf[k][i];
+    for (size_t k = 0; k < 22; ++k) {
+      for (size_t i = 0; i < m; ++i) Y_base[(base + i) * 22 + k] = out_buf[k][i];
     }
   }
 }

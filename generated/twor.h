@@ -102,12 +102,12 @@ void twor_potential_energy(const double *q, const double *params, double *V);
 void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *V);
 void twor_potential_energy_packed(size_t count, const double *restrict q, const double *restrict params, double *restrict V);
 
-// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes). Output Y: 40 doubles, shape (2, 20).
+// Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 26 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive). Output Y: 52 doubles, shape (2, 26).
 void twor_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y);
 void twor_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y);
 void twor_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y);
 
-// Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Output Y_base: 12 doubles, shape (2, 6).
+// Base regressor: the 11 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES). Output Y_base: 22 doubles, shape (2, 11).
 void twor_base_regressor(const double *q, const double *dq, const double *ddq, const double *params, double *Y_base);
 void twor_base_regressor_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *Y_base);
 void twor_base_regressor_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict Y_base);

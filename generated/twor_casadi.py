@@ -569,12 +569,12 @@ def potential_energy():
 
 
 def regressor():
-    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
+    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 26 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive).
 
     Inputs: q (2: joint positions, rad); dq (2: joint velocities, rad/s); ddq (2: joint accelerations, rad/s^2); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
-    Output: Y (2, 20) (regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg).
+    Output: Y (2, 26) (regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg).
 
-    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 13 n), atoms of the arm's program.
     """
     q = ca.SX.sym("q", 2)
     dq = ca.SX.sym("dq", 2)
@@ -604,16 +604,18 @@ def regressor():
     t21 = ddq1 * l1 + t15
     t22 = -l1 * t13 - t14
     t23 = l1 * t15
-    t24 = t17 * t5 - t18 * t4
-    t26 = -t17 * t4 - t18 * t5
-    t27 = l2 * t17 + t20
-    t28 = l1 * t24 + t27
-    t29 = -l2 * t18 - t19
-    t31 = l1 * t26 + t29
-    t34 = l2 * t20
-    t35 = t19 * t4 + t20 * t5
-    t36 = l1 * t35 + t34
-    out = ca.SX.zeros(2, 20)
+    t24 = ca.sign(dq1)
+    t25 = t17 * t5 - t18 * t4
+    t27 = -t17 * t4 - t18 * t5
+    t28 = l2 * t17 + t20
+    t29 = l1 * t25 + t28
+    t30 = -l2 * t18 - t19
+    t32 = l1 * t27 + t30
+    t35 = l2 * t20
+    t36 = t19 * t4 + t20 * t5
+    t37 = l1 * t36 + t35
+    t38 = ca.sign(dq2)
+    out = ca.SX.zeros(2, 26)
     out[0, 0] = 0
     out[0, 1] = 0
     out[0, 2] = 0
@@ -624,16 +626,22 @@ def regressor():
     out[0, 7] = t22
     out[0, 8] = 0
     out[0, 9] = t23
-    out[0, 10] = 0
-    out[0, 11] = 0
-    out[0, 12] = 0
+    out[0, 10] = ddq1
+    out[0, 11] = dq1
+    out[0, 12] = t24
     out[0, 13] = 0
     out[0, 14] = 0
-    out[0, 15] = t17
-    out[0, 16] = t28
-    out[0, 17] = t31
-    out[0, 18] = 0
-    out[0, 19] = t36
+    out[0, 15] = 0
+    out[0, 16] = 0
+    out[0, 17] = 0
+    out[0, 18] = t17
+    out[0, 19] = t29
+    out[0, 20] = t32
+    out[0, 21] = 0
+    out[0, 22] = t37
+    out[0, 23] = 0
+    out[0, 24] = 0
+    out[0, 25] = 0
     out[1, 0] = 0
     out[1, 1] = 0
     out[1, 2] = 0
@@ -649,11 +657,17 @@ def regressor():
     out[1, 12] = 0
     out[1, 13] = 0
     out[1, 14] = 0
-    out[1, 15] = t17
-    out[1, 16] = t27
-    out[1, 17] = t29
-    out[1, 18] = 0
-    out[1, 19] = t34
+    out[1, 15] = 0
+    out[1, 16] = 0
+    out[1, 17] = 0
+    out[1, 18] = t17
+    out[1, 19] = t28
+    out[1, 20] = t30
+    out[1, 21] = 0
+    out[1, 22] = t35
+    out[1, 23] = ddq2
+    out[1, 24] = dq2
+    out[1, 25] = t38
     return ca.Function(
         "regressor",
         [q, dq, ddq, params],
@@ -664,10 +678,10 @@ def regressor():
 
 
 def base_regressor():
-    """Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+    """Base regressor: the 11 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
 
     Inputs: q (2: joint positions, rad); dq (2: joint velocities, rad/s); ddq (2: joint accelerations, rad/s^2); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
-    Output: Y_base (2, 6) (base regressor, one row per joint).
+    Output: Y_base (2, 11) (base regressor, one row per joint).
 
     Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
     """
@@ -698,25 +712,37 @@ def base_regressor():
     t20 = l2 * t17 - t14 * t4 + t15 * t5
     t21 = ddq1 * l1 + t15
     t22 = -l1 * t13 - t14
-    t24 = t17 * t5 - t18 * t4
-    t26 = -t17 * t4 - t18 * t5
-    t27 = l2 * t17 + t20
-    t28 = l1 * t24 + t27
-    t29 = -l2 * t18 - t19
-    t31 = l1 * t26 + t29
-    out = ca.SX.zeros(2, 6)
+    t24 = ca.sign(dq1)
+    t25 = t17 * t5 - t18 * t4
+    t27 = -t17 * t4 - t18 * t5
+    t28 = l2 * t17 + t20
+    t29 = l1 * t25 + t28
+    t30 = -l2 * t18 - t19
+    t32 = l1 * t27 + t30
+    t38 = ca.sign(dq2)
+    out = ca.SX.zeros(2, 11)
     out[0, 0] = ddq1
     out[0, 1] = t21
     out[0, 2] = t22
-    out[0, 3] = t17
-    out[0, 4] = t28
-    out[0, 5] = t31
+    out[0, 3] = dq1
+    out[0, 4] = t24
+    out[0, 5] = t17
+    out[0, 6] = t29
+    out[0, 7] = t32
+    out[0, 8] = 0
+    out[0, 9] = 0
+    out[0, 10] = 0
     out[1, 0] = 0
     out[1, 1] = 0
     out[1, 2] = 0
-    out[1, 3] = t17
-    out[1, 4] = t27
-    out[1, 5] = t29
+    out[1, 3] = 0
+    out[1, 4] = 0
+    out[1, 5] = t17
+    out[1, 6] = t28
+    out[1, 7] = t30
+    out[1, 8] = ddq2
+    out[1, 9] = dq2
+    out[1, 10] = t38
     return ca.Function(
         "base_regressor",
         [q, dq, ddq, params],

@@ -728,7 +728,7 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
   // block is in cache (one pass over memory, not two).
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
-  const npy_intp tail[2] = { 2, 20 };
+  const npy_intp tail[2] = { 2, 26 };
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y = (double *)PyArray_DATA((PyArrayObject *)out);
@@ -744,7 +744,7 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
       finite = 0;
       break;
     }
-    twor_regressor_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, Y + base * 40);
+    twor_regressor_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, Y + base * 52);
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -779,7 +779,7 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
   // block is in cache (one pass over memory, not two).
   if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
   if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
-  const npy_intp tail[2] = { 2, 6 };
+  const npy_intp tail[2] = { 2, 11 };
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y_base = (double *)PyArray_DATA((PyArrayObject *)out);
@@ -795,7 +795,7 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
       finite = 0;
       break;
     }
-    twor_base_regressor_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, Y_base + base * 12);
+    twor_base_regressor_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, Y_base + base * 22);
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -1125,8 +1125,8 @@ static PyMethodDef methods[] = {
     {"forward_dynamics", (PyCFunction)(void (*)(void))py_forward_dynamics, METH_FASTCALL, "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2."},
     {"kinetic_energy", (PyCFunction)(void (*)(void))py_kinetic_energy, METH_FASTCALL, "Total kinetic energy K = sum K_i, J."},
     {"potential_energy", (PyCFunction)(void (*)(void))py_potential_energy, METH_FASTCALL, "Total potential energy V = sum m_i g y_ci (zero at y = 0), J."},
-    {"regressor", (PyCFunction)(void (*)(void))py_regressor, METH_FASTCALL, "Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes)."},
-    {"base_regressor", (PyCFunction)(void (*)(void))py_base_regressor, METH_FASTCALL, "Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES)."},
+    {"regressor", (PyCFunction)(void (*)(void))py_regressor, METH_FASTCALL, "Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 26 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive)."},
+    {"base_regressor", (PyCFunction)(void (*)(void))py_base_regressor, METH_FASTCALL, "Base regressor: the 11 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES)."},
     {"reach_margin", (PyCFunction)(void (*)(void))py_reach_margin, METH_FASTCALL, "Distance of the target inside the reachable annulus plus the tolerance, m: >= 0 when reachable."},
     {"ik_elbow_up", (PyCFunction)(void (*)(void))py_ik_elbow_up, METH_FASTCALL, "Inverse kinematics, elbow up (theta2 <= 0), angles in (-pi, pi]."},
     {"ik_elbow_down", (PyCFunction)(void (*)(void))py_ik_elbow_down, METH_FASTCALL, "Inverse kinematics, elbow down (theta2 >= 0), angles in (-pi, pi]."},

@@ -109,8 +109,8 @@ OUTPUT_SHAPES = {
     "forward_dynamics": (2,),
     "kinetic_energy": (),
     "potential_energy": (),
-    "regressor": (2, 20),
-    "base_regressor": (2, 6),
+    "regressor": (2, 26),
+    "base_regressor": (2, 11),
     "reach_margin": (),
     "ik_elbow_up": (2,),
     "ik_elbow_down": (2,),
@@ -159,6 +159,9 @@ INERTIAL_PARAMETER_NAMES = (
     "MY1",
     "MZ1",
     "M1",
+    "Ia1",
+    "Fv1",
+    "Fc1",
     "XX2",
     "XY2",
     "XZ2",
@@ -169,6 +172,9 @@ INERTIAL_PARAMETER_NAMES = (
     "MY2",
     "MZ2",
     "M2",
+    "Ia2",
+    "Fv2",
+    "Fc2",
 )
 INERTIAL_PARAMETER_UNITS = (
     "kg m^2",
@@ -182,6 +188,9 @@ INERTIAL_PARAMETER_UNITS = (
     "kg m",
     "kg",
     "kg m^2",
+    "N m s",
+    "N m",
+    "kg m^2",
     "kg m^2",
     "kg m^2",
     "kg m^2",
@@ -191,14 +200,17 @@ INERTIAL_PARAMETER_UNITS = (
     "kg m",
     "kg m",
     "kg",
+    "kg m^2",
+    "N m s",
+    "N m",
 )
 # The base parameters: pi_base = base_grouping(params) @ pi, and Y_base = Y[..., BASE_COLUMNS].
-BASE_PARAMETER_NAMES = ("ZZ1R", "MX1R", "MY1", "ZZ2R", "MX2R", "MY2")
-BASE_COLUMNS = (5, 6, 7, 15, 16, 17)
+BASE_PARAMETER_NAMES = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "ZZ2R", "MX2R", "MY2", "Ia2", "Fv2", "Fc2")
+BASE_COLUMNS = (5, 6, 7, 11, 12, 18, 19, 20, 23, 24, 25)
 
 
 def inertial_parameters(params):
-    """The standard inertial parameters pi of the arm for ``params`` (shape (p,)), shape (20,)."""
+    """The standard inertial parameters pi of the arm for ``params`` (shape (p,)), shape (26,)."""
     l1 = float(params[0])
     l2 = float(params[1])
     m1 = float(params[2])
@@ -223,6 +235,9 @@ def inertial_parameters(params):
             0,
             0,
             0,
+            0,
+            0,
+            0,
             l2**2 * m2 - 2 * l2 * lc2 * m2 + lc2**2 * m2,
             0,
             I2 + l2**2 * m2 - 2 * l2 * lc2 * m2 + lc2**2 * m2,
@@ -230,13 +245,16 @@ def inertial_parameters(params):
             0,
             0,
             m2,
+            0,
+            0,
+            0,
         ],
         dtype=float,
     )
 
 
 def base_grouping(params):
-    """The matrix K of the base parameters, pi_base = K pi (derive.regressor.base_parameters), shape (6, 20)."""
+    """The matrix K of the base parameters, pi_base = K pi (derive.regressor.base_parameters), shape (11, 26)."""
     l1 = float(params[0])
     l2 = float(params[1])
     m1 = float(params[2])
@@ -246,19 +264,25 @@ def base_grouping(params):
     I1 = float(params[6])
     I2 = float(params[7])
     g = float(params[8])
-    k = np.zeros((6, 20))
+    k = np.zeros((11, 26))
     k[0, 5] = 1
     k[0, 9] = -(l1**2)
-    k[0, 19] = -(l1**2)
+    k[0, 10] = 1
+    k[0, 22] = -(l1**2)
     k[1, 6] = 1
     k[1, 9] = l1
-    k[1, 19] = l1
+    k[1, 22] = l1
     k[2, 7] = 1
-    k[3, 15] = 1
-    k[3, 19] = -(l2**2)
-    k[4, 16] = 1
-    k[4, 19] = l2
-    k[5, 17] = 1
+    k[3, 11] = 1
+    k[4, 12] = 1
+    k[5, 18] = 1
+    k[5, 22] = -(l2**2)
+    k[6, 19] = 1
+    k[6, 22] = l2
+    k[7, 20] = 1
+    k[8, 23] = 1
+    k[9, 24] = 1
+    k[10, 25] = 1
     return k
 
 
@@ -839,7 +863,7 @@ def potential_energy(q, params):
 
 
 def regressor(q, dq, ddq, params):
-    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 20 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes).
+    """Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 26 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive).
 
     Parameters
     ----------
@@ -854,10 +878,10 @@ def regressor(q, dq, ddq, params):
 
     Returns
     -------
-    Y : ndarray, shape (..., 2, 20)
+    Y : ndarray, shape (..., 2, 26)
         regressor, one row per joint: N m per kg m^2, N m per kg m, N m per kg
 
-    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 10 n), atoms of the arm's program.
+    Derivation: derive.regressor.regressor: ``Y(q, dq, ddq)`` with ``tau = Y pi`` (gravity included), shape (n, 13 n), atoms of the arm's program.
     """
     q1 = q[..., 0]
     q2 = q[..., 1]
@@ -883,16 +907,18 @@ def regressor(q, dq, ddq, params):
     t21 = ddq1 * l1 + t15
     t22 = -l1 * t13 - t14
     t23 = l1 * t15
-    t24 = t17 * t5 - t18 * t4
-    t26 = -t17 * t4 - t18 * t5
-    t27 = l2 * t17 + t20
-    t28 = l1 * t24 + t27
-    t29 = -l2 * t18 - t19
-    t31 = l1 * t26 + t29
-    t34 = l2 * t20
-    t35 = t19 * t4 + t20 * t5
-    t36 = l1 * t35 + t34
-    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 20))
+    t24 = np.sign(dq1)
+    t25 = t17 * t5 - t18 * t4
+    t27 = -t17 * t4 - t18 * t5
+    t28 = l2 * t17 + t20
+    t29 = l1 * t25 + t28
+    t30 = -l2 * t18 - t19
+    t32 = l1 * t27 + t30
+    t35 = l2 * t20
+    t36 = t19 * t4 + t20 * t5
+    t37 = l1 * t36 + t35
+    t38 = np.sign(dq2)
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 26))
     out[..., 0, 0] = 0
     out[..., 0, 1] = 0
     out[..., 0, 2] = 0
@@ -903,16 +929,22 @@ def regressor(q, dq, ddq, params):
     out[..., 0, 7] = t22
     out[..., 0, 8] = 0
     out[..., 0, 9] = t23
-    out[..., 0, 10] = 0
-    out[..., 0, 11] = 0
-    out[..., 0, 12] = 0
+    out[..., 0, 10] = ddq1
+    out[..., 0, 11] = dq1
+    out[..., 0, 12] = t24
     out[..., 0, 13] = 0
     out[..., 0, 14] = 0
-    out[..., 0, 15] = t17
-    out[..., 0, 16] = t28
-    out[..., 0, 17] = t31
-    out[..., 0, 18] = 0
-    out[..., 0, 19] = t36
+    out[..., 0, 15] = 0
+    out[..., 0, 16] = 0
+    out[..., 0, 17] = 0
+    out[..., 0, 18] = t17
+    out[..., 0, 19] = t29
+    out[..., 0, 20] = t32
+    out[..., 0, 21] = 0
+    out[..., 0, 22] = t37
+    out[..., 0, 23] = 0
+    out[..., 0, 24] = 0
+    out[..., 0, 25] = 0
     out[..., 1, 0] = 0
     out[..., 1, 1] = 0
     out[..., 1, 2] = 0
@@ -928,16 +960,22 @@ def regressor(q, dq, ddq, params):
     out[..., 1, 12] = 0
     out[..., 1, 13] = 0
     out[..., 1, 14] = 0
-    out[..., 1, 15] = t17
-    out[..., 1, 16] = t27
-    out[..., 1, 17] = t29
-    out[..., 1, 18] = 0
-    out[..., 1, 19] = t34
+    out[..., 1, 15] = 0
+    out[..., 1, 16] = 0
+    out[..., 1, 17] = 0
+    out[..., 1, 18] = t17
+    out[..., 1, 19] = t28
+    out[..., 1, 20] = t30
+    out[..., 1, 21] = 0
+    out[..., 1, 22] = t35
+    out[..., 1, 23] = ddq2
+    out[..., 1, 24] = dq2
+    out[..., 1, 25] = t38
     return out
 
 
 def base_regressor(q, dq, ddq, params):
-    """Base regressor: the 6 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
+    """Base regressor: the 11 independent columns of Y, tau = Y_base pi_base (BASE_PARAMETER_NAMES).
 
     Parameters
     ----------
@@ -952,7 +990,7 @@ def base_regressor(q, dq, ddq, params):
 
     Returns
     -------
-    Y_base : ndarray, shape (..., 2, 6)
+    Y_base : ndarray, shape (..., 2, 11)
         base regressor, one row per joint
 
     Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
@@ -980,25 +1018,37 @@ def base_regressor(q, dq, ddq, params):
     t20 = l2 * t17 - t14 * t4 + t15 * t5
     t21 = ddq1 * l1 + t15
     t22 = -l1 * t13 - t14
-    t24 = t17 * t5 - t18 * t4
-    t26 = -t17 * t4 - t18 * t5
-    t27 = l2 * t17 + t20
-    t28 = l1 * t24 + t27
-    t29 = -l2 * t18 - t19
-    t31 = l1 * t26 + t29
-    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 6))
+    t24 = np.sign(dq1)
+    t25 = t17 * t5 - t18 * t4
+    t27 = -t17 * t4 - t18 * t5
+    t28 = l2 * t17 + t20
+    t29 = l1 * t25 + t28
+    t30 = -l2 * t18 - t19
+    t32 = l1 * t27 + t30
+    t38 = np.sign(dq2)
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 11))
     out[..., 0, 0] = ddq1
     out[..., 0, 1] = t21
     out[..., 0, 2] = t22
-    out[..., 0, 3] = t17
-    out[..., 0, 4] = t28
-    out[..., 0, 5] = t31
+    out[..., 0, 3] = dq1
+    out[..., 0, 4] = t24
+    out[..., 0, 5] = t17
+    out[..., 0, 6] = t29
+    out[..., 0, 7] = t32
+    out[..., 0, 8] = 0
+    out[..., 0, 9] = 0
+    out[..., 0, 10] = 0
     out[..., 1, 0] = 0
     out[..., 1, 1] = 0
     out[..., 1, 2] = 0
-    out[..., 1, 3] = t17
-    out[..., 1, 4] = t27
-    out[..., 1, 5] = t29
+    out[..., 1, 3] = 0
+    out[..., 1, 4] = 0
+    out[..., 1, 5] = t17
+    out[..., 1, 6] = t28
+    out[..., 1, 7] = t30
+    out[..., 1, 8] = ddq2
+    out[..., 1, 9] = dq2
+    out[..., 1, 10] = t38
     return out
 
 

@@ -50,12 +50,12 @@ def test_fourier_derivatives_and_period(rng):
 def test_excitation_of_the_2r_is_well_conditioned_and_within_its_limits():
     """cond <= 20 (the issue's target); the limits re-checked here on a fresh grid with the NumPy path."""
     arm = models.twor()
-    result = optimise_excitation(arm, seed=0, dq_max=1.5, tau_max=600.0)
-    assert result.condition <= 20 < result.initial_condition * 2
+    result = optimise_excitation(arm, seed=0, tau_max=600.0)
+    assert result.condition <= 20 < result.initial_condition
     t = np.linspace(0, result.trajectory.period, 5000)
     q, dq, ddq = result.trajectory(t)
     assert (np.abs(q) <= np.pi + 1e-9).all()
-    assert (np.abs(dq) <= 1.5 * (1 + 1e-9)).all()
+    assert (np.abs(dq) <= 3.0 * (1 + 1e-9)).all()
     assert (np.abs(arm.inverse_dynamics(q, dq, ddq)) <= 600.0 * (1 + 1e-9)).all()
     # the reported condition number is the stacked base regressor's at the samples
     ts = np.linspace(0, result.trajectory.period, result.samples, endpoint=False)
@@ -129,9 +129,10 @@ def test_the_physically_consistent_estimate_holds_every_constraint(rng):
     q, dq, ddq = traj(t)
     tau = arm.inverse_dynamics(q, dq, ddq)
     noisy = tau + 0.01 * np.sqrt(np.mean(tau**2, axis=0)) * rng.standard_normal(tau.shape)
-    wf = arm.regressor(q, dq, ddq).reshape(-1, 60)
+    wf = arm.regressor(q, dq, ddq).reshape(-1, 78)
     est = physically_consistent(wf, noisy.ravel(), arm.inertial_parameter_names, 6)
-    for link in est.values.reshape(6, 10):
+    for link in est.values.reshape(6, 13):
+        assert (link[10:] >= -1e-9).all()  # rotor inertia and friction nonnegative
         assert np.linalg.eigvalsh(pseudo_inertia(link))[0] >= -1e-7
         m, h = link[9], link[6:9]
         assert m >= -1e-9
@@ -141,7 +142,7 @@ def test_the_physically_consistent_estimate_holds_every_constraint(rng):
             ic = j - m * (c @ c * np.eye(3) - np.outer(c, c))
             moments = np.linalg.eigvalsh(ic)
             assert moments[0] >= -1e-6 and moments[2] <= moments[0] + moments[1] + 1e-6
-    wb = arm.base_regressor(q, dq, ddq).reshape(-1, 36)
+    wb = arm.base_regressor(q, dq, ddq).reshape(-1, 52)
     ols = least_squares(wb, noisy.ravel(), arm.base_parameter_names, 6)
     assert est.residual_rms.max() <= ols.residual_rms.max() * 1.05
 
@@ -189,10 +190,11 @@ def test_malformed_measurement_files_name_the_file_and_line(tmp_path, text, mess
 
 def test_synthetic_benchmark_of_the_2r():
     """The issue's figures: base parameters within 1 %, validation torque error <= 2 % RMS, the consistent
-    estimate feasible, the energy of a move predicted within 1 %."""
+    estimate feasible, the energy of a move predicted within 1 %; rotor inertia and friction included."""
     r = synthetic_benchmark(models.twor())
     assert r.condition <= 20
-    assert set(r.significant) == {"ZZ1R", "MX1R", "ZZ2R", "MX2R"}  # MY1, MY2 are zero for the paper's arm
+    # MY1, MY2 are zero for the paper's arm; the drives' parameters are all significant but Ia1, grouped in ZZ1R
+    assert set(r.significant) == {"ZZ1R", "MX1R", "ZZ2R", "MX2R", "Fv1", "Fc1", "Ia2", "Fv2", "Fc2"}
     assert r.significant_max_relative_error <= 0.01
     assert r.other_max_torque_error <= 0.01
     assert r.validation_relative_rms <= 0.02
@@ -208,13 +210,15 @@ def test_synthetic_benchmark_of_the_2r():
     s = 10 * t**3 - 15 * t**4 + 6 * t**5
     ds, dds = 30 * t**2 - 60 * t**3 + 30 * t**4, 60 * t - 180 * t**2 + 120 * t**3
     q, dq, ddq = a + np.outer(s, b - a), np.outer(ds, b - a), np.outer(dds, b - a)
-    work = simpson(np.abs(arm.inverse_dynamics(q, dq, ddq) * dq).sum(axis=1), x=t)
+    drives = r.measurements_drives
+    tau = arm.inverse_dynamics(q, dq, ddq) + drives[:, 0] * ddq + drives[:, 1] * dq + drives[:, 2] * np.sign(dq)
+    work = simpson(np.abs(tau * dq).sum(axis=1), x=t)
     assert r.work_true == pytest.approx(work, rel=1e-4)
 
 
 def test_synthetic_benchmark_of_the_puma():
     r = synthetic_benchmark(models.puma560())
-    assert r.condition < r.initial_condition / 10
+    assert r.condition < r.initial_condition / 2
     assert r.significant_max_relative_error <= 0.01
     assert r.other_max_torque_error <= 0.01
     assert r.validation_relative_rms <= 0.02
@@ -232,11 +236,11 @@ def test_identify_command_end_to_end(tmp_path, capsys):
         main(["identify", str(out / "data.csv"), "--validate", str(out / "validation.csv"), "--out", str(again)]) == 0
     )
     summary = json.loads((again / "summary.json").read_text())
-    assert summary["base_parameters"] == 6 and summary["validation_total_relative_rms"] <= 0.02
+    assert summary["base_parameters"] == 11 and summary["validation_total_relative_rms"] <= 0.02
     assert {p.name for p in again.iterdir()} == {"summary.json", "estimates.csv", "torques.png", "report.md"}
     arm = models.twor()
     wls = np.array([summary["estimates"][k]["wls"] for k in arm.base_parameter_names])
-    true = arm.base_parameters()
+    true = np.array([bench["true_base_parameters"][k] for k in arm.base_parameter_names])
     big = np.abs(true) > 1.0
     assert_allclose(wls[big], true[big], rtol=0.01)
     capsys.readouterr()

@@ -14,10 +14,13 @@ from twor_sym import models, verify
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
 
 ALL = ("twor", "threer", "puma560", "stanford", "panda")
-# Base parameters of the ten standard parameters per link (no rotor inertia, no friction): the 2-R in its
-# vertical plane 6 of 20, the PUMA 560 36 of 60 (the issue's figures), the Stanford arm 33 of 60 and the
-# Panda 43 of 70 (as FIGAROH and the literature on the Panda report without friction).
-BASE_COUNTS = {"twor": 6, "threer": 9, "puma560": 36, "stanford": 33, "panda": 43}
+# Base parameters of the thirteen per link (ten inertial, rotor inertia, viscous and Coulomb friction): the 2-R in
+# its vertical plane 11 of 26, the PUMA 560 52 of 78 (the issue's figures); the Stanford arm 49 of 78, the Panda
+# 62 of 91. Without the drives (INERTIAL_COUNTS): 6 of 20, 36 of 60 (the issue's), 33 of 60, and for the Panda 43
+# of 70 as the literature reports it.
+BASE_COUNTS = {"twor": 11, "threer": 17, "puma560": 52, "stanford": 49, "panda": 62}
+INERTIAL_COUNTS = {"twor": 6, "threer": 9, "puma560": 36, "stanford": 33, "panda": 43}
+INERTIAL = [13 * i + k for i in range(7) for k in range(10)]
 
 
 def _arm(name, path):
@@ -36,7 +39,7 @@ def test_regressor_times_parameters_is_the_inverse_dynamics(arm):
     q, dq, ddq, _ = verify.random_states(arm, 50, seed=3)
     tau = arm.inverse_dynamics(q, dq, ddq)
     y = arm.regressor(q, dq, ddq)
-    assert y.shape == (50, arm.n, 10 * arm.n)
+    assert y.shape == (50, arm.n, 13 * arm.n)
     assert_allclose(np.einsum("...ij,j->...i", y, arm.inertial_parameters()), tau, rtol=1e-10, atol=1e-10)
     yb = arm.base_regressor(q, dq, ddq)
     assert yb.shape == (50, arm.n, BASE_COUNTS[arm.name])
@@ -92,13 +95,20 @@ def test_regressor_matches_pinocchios_after_the_change_of_frame(name):
         for i, x in enumerate(blocks):
             t[10 * i : 10 * i + 10, 10 * i : 10 * i + 10] = _pin_from_ours(x[:3, :3], x[:3, 3])
         y_pin = pin.computeJointTorqueRegressor(model, data, q[k], dq[k], ddq[k])
-        ours = arm.regressor(q[k], dq[k], ddq[k])
+        full = arm.regressor(q[k], dq[k], ddq[k])
+        ours = full[:, INERTIAL[: 10 * arm.n]]
         scale = max(1.0, np.abs(ours).max())
+        # the drive columns: Ia ddq, Fv dq, Fc sign(dq) on the joint's own row
+        for i in range(arm.n):
+            drive = full[:, 13 * i + 10 : 13 * i + 13]
+            expected = np.zeros((arm.n, 3))
+            expected[i] = (ddq[k][i], dq[k][i], np.sign(dq[k][i]))
+            assert_allclose(drive, expected, atol=0)
         assert np.abs(y_pin @ t - ours).max() <= 1e-10 * scale
         pi_pin = np.concatenate([model.inertias[i + 1].toDynamicParameters() for i in range(arm.n)])
         tau_pin = pin.rnea(model, data, q[k], dq[k], ddq[k])
         assert_allclose(y_pin @ pi_pin, tau_pin, rtol=1e-10, atol=1e-10)
-        assert_allclose(t @ arm.inertial_parameters(), pi_pin, rtol=1e-10, atol=1e-12)
+        assert_allclose(t @ arm.inertial_parameters()[INERTIAL[: 10 * arm.n]], pi_pin, rtol=1e-10, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -106,28 +116,34 @@ def test_base_parameter_count_is_the_numeric_rank(name):
     """The closed-form grouping's count against the rank of Y stacked over random states (SVD)."""
     arm = _arm(name, "compiled")
     q, dq, ddq, _ = verify.random_states(arm, 40, seed=21)
-    stacked = arm.regressor(q, dq, ddq).reshape(-1, 10 * arm.n)
+    stacked = arm.regressor(q, dq, ddq).reshape(-1, 13 * arm.n)
+
+    def rank(m):
+        sv = np.linalg.svd(m, compute_uv=False)
+        return int((sv > sv[0] * 1e-10).sum())
+
+    assert rank(stacked) == len(arm.base_parameter_names) == BASE_COUNTS[name]
+    assert rank(stacked[:, INERTIAL[: 10 * arm.n]]) == INERTIAL_COUNTS[name]
     sv = np.linalg.svd(stacked, compute_uv=False)
-    rank = int((sv > sv[0] * 1e-10).sum())
-    assert rank == len(arm.base_parameter_names) == BASE_COUNTS[name]
-    base = arm.base_regressor(q, dq, ddq).reshape(-1, rank)
-    assert np.linalg.matrix_rank(base, tol=sv[0] * 1e-10) == rank  # the base columns are independent
+    base = arm.base_regressor(q, dq, ddq).reshape(-1, BASE_COUNTS[name])
+    assert np.linalg.matrix_rank(base, tol=sv[0] * 1e-10) == BASE_COUNTS[name]  # the base columns are independent
 
 
 def test_the_2r_groups_as_khalils_rules_say():
-    """The 2-R in standard D-H (frame i at the distal end of link i, first moments about it)."""
+    """The 2-R in standard D-H (frame i at the distal end of link i, first moments about it); joint 1's rotor
+    inertia acts exactly as ZZ1 does."""
     import sympy as sp
 
     from derive.model import planar_2r
+    from derive.regressor import PARAMETERS
 
     base = base_parameters(planar_2r())
     l1, l2 = sp.symbols("l1 l2", positive=True)
-    names = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
-    pi = sp.Matrix([sp.Symbol(f"{k}{i}") for i in (1, 2) for k in names])
+    pi = sp.Matrix([sp.Symbol(f"{k}{i}") for i in (1, 2) for k in PARAMETERS])
     grouped = dict(zip(base.names, base.grouping * pi))
-    zz1, m1, m2, mx1, mx2, zz2 = (sp.Symbol(s) for s in ("ZZ1", "M1", "M2", "MX1", "MX2", "ZZ2"))
-    assert set(grouped) == {"ZZ1R", "MX1R", "MY1", "ZZ2R", "MX2R", "MY2"}
-    assert sp.expand(grouped["ZZ1R"] - (zz1 - l1**2 * (m1 + m2))) == 0
+    zz1, m1, m2, mx1, mx2, zz2, ia1 = (sp.Symbol(s) for s in ("ZZ1", "M1", "M2", "MX1", "MX2", "ZZ2", "Ia1"))
+    assert set(grouped) == {"ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "ZZ2R", "MX2R", "MY2", "Ia2", "Fv2", "Fc2"}
+    assert sp.expand(grouped["ZZ1R"] - (zz1 - l1**2 * (m1 + m2) + ia1)) == 0
     assert sp.expand(grouped["MX1R"] - (mx1 + l1 * (m1 + m2))) == 0
     assert sp.expand(grouped["ZZ2R"] - (zz2 - l2**2 * m2)) == 0
     assert sp.expand(grouped["MX2R"] - (mx2 + l2 * m2)) == 0
@@ -182,9 +198,11 @@ inertia = { xx = 0.00015, yy = 0.00015, zz = 0.00004 }
 
 
 def test_the_puma_in_modified_dh_has_36_base_parameters_too(tmp_path):
-    """Craig's modified D-H table of the PUMA 560: the count does not depend on the convention."""
+    """Craig's modified D-H table of the PUMA 560: the counts (52 of 78, 36 of its 60 inertial parameters) do not
+    depend on the convention."""
     path = tmp_path / "puma_mdh.toml"
     path.write_text(PUMA_MODIFIED)
     arm = load_description(path)
     base = base_parameters(arm)
-    assert len(base.columns) == 36 and regressor(arm).shape == (6, 60)
+    assert len(base.columns) == 52 and regressor(arm).shape == (6, 78)
+    assert sum(1 for c in base.columns if c % 13 < 10) == 36

@@ -260,11 +260,11 @@ class SerialArm:
 
     # ----------------------------------------------------------------- the inertial parameters (identification)
     def regressor(self, q: Any, dq: Any, ddq: Any) -> np.ndarray:
-        """Inertial-parameter regressor ``Y``, shape (..., n, 10 n): ``Y @ inertial_parameters()`` is ``tau``.
+        """Inertial-parameter regressor ``Y``, shape (..., n, 13 n): ``Y @ inertial_parameters()`` is ``tau``.
 
-        Column ``10 (i - 1) + k`` belongs to parameter ``k`` of link ``i`` in the order of
-        ``inertial_parameter_names`` (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M, about the link's D-H frame origin, in
-        its axes).
+        Column ``13 (i - 1) + k`` belongs to parameter ``k`` of link ``i`` in the order of
+        ``inertial_parameter_names``: XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M (about the link's D-H frame origin, in
+        its axes) and Ia, Fv, Fc of its joint's drive (``tau_i += Ia ddq_i + Fv dq_i + Fc sign(dq_i)``).
         """
         return self._call("regressor", q, dq, ddq)
 
@@ -274,7 +274,7 @@ class SerialArm:
 
     @property
     def inertial_parameter_names(self) -> tuple[str, ...]:
-        """The names of the standard inertial parameters, ``XX1 .. M1, XX2 .. Mn`` (the regressor's columns)."""
+        """The names of the standard parameters, ``XX1 .. M1, Ia1, Fv1, Fc1, XX2 .. Fcn`` (the regressor's columns)."""
         return tuple(self._model.numpy.INERTIAL_PARAMETER_NAMES)
 
     @property
@@ -283,15 +283,16 @@ class SerialArm:
         return tuple(self._model.numpy.BASE_PARAMETER_NAMES)
 
     def inertial_parameters(self) -> np.ndarray:
-        """The standard inertial parameters ``pi`` of this arm, shape (10 n,), SI units (kg m^2, kg m, kg).
+        """The standard parameters ``pi`` of this arm, shape (13 n,), SI units (``INERTIAL_PARAMETER_UNITS``).
 
         Per link: the inertia about the link's D-H frame origin in its axes, ``J = I_c + m (|c|^2 E - c c^T)``
-        (XX, XY, XZ, YY, YZ, ZZ), the first moments ``m c`` (MX, MY, MZ) and the mass M.
+        (XX, XY, XZ, YY, YZ, ZZ), the first moments ``m c`` (MX, MY, MZ), the mass M, and its joint's drive (Ia, Fv,
+        Fc), which the models do not have: zero here, estimated by identification.
         """
         return self._model.numpy.inertial_parameters(self._params)
 
     def base_grouping(self) -> np.ndarray:
-        """The matrix ``K`` of this arm's base parameters, ``pi_base = K pi``, shape (r, 10 n)."""
+        """The matrix ``K`` of this arm's base parameters, ``pi_base = K pi``, shape (r, 13 n)."""
         return self._model.numpy.base_grouping(self._params)
 
     def base_parameters(self) -> np.ndarray:

@@ -1,8 +1,10 @@
 """The synthetic identification benchmark: known parameters in, estimates out, errors measured.
 
 1. An exciting trajectory is optimised for the arm (``optimise_excitation``).
-2. The arm with its known parameters is measured along it (``synthetic_measurements``: 1 % torque noise,
-   encoder quantisation; velocities and accelerations differentiated from the positions).
+2. The arm with its known parameters, and drives added to its joints, is measured along it
+   (``synthetic_measurements``: 1 % torque noise, encoder quantisation; velocities and accelerations
+   differentiated from the positions). The drives are scaled to the motion: per joint, rotor inertia worth 2 %,
+   viscous friction 5 % and Coulomb friction 5 % of the joint's RMS torque.
 3. The parameters are estimated (``identify``), and validated on a different motion (another Fourier
    trajectory, not optimised).
 4. Errors: each base parameter that carries at least 1 % of the RMS torque on the validation motion, relative
@@ -46,14 +48,19 @@ class BenchmarkResult:
     consistent_base_max_relative_error: float
     work_true: float
     work_identified: float
+    true_base_parameters: dict[str, float]
+    measurements_drives: np.ndarray  # (n, 3): the drives (Ia, Fv, Fc) the synthetic arm was given
     identification: Identification
     measurements: Measurements  # the synthetic measurements as recorded (t, quantised q, noisy tau)
     validation_measurements: Measurements
 
     def to_json(self) -> dict[str, Any]:
         """Every figure, without the identification and the measurements."""
-        skip = ("identification", "measurements", "validation_measurements")
-        return {k: v for k, v in vars(self).items() if k not in skip}
+        skip = ("identification", "measurements", "validation_measurements", "measurements_drives")
+        out = {k: v for k, v in vars(self).items() if k not in skip}
+        out["drives"] = {"Ia": self.measurements_drives[:, 0].tolist(), "Fv": self.measurements_drives[:, 1].tolist()}
+        out["drives"]["Fc"] = self.measurements_drives[:, 2].tolist()
+        return out
 
 
 def _quintic_work(arm: SerialArm, params: np.ndarray, start: np.ndarray, goal: np.ndarray, duration: float) -> float:
@@ -67,8 +74,16 @@ def _quintic_work(arm: SerialArm, params: np.ndarray, start: np.ndarray, goal: n
     q = start + np.outer(shape, delta)
     dq, ddq = np.outer(dshape, delta), np.outer(ddshape, delta)
     tau = arm.base_regressor(q, dq, ddq) @ params
-    power = np.abs(tau * dq).sum(axis=1)
+    power = np.abs(tau * dq).sum(axis=1)  # the drives' friction included
     return float(np.sum((power[1:] + power[:-1]) / 2 * np.diff(t)))
+
+
+def _drives(arm: SerialArm, traj: FourierTrajectory) -> np.ndarray:
+    """Per joint ``(Ia, Fv, Fc)`` worth 2 %, 5 % and 5 % of the joint's RMS torque along ``traj``."""
+    q, dq, ddq = traj(np.linspace(0.0, traj.period, 1000, endpoint=False))
+    rms = np.sqrt(np.mean(arm.inverse_dynamics(q, dq, ddq) ** 2, axis=0))
+    rms_dq, rms_ddq = np.sqrt(np.mean(dq**2, axis=0)), np.sqrt(np.mean(ddq**2, axis=0))
+    return np.stack([0.02 * rms / rms_ddq, 0.05 * rms / rms_dq, 0.05 * rms], axis=1)
 
 
 def synthetic_benchmark(
@@ -77,14 +92,17 @@ def synthetic_benchmark(
     """Run the benchmark on ``arm`` (see the module docstring)."""
     excitation = optimise_excitation(arm, seed=seed, max_iterations=max_iterations)
     traj = excitation.trajectory
-    data = synthetic_measurements(arm, traj, duration=periods * traj.period, rate=rate, seed=seed + 1)
+    drives = _drives(arm, traj)
+    data = synthetic_measurements(arm, traj, duration=periods * traj.period, rate=rate, drives=drives, seed=seed + 1)
     # a different motion for the validation: the same offsets, other harmonics, smaller amplitudes
     other = FourierTrajectory(traj.period, traj.offset, traj.a[:, ::-1] * 0.7, traj.b * 0.5)
-    check = synthetic_measurements(arm, other, duration=traj.period, rate=rate, seed=seed + 2)
+    check = synthetic_measurements(arm, other, duration=traj.period, rate=rate, drives=drives, seed=seed + 2)
     start = time.perf_counter()
     result = identify(arm, data, check)
     seconds = time.perf_counter() - start
-    true = arm.base_parameters()
+    pi = arm.inertial_parameters().reshape(arm.n, -1).copy()
+    pi[:, 10:] = drives
+    true = arm.base_grouping() @ pi.ravel()
     est = result.wls.values
     w, y = observations(arm, result.validation.data)
     scale = np.linalg.norm(y)
@@ -117,6 +135,8 @@ def synthetic_benchmark(
         float(cons_rel.max()),
         work_true,
         work_identified,
+        dict(zip(result.wls.names, map(float, true))),
+        drives,
         result,
         data,
         check,

@@ -7,7 +7,8 @@
 * ``physically_consistent``: the standard parameters of every link (not only the base set), with each link's
   pseudo-inertia ``[[tr(J)/2 E - J, h], [h^T, m]]`` positive semidefinite (Wensing, Kim and Slotine 2017): its
   mass nonnegative, its inertia about the centre of mass positive semidefinite and satisfying the triangle
-  inequalities, all as one linear matrix inequality per link; a semidefinite program for cvxpy with Clarabel
+  inequalities, all as one linear matrix inequality per link, and each drive's rotor inertia and friction
+  nonnegative; a semidefinite program for cvxpy with Clarabel
   (the ``identify`` extra). The data fix only the base parameters; a small pull towards a prior (default
   zero) picks the rest.
 """
@@ -19,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from twor_sym.errors import ConvergenceError
+
+PER_LINK = 13  # parameters per link: ten inertial, three of the joint's drive
 
 
 @dataclass(frozen=True)
@@ -91,8 +94,8 @@ def weighted_least_squares(w: np.ndarray, y: np.ndarray, names: tuple[str, ...],
 
 
 def pseudo_inertia(link: np.ndarray) -> np.ndarray:
-    """The 4 x 4 pseudo-inertia of one link's ten parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M)."""
-    xx, xy, xz, yy, yz, zz, mx, my, mz, m = link
+    """The 4 x 4 pseudo-inertia of one link's parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M, and the drive's)."""
+    xx, xy, xz, yy, yz, zz, mx, my, mz, m = link[:10]
     j = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
     sigma = np.trace(j) / 2 * np.eye(3) - j
     h = np.array([mx, my, mz])
@@ -111,22 +114,20 @@ def physically_consistent(
 ) -> Estimate:
     """Standard parameters of every link with each pseudo-inertia positive semidefinite (see the module doc).
 
-    ``w_full`` (m, 10 n) stacks the full regressor; ``weights`` (n,) divides each joint's rows (default: none);
-    the objective is ``|W pi - y|^2 + regularisation |A|^2 |D (pi - prior)|^2``, with ``D`` the norms of W's
-    columns and ``|A|`` the largest singular value of ``W D^-1``: a pull that is small on every column's scale.
+    ``w_full`` (m, 13 n) stacks the full regressor (per link the ten inertial parameters and the drive's Ia, Fv,
+    Fc, which are constrained nonnegative); ``weights`` (n,) divides each joint's rows (default: none); the
+    objective is ``|W pi - y|^2 + regularisation |A|^2 |D (pi - prior)|^2``, with ``D`` the norms of W's columns
+    and ``|A|`` the largest singular value of ``W D^-1``: a pull that is small on every column's scale.
     """
     try:
         import cvxpy as cp
     except ImportError as exc:
         raise ImportError("the physically consistent estimate needs cvxpy: pip install 'twor-sym[identify]'") from exc
     _check(w_full, y, n)
-    if w_full.shape[1] != 10 * n:
-        raise ValueError(f"W must have the 10 n = {10 * n} columns of the full regressor, got {w_full.shape[1]}")
-    scale = (
-        np.ones(w_full.shape[0])
-        if weights is None
-        else np.tile(1.0 / np.asarray(weights, dtype=float), w_full.shape[0] // n)
-    )
+    if w_full.shape[1] != PER_LINK * n:
+        raise ValueError(f"W must have the 13 n = {PER_LINK * n} columns of the full regressor, got {w_full.shape[1]}")
+    rows = w_full.shape[0] // n
+    scale = np.ones(w_full.shape[0]) if weights is None else np.tile(1.0 / np.asarray(weights, dtype=float), rows)
     ws, ys = w_full * scale[:, None], y * scale
     p = w_full.shape[1]
     prior = np.zeros(p) if prior is None else np.asarray(prior, dtype=float)
@@ -142,7 +143,7 @@ def physically_consistent(
     objective = cp.sum_squares(rmat @ z - qmat.T @ ys) + regularisation * top**2 * cp.sum_squares(z - norm * prior)
     constraints = []
     for i in range(n):
-        xx, xy, xz, yy, yz, zz, mx, my, mz, m = (pi[10 * i + k] for k in range(10))
+        xx, xy, xz, yy, yz, zz, mx, my, mz, m = (pi[PER_LINK * i + k] for k in range(10))
         tr = (xx + yy + zz) / 2
         block = cp.bmat(
             [
@@ -153,6 +154,7 @@ def physically_consistent(
             ]
         )
         constraints.append((block + block.T) / 2 >> 0)
+        constraints.append(pi[PER_LINK * i + 10 : PER_LINK * (i + 1)] >= 0)  # rotor inertia and friction
     problem = cp.Problem(cp.Minimize(objective), constraints)
     problem.solve(solver=cp.CLARABEL)
     if problem.status not in ("optimal", "optimal_inaccurate") or z.value is None:

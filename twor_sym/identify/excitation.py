@@ -85,9 +85,9 @@ class ExcitationResult:
 
     trajectory: FourierTrajectory
     condition: float  # cond of the stacked Y_base at the samples
-    initial_condition: float  # of the starting point
+    initial_condition: float  # the best of the starting points
     seconds: float
-    iterations: int
+    iterations: int  # over all starts
     samples: int
     status: str
 
@@ -111,9 +111,10 @@ def optimise_excitation(
     period: float = 10.0,
     samples: int = 101,
     q_limits: Any = None,
-    dq_max: Any = 2.0,
+    dq_max: Any = 3.0,
     tau_max: Any = None,
     seed: int = 0,
+    starts: int = 3,
     max_iterations: int = 100,
 ) -> ExcitationResult:
     """A Fourier excitation of ``arm`` with a small condition number of its stacked base regressor.
@@ -121,7 +122,8 @@ def optimise_excitation(
     ``q_limits`` ((n, 2), rad or m; default: the arm's joint limits, or +-pi (revolute) and +-0.5 m (prismatic)
     where it has none, shrunk by 5 %), ``dq_max`` (scalar or (n,), rad/s or m/s) and ``tau_max`` (scalar or (n,),
     N m or N; default none) hold on a grid four times finer than the ``samples`` observation times spread over
-    one ``period`` (s). Needs SciPy (``pip install twor-sym[identify]``).
+    one ``period`` (s). SLSQP runs from ``starts`` random starting points (``seed``), at most ``max_iterations``
+    each, and the best certified point is returned. Needs SciPy (``pip install twor-sym[identify]``).
     """
     try:
         from scipy.optimize import minimize
@@ -133,6 +135,8 @@ def optimise_excitation(
     n = arm.n
     if int(harmonics) != harmonics or not 1 <= harmonics <= 20:
         raise ValueError(f"harmonics must be an integer in [1, 20], got {harmonics!r}")
+    if int(starts) != starts or not 1 <= starts <= 100:
+        raise ValueError(f"starts must be an integer in [1, 100], got {starts!r}")
     if int(samples) != samples or not 10 <= samples <= 10_000:
         raise ValueError(f"samples must be an integer in [10, 10000], got {samples!r}")
     period = positive_number("period", period)
@@ -214,55 +218,61 @@ def optimise_excitation(
 
         constraints.append({"type": "ineq", "fun": torque_margin, "jac": torque_jac})
 
-    rng = np.random.default_rng(seed)
-    x0 = np.zeros((n, per))
-    x0[:, 0] = centre
-    x0[:, 1:] = rng.normal(size=(n, 2 * harmonics))
-    # scale the harmonics into the limits (positions and velocities, with a margin)
-    probe = np.stack([fq @ x0[i] - centre[i] for i in range(n)])
-    vel = np.stack([fdq @ x0[i] for i in range(n)])
-    scale = 0.8 * min(np.min(half / np.abs(probe).max(axis=1)), np.min(vmax / np.abs(vel).max(axis=1)))
-    x0[:, 1:] *= scale
-    if torque_fn is not None:
-        for _ in range(30):
-            if torque_margin(x0.ravel()).min() >= 0:
-                break
-            x0[:, 1:] *= 0.7
-        else:
-            raise ValueError("no excitation within tau_max was found: the arm cannot hold its posture; raise tau_max")
-    initial = float(np.exp(cond_and_grad(x0.ravel())[0]))
-    # SLSQP's iterates may leave the feasible set on the way; keep the best feasible one it visited.
-    best = {"x": x0.ravel().copy(), "f": np.log(initial)}
-
     def feasible(v: np.ndarray) -> bool:
         if (b_lin - a_lin @ v).min() < -1e-9:
             return False
         return torque_fn is None or torque_margin(v).min() >= -1e-9
 
+    rng = np.random.default_rng(seed)
+    best: dict[str, Any] = {"f": np.inf}
+
     def remember(v: np.ndarray) -> None:
+        """SLSQP's iterates may leave the feasible set on the way: keep the best feasible point it visited."""
         f = cond_and_grad(v)[0]
         if f < best["f"] and feasible(v):
-            best["x"], best["f"] = v.copy(), f
+            best.update(x=v.copy(), f=f)
 
-    res = minimize(
-        cond_and_grad,
-        x0.ravel(),
-        jac=True,
-        method="SLSQP",
-        constraints=constraints,
-        callback=remember,
-        options={"maxiter": max_iterations, "ftol": 1e-6},
-    )
-    remember(res.x)
+    initial, iterations, status = np.inf, 0, ""
+    for _ in range(starts):
+        x0 = np.zeros((n, per))
+        x0[:, 0] = centre
+        x0[:, 1:] = rng.normal(size=(n, 2 * harmonics))
+        # scale the harmonics into the limits (positions and velocities, with a margin)
+        probe = np.stack([fq @ x0[i] - centre[i] for i in range(n)])
+        vel = np.stack([fdq @ x0[i] for i in range(n)])
+        x0[:, 1:] *= 0.8 * min(np.min(half / np.abs(probe).max(axis=1)), np.min(vmax / np.abs(vel).max(axis=1)))
+        if torque_fn is not None:
+            for _ in range(30):
+                if torque_margin(x0.ravel()).min() >= 0:
+                    break
+                x0[:, 1:] *= 0.7
+            else:
+                raise ValueError(
+                    "no excitation within tau_max was found: the arm cannot hold its posture; raise tau_max"
+                )
+        f0 = cond_and_grad(x0.ravel())[0]
+        initial = min(initial, float(np.exp(f0)))
+        if f0 < best["f"]:
+            best.update(x=x0.ravel().copy(), f=f0)
+        res = minimize(
+            cond_and_grad,
+            x0.ravel(),
+            jac=True,
+            method="SLSQP",
+            constraints=constraints,
+            callback=remember,
+            options={"maxiter": max_iterations, "ftol": 1e-6},
+        )
+        remember(res.x)
+        iterations += int(res.nit)
+        status = str(res.message)
     traj = FourierTrajectory.from_coefficients(period, unpack(best["x"]))
     t_check = np.linspace(0.0, period, 20 * fine, endpoint=False)
     check = _check_limits(arm, traj, t_check, centre - half, centre + half, vmax, tau_max)
     if check:
-        raise ConvergenceError(f"the optimised excitation violates its limits ({check}); solver status: {res.message}")
+        raise ConvergenceError(f"the optimised excitation violates its limits ({check}); solver status: {status}")
     condition = float(np.linalg.cond(np.asarray(observe(best["x"])).reshape(samples * n, r)))
-    return ExcitationResult(
-        traj, condition, initial, time.perf_counter() - start, int(res.nit), samples, str(res.message)
-    )
+    return ExcitationResult(traj, condition, initial, time.perf_counter() - start, iterations, samples, status)
 
 
 def _check_limits(

@@ -79,7 +79,7 @@ class Identification:
         """The smallest eigenvalue of each link's pseudo-inertia in the consistent estimate (all >= 0)."""
         if self.consistent is None:
             return None
-        links = self.consistent.values.reshape(self.arm.n, 10)
+        links = self.consistent.values.reshape(self.arm.n, -1)
         return np.array([np.linalg.eigvalsh(pseudo_inertia(link))[0] for link in links])
 
     def summary(self) -> dict[str, Any]:
@@ -88,7 +88,7 @@ class Identification:
             "arm": self.arm.name,
             "samples": self.samples,
             "base_parameters": len(self.wls.names),
-            "standard_parameters": 10 * self.arm.n,
+            "standard_parameters": len(self.arm.inertial_parameter_names),
             "condition_number": self.wls.condition,
             "estimates": {
                 name: {
