@@ -1,8 +1,8 @@
-"""The ``twor-sym`` command: ``derive``, ``paper``, ``export``, ``verify`` and ``identify``.
+"""The ``twor-sym`` command: ``derive``, ``paper``, ``export``, ``verify``, ``plan`` and ``identify``.
 
 ``derive`` generates the code of a description file, ``paper`` runs the paper's study, ``export`` writes URDF or
-MJCF, ``verify`` checks an arm against Pinocchio and MuJoCo, ``identify`` estimates an arm's inertial
-parameters from measured motion.
+MJCF, ``verify`` checks an arm against Pinocchio and MuJoCo, ``plan`` solves and certifies the optimal move of
+each posture of the 2-R, ``identify`` estimates an arm's inertial parameters from measured motion.
 """
 
 from __future__ import annotations
@@ -290,6 +290,77 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from twor_sym.paper.data import HOME
+    from twor_sym.plan import OBJECTIVES
+    from twor_sym.plan.postures import ELBOWS, compare_postures
+
+    if args.objective not in OBJECTIVES:
+        raise ValueError(f"--objective {args.objective!r}; allowed: {', '.join(OBJECTIVES)}")
+    if args.free_time and args.duration is not None:
+        raise ValueError("give --duration T or --free-time, not both")
+    duration = (
+        None
+        if args.free_time
+        else (1.0 if args.duration is None else positive_number("--duration", args.duration, 100.0))
+    )
+    start = tuple(HOME) if args.start is None else tuple(args.start)
+    if not (np.isfinite(start).all() and np.isfinite(args.target).all()):
+        raise ValueError("--start and --target must be finite numbers (m)")
+    if np.allclose(start, args.target, rtol=0.0, atol=1e-12):
+        raise ValueError(f"--target {args.target} is the start point: there is no move to plan")
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"--out {args.out} exists and is not a directory")
+    if args.end_velocity == "paper":
+        from twor_sym.paper.data import TARGET
+
+        exact = (3**0.5 / 2, TARGET[1])
+        if not (
+            np.allclose(start, HOME)
+            and (np.allclose(args.target, exact, atol=1e-3) or np.allclose(args.target, TARGET))
+        ):
+            raise ValueError("--end-velocity paper is the paper's own case: --start 2 0 --target 0.866 1.5")
+    arm = _paper_arm(args)
+    elbows = ELBOWS if args.elbow == "all" else (args.elbow,)
+    options = {"intervals": args.intervals}
+    if args.tau_max is not None:
+        options["tau_max"] = [positive_number("--tau-max", v) for v in args.tau_max]
+    results = compare_postures(
+        arm,
+        start,
+        tuple(args.target),
+        duration=duration,
+        objective=args.objective,
+        end_velocity=args.end_velocity,
+        elbows=elbows,
+        **options,
+    )
+    files: dict[str, bytes] = {}
+    summary = {
+        "start": list(start),
+        "target": list(args.target),
+        "objective": args.objective,
+        "end_velocity": args.end_velocity,
+        "postures": {f"elbow_{e}": r.to_json() for e, r in results.items()},
+    }
+    files["summary.json"] = (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode()
+    for e, r in results.items():
+        t = np.linspace(0.0, r.plan.duration, int(round(r.plan.duration / 1e-3)) + 1)
+        q, dq, ddq, tau = r.plan(t)
+        header = "t," + ",".join(f"{k}{j}" for k in ("q", "dq", "ddq", "tau") for j in (1, 2))
+        rows = np.column_stack([t, q, dq, ddq, tau])
+        files[f"plan_elbow_{e}.csv"] = (
+            header + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in rows) + "\n"
+        ).encode()
+    from twor_sym._io import write_directory
+
+    write_directory(files, args.out)
+    ranked = sorted(results.values(), key=lambda r: r.plan.cost)
+    text = "; ".join(f"elbow {r.elbow}: {r.plan.cost:.1f}" for r in ranked)
+    print(f"wrote {len(files)} files to {args.out}/: {args.objective} {text} (cheapest first)")
+    return 0
+
+
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
@@ -336,6 +407,24 @@ def build_parser() -> argparse.ArgumentParser:
     verify.add_argument("-o", "--output", metavar="FILE", help="also write the table to FILE (Markdown)")
     _add_arm_options(verify)
     verify.set_defaults(func=_cmd_verify)
+
+    plan = sub.add_parser("plan", help="the optimal move of each posture of the paper's 2-R, certified")
+    plan.add_argument("--target", type=float, nargs=2, required=True, metavar=("X", "Y"), help="target point, m")
+    plan.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"), help="start point, m (default: home 2 0)")
+    plan.add_argument("--duration", type=float, help="duration of the move, s (default 1)")
+    plan.add_argument("--free-time", action="store_true", help="let the duration be optimised too (at most 10 s)")
+    plan.add_argument(
+        "--objective", default="positive-work", help="positive-work, absolute-work, regen, bus, effort, time"
+    )
+    plan.add_argument("--tau-max", type=float, nargs=2, metavar=("T1", "T2"), help="torque limits, N m")
+    plan.add_argument("--elbow", choices=("up", "down", "all"), default="all", help="which posture (default: all)")
+    plan.add_argument(
+        "--end-velocity", choices=("paper", "rest"), default="rest", help="boundary states: at rest, or the paper's"
+    )
+    plan.add_argument("--intervals", type=_samples, default=100, help="intervals of the transcription (default 100)")
+    plan.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
+    _add_arm_options(plan, other_models=False)
+    plan.set_defaults(func=_cmd_plan)
 
     ident = sub.add_parser("identify", help="estimate an arm's inertial parameters from measured motion")
     ident.add_argument("data", nargs="?", type=Path, help="measurements, CSV: t,q1..qn,tau1..taun (see the README)")

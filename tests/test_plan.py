@@ -1,0 +1,123 @@
+"""Optimal motions of the 2-R, and their certificates (re-simulation, fine-grid cost, energy identities)."""
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from twor_sym import ConvergenceError, TwoR
+from twor_sym.cli import main
+from twor_sym.motion import quintic_rest_to_rest
+from twor_sym.plan import certify, plan_motion
+from twor_sym.plan.postures import compare_postures, reference_cost
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return TwoR()
+
+
+@pytest.fixture(scope="module")
+def move(arm):
+    return arm.ik([1.2, 0.6], elbow="down"), arm.ik([-0.5, 1.4], elbow="down")
+
+
+def test_least_effort_move_is_certified(arm, move):
+    q0, qf = move
+    plan = plan_motion(arm, q0, qf, objective="effort")
+    assert plan.status == "Solve_Succeeded" and plan.primal_infeasibility < 1e-8
+    cert = certify(plan)
+    assert cert.resimulation_error <= 1e-6  # the dynamics hold between the nodes
+    assert cert.cost_gap <= 0.005
+    assert cert.net_work == pytest.approx(cert.energy_change, rel=1e-4)  # full regeneration: int tau.dq = dE
+    assert cert.positive_work >= max(cert.energy_change, 0.0)
+    quintic = quintic_rest_to_rest(q0, qf, 1.0)
+    assert plan.cost <= reference_cost(arm, quintic, "effort")  # a feasible point is no better
+    # the plan is callable: at the substeps it returns its own states, and ends at rest at the goal
+    q, dq, ddq, tau = plan(plan.t)
+    assert_allclose(q, plan.q, atol=1e-12)
+    assert_allclose(dq, plan.dq, atol=1e-9)
+    assert_allclose(q[-1], qf, atol=1e-9) and np.abs(dq[-1]).max() < 1e-9
+    assert_allclose(arm.inverse_dynamics(q, dq, ddq), tau, rtol=1e-9, atol=1e-7)
+
+
+def test_refining_the_grid_changes_the_cost_little(arm, move):
+    q0, qf = move
+    coarse = plan_motion(arm, q0, qf, objective="effort", intervals=50)
+    fine = plan_motion(arm, q0, qf, objective="effort", intervals=100)
+    assert fine.cost == pytest.approx(coarse.cost, rel=0.01)
+
+
+def test_the_papers_case_positive_work(arm):
+    """With the paper's boundary states, the optimum is no worse than its polynomials (711.8 J and 1245.7 J by
+    this project's model, recomputed here) and no better than the rise of mechanical energy."""
+    results = compare_postures(arm, (2.0, 0.0), (3**0.5 / 2, 1.5), objective="positive-work", end_velocity="paper")
+    poly = {e: r.references["paper_polynomial"] for e, r in results.items()}
+    assert poly["down"] == pytest.approx(711.8, abs=0.05) and poly["up"] == pytest.approx(1245.7, abs=0.05)
+    for r in results.values():
+        c = r.certificate
+        assert r.plan.status == "Solve_Succeeded"
+        assert c.resimulation_error <= 1e-6 and c.cost_gap <= 0.005
+        # within the two quadratures' difference (1 ms trapezoid against RK4 stages: ~1e-6 relative)
+        assert (
+            max(c.energy_change, 0.0) * (1 - 1e-5) <= c.positive_work <= r.references["paper_polynomial"] * (1 + 1e-5)
+        )
+        assert c.net_work == pytest.approx(c.energy_change, rel=1e-4)
+    assert results["down"].plan.cost < results["up"].plan.cost  # the paper's conclusion survives optimisation
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"objective": "fastest"}, ValueError, "unknown objective"),
+        ({"objective": "time"}, ValueError, "free duration"),
+        ({"objective": "time", "duration": None}, ValueError, "needs tau_max"),
+        ({"objective": "electrical"}, ValueError, "motor"),
+        ({"intervals": 1}, ValueError, "intervals"),
+        ({"eta": 2.0}, ValueError, "eta"),
+        ({"tau_max": -1.0}, ValueError, "tau_max"),
+        ({"objective": "effort", "tau_max": 1.0}, ConvergenceError, "IPOPT did not converge"),
+    ],
+)
+def test_bad_problems_raise_clear_errors(arm, move, kwargs, error, message):
+    q0, qf = move
+    with pytest.raises(error, match=message):
+        plan_motion(arm, q0, qf, **{"intervals": 20, **kwargs})
+
+
+def test_plan_command_end_to_end(tmp_path, capsys):
+    out = tmp_path / "plan"
+    args = ["plan", "--target", "-0.5", "1.4", "--start", "1.2", "0.6", "--objective", "effort", "--intervals", "30"]
+    assert main([*args, "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["postures"]) == {"elbow_up", "elbow_down"}
+    for posture, entry in summary["postures"].items():
+        assert entry["solver_status"] == "Solve_Succeeded"
+        assert entry["certificate"]["resimulation_error"] <= 1e-6
+        table = np.loadtxt(out / f"plan_{posture}.csv", delimiter=",", skiprows=1)
+        header = (out / f"plan_{posture}.csv").read_text().splitlines()[0]
+        assert header == "t,q1,q2,dq1,dq2,ddq1,ddq2,tau1,tau2"
+        assert_allclose(np.diff(table[:, 0]), 1e-3, rtol=1e-9)
+        arm = TwoR()
+        assert_allclose(arm.inverse_dynamics(table[:, 1:3], table[:, 3:5], table[:, 5:7]), table[:, 7:9], atol=1e-6)
+        assert_allclose(arm.fk(table[-1, 1:3]), [-0.5, 1.4], atol=1e-9)
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--target", "5", "5"], "out of reach"),
+        (["--target", "2", "0"], "is the start point"),
+        (["--target", "1", "1", "--duration", "1", "--free-time"], "not both"),
+        (["--target", "1", "1", "--objective", "fastest"], "allowed"),
+        (["--target", "1", "1", "--end-velocity", "paper"], "the paper's own case"),
+        (["--target", "1", "1", "--duration", "-1"], "--duration"),
+    ],
+)
+def test_plan_command_errors_are_one_line(tmp_path, capsys, args, message):
+    code = main(["plan", *args, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "o").exists()

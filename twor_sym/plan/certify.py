@@ -1,0 +1,118 @@
+"""The certificate of a plan: the solution checked by means other than the solver's own.
+
+* Re-simulation: the plan's torques, applied open loop interval by interval to ``twor_sym.simulate`` (adaptive
+  Dormand-Prince, ``rtol = 1e-12``), reproduce the planned states; the largest deviation at the substeps is
+  reported (rad or m).
+* The objective re-evaluated on a 1 ms grid from the re-simulated motion with the exact integrand (trapezoidal
+  rule), the torques recomputed there by the runtime's inverse dynamics from the re-simulated ``q, dq, ddq``,
+  against the solver's value.
+* Energy: the positive work is at least ``max(dE, 0)`` and ``int tau . dq dt`` equals the change of mechanical
+  energy ``dE = dK + dV`` (full regeneration), both on the fine grid.
+* Limits: torque, velocity and joint limits on the fine grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from twor_sym.integrate import simulate
+from twor_sym.plan.transcription import Plan, exact_cost
+
+FINE_STEP = 1e-3  # s
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The figures of a plan's certificate (see the module docstring); J, rad, s."""
+
+    resimulation_error: float  # max |q_sim - q_plan| over the substeps, rad (m)
+    cost_solver: float
+    cost_fine: float
+    positive_work: float
+    absolute_work: float
+    net_work: float  # int tau . dq dt
+    energy_change: float  # dK + dV
+    within_limits: bool
+
+    @property
+    def cost_gap(self) -> float:
+        """|fine - solver| / max(|solver|, 1e-12)."""
+        return abs(self.cost_fine - self.cost_solver) / max(abs(self.cost_solver), 1e-12)
+
+    def to_json(self) -> dict[str, Any]:
+        """The figures, and the gap."""
+        return {**vars(self), "cost_gap": self.cost_gap}
+
+
+def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
+    """The certificate of ``plan`` (limits as the plan was solved with)."""
+    arm = plan.arm
+    q, dq = plan.q[0].copy(), plan.dq[0].copy()
+    h = plan.duration / plan.intervals
+    sub = plan.substeps
+    worst = 0.0
+    fine_t, fine_q, fine_dq, fine_tau = [np.zeros(1)], [q[None]], [dq[None]], []
+    per = max(1, int(np.ceil(h / FINE_STEP)))
+    for k in range(plan.intervals):
+        run = simulate(arm, q, dq, h, torque=plan.tau[k], dt=h / (sub * per), rtol=1e-12, atol=1e-13)
+        worst = max(worst, float(np.abs(run.q[::per] - plan.q[k * sub : (k + 1) * sub + 1]).max()))
+        fine_t.append(k * h + run.t[1:])
+        fine_q.append(run.q[1:])
+        fine_dq.append(run.dq[1:])
+        fine_tau.append(np.repeat(plan.tau[k][None], len(run.t) - 1, axis=0))
+        q, dq = run.q[-1], run.dq[-1]
+    t = np.concatenate(fine_t)
+    qs, dqs = np.concatenate(fine_q), np.concatenate(fine_dq)
+    # each sample's torque: the held torque of the interval it ends (the first sample: the first interval's)
+    held = np.concatenate([plan.tau[:1], *fine_tau])
+    ddq = arm.forward_dynamics(qs, dqs, held)
+    tau = arm.inverse_dynamics(qs, dqs, ddq)  # the runtime's inverse dynamics of the re-simulated motion
+
+    left_idx = np.arange(plan.intervals) * sub * per
+
+    def integrate(rate: Any) -> float:
+        """Trapezoidal rule per interval: at an interval's left end the torque is that interval's own."""
+        inside, left = rate(tau, dqs), rate(plan.tau, dqs[left_idx])
+        total = 0.0
+        for k in range(plan.intervals):
+            seg = slice(left_idx[k], left_idx[k] + sub * per + 1)
+            values = inside[seg].copy()
+            values[0] = left[k]
+            total += float(np.sum((values[1:] + values[:-1]) / 2 * np.diff(t[seg])))
+        return total
+
+    def cost_of(objective: str) -> float:
+        return integrate(lambda tt, vv: _rate(objective, tt, vv, plan))
+
+    cost_fine = plan.duration if plan.objective == "time" else cost_of(plan.objective)
+    positive = cost_of("positive-work")
+    absolute = cost_of("absolute-work")
+    net = cost_of("net")
+    energy = float(
+        arm.kinetic_energy(qs[-1], dqs[-1])
+        + arm.potential_energy(qs[-1])
+        - arm.kinetic_energy(qs[0], dqs[0])
+        - arm.potential_energy(qs[0])
+    )
+    ok = True
+    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
+    ok &= bool(((qs >= lo - 1e-9) & (qs <= hi + 1e-9)).all())
+    if tau_max is not None:
+        ok &= bool((np.abs(plan.tau) <= np.asarray(tau_max) * (1 + 1e-6)).all())
+    if dq_max is not None:
+        ok &= bool((np.abs(dqs) <= np.asarray(dq_max) * (1 + 1e-4)).all())
+    return Certificate(worst, plan.cost, cost_fine, positive, absolute, net, energy, ok)
+
+
+def _rate(objective: str, tau: np.ndarray, dq: np.ndarray, plan: Plan) -> np.ndarray:
+    if objective == "net":
+        return np.sum(tau * dq, axis=-1)
+    from twor_sym.plan.transcription import _integrand
+
+    return _integrand(objective, tau, dq, plan.eta, plan.motor)
+
+
+__all__ = ["Certificate", "certify", "exact_cost"]

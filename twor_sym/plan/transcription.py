@@ -1,0 +1,521 @@
+"""Optimal point-to-point motions: a CasADi Opti transcription solved by IPOPT, for any arm the runtime serves.
+
+The motion is cut into ``intervals`` of equal length ``h = T / intervals``. The torque is held constant over each
+interval (zero-order hold, as a drive applies it), and the state ``x = (q, dq)`` is carried across an interval by
+``substeps`` classical Runge-Kutta steps of the generated forward dynamics (multiple shooting: the states at the
+interval ends are decision variables, tied by continuity constraints). The objective's integrand is integrated
+as one more state by the same Runge-Kutta steps, so the cost is evaluated at every stage of every step, never at
+the nodes alone (the trap of sampling the power at the nodes: the solver then hides work between them). Velocity
+and joint limits hold at every substep; torque limits on every interval.
+
+Integrands, with the joint powers ``p_i = tau_i dq_i`` (W):
+
+* ``effort``: ``sum tau_i^2`` (N^2 m^2 s when integrated);
+* ``positive-work``: ``sum max(p_i, 0)``, the energy consumed without regeneration;
+* ``absolute-work``: ``sum |p_i|``, braking costs as much as driving (what ``twor-sym paper`` reports);
+* ``regen``: ``sum max(p_i, 0) - eta max(-p_i, 0)``, each drive returns a fraction ``eta`` of its braking energy;
+* ``bus``: ``max(sum p_i, 0) - eta max(-sum p_i, 0)``, the drives share a DC bus: only the net power is drawn;
+* ``electrical``: ``sum max(p_i + R_i / k_i^2 tau_i^2, 0)``, with copper losses (motor resistance ``R_i`` in ohm
+  and torque constant ``k_i`` in N m/A referred to the joint);
+* ``time``: the duration ``T`` itself (with ``duration=None``).
+
+Every ``max(g, 0)`` is exact: at each Runge-Kutta stage a slack ``s >= g, s >= 0`` (equal to ``max(g, 0)`` at the
+optimum) is integrated with the stage weights of the same Runge-Kutta step (``|p| = 2 max(p, 0) - p``). The
+energy objectives start from the least-effort motion.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from twor_sym._validate import positive_number
+from twor_sym.arm import SerialArm
+from twor_sym.errors import ConvergenceError
+
+OBJECTIVES = ("effort", "positive-work", "absolute-work", "regen", "bus", "electrical", "time")
+MAX_INTERVALS = 2000
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A solved motion: the torques per interval and the states of every Runge-Kutta substep."""
+
+    arm: SerialArm = field(repr=False)
+    objective: str
+    duration: float
+    intervals: int
+    substeps: int
+    t: np.ndarray  # (intervals * substeps + 1,), s: the substep grid
+    q: np.ndarray  # (len(t), n), rad or m
+    dq: np.ndarray  # (len(t), n)
+    tau: np.ndarray  # (intervals, n), N m or N, held over each interval
+    cost: float  # the solver's value of the objective (exact integrand, the same quadrature), J or N^2 m^2 s or s
+    status: str
+    iterations: int
+    primal_infeasibility: float
+    dual_infeasibility: float
+    seconds: float
+    eta: float = 0.0
+    motor: tuple[np.ndarray, np.ndarray] | None = None
+    solution: Any = field(default=None, repr=False)  # primal and dual values, to warm-start a neighbour
+
+    def torque(self, t: Any) -> np.ndarray:
+        """The held torque at the times ``t`` (s), shape (len(t), n)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        k = np.clip((t / self.duration * self.intervals).astype(int), 0, self.intervals - 1)
+        return self.tau[k]
+
+    def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(q, dq, ddq, tau)`` at the times ``t`` in [0, duration], each (len(t), n).
+
+        Between two substeps ``q`` is the cubic Hermite interpolant of ``(q, dq)`` and ``dq`` that of
+        ``(dq, ddq)`` (the accelerations from the forward dynamics under the held torque); ``ddq`` is the forward
+        dynamics at the interpolated state.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if t.ndim != 1 or not np.isfinite(t).all() or (t < 0).any() or (t > self.duration * (1 + 1e-12)).any():
+            raise ValueError(f"t must be finite times in [0, {self.duration:g}] s")
+        h = self.t[1] - self.t[0]
+        k = np.clip((t / h).astype(int), 0, len(self.t) - 2)
+        tau = self.tau[k // self.substeps]
+        s = ((t - self.t[k]) / h)[:, None]
+        fd = self.arm.forward_dynamics
+        a0, a1 = fd(self.q[k], self.dq[k], tau), fd(self.q[k + 1], self.dq[k + 1], tau)
+
+        def hermite(y0: np.ndarray, d0: np.ndarray, y1: np.ndarray, d1: np.ndarray) -> np.ndarray:
+            return (
+                (2 * s**3 - 3 * s**2 + 1) * y0
+                + (s**3 - 2 * s**2 + s) * h * d0
+                + (-2 * s**3 + 3 * s**2) * y1
+                + (s**3 - s**2) * h * d1
+            )
+
+        q = hermite(self.q[k], self.dq[k], self.q[k + 1], self.dq[k + 1])
+        dq = hermite(self.dq[k], a0, self.dq[k + 1], a1)
+        return q, dq, fd(q, dq, tau), tau
+
+
+def _positive_part(eta: float) -> tuple[float, float]:
+    return 1.0 - eta, eta
+
+
+# objective -> eta -> (coefficient of the integrated positive part, coefficient of the linear part)
+_POSITIVE_PART = {
+    "effort": lambda eta: (0.0, 0.0),
+    "time": lambda eta: (0.0, 0.0),
+    "positive-work": lambda eta: (1.0, 0.0),
+    "absolute-work": lambda eta: (2.0, -1.0),  # |p| = 2 max(p, 0) - p
+    "regen": _positive_part,
+    "bus": _positive_part,
+    "electrical": lambda eta: (1.0, 0.0),
+}
+
+
+def _parts(objective: str, tau: Any, dq: Any, motor: Any) -> tuple[Any, Any, Any]:
+    """``(g, linear, smooth)``: the integrand is ``a sum max(g, 0) + b linear + smooth`` (see ``_POSITIVE_PART``).
+
+    Works on CasADi and NumPy values alike (the joint axis first for CasADi, last for NumPy).
+    """
+    import casadi as ca
+
+    exact = isinstance(tau, np.ndarray)
+
+    def total(v: Any) -> Any:
+        return np.sum(v, axis=-1) if exact else ca.sum1(v)
+
+    p = tau * dq
+    a, b = _POSITIVE_PART[objective](0.0)
+    del a, b
+    if objective == "effort":
+        return 0 * total(p), 0 * total(p), total(tau**2)
+    if objective == "time":
+        return 0 * total(p), 0 * total(p), 0 * total(p)
+    if objective == "bus":
+        net = total(p)
+        return net, net, 0 * net
+    if objective == "electrical":
+        r, k = motor
+        loss = (
+            (np.asarray(r) / np.asarray(k) ** 2) * tau**2
+            if exact
+            else ca.DM(np.asarray(r) / np.asarray(k) ** 2) * tau**2
+        )
+        return p + loss, 0 * total(p), 0 * total(p)
+    return p, total(p), 0 * total(p)
+
+
+def _integrand(objective: str, tau: np.ndarray, dq: np.ndarray, eta: float, motor: Any) -> np.ndarray:
+    """The exact integrand of ``objective`` at NumPy samples (joint axis last)."""
+    a, b = _POSITIVE_PART[objective](eta)
+    g, lin, smooth = _parts(objective, tau, dq, motor)
+    pos = np.maximum(g, 0.0)
+    return a * (np.sum(pos, axis=-1) if np.ndim(pos) == np.ndim(tau) else pos) + b * lin + smooth
+
+
+def exact_cost(
+    objective: str, t: np.ndarray, tau: np.ndarray, dq: np.ndarray, eta: float = 0.0, motor: Any = None
+) -> float:
+    """The objective of the samples ``(t, tau, dq)`` with the exact integrand, by the trapezoidal rule."""
+    if objective == "time":
+        return float(t[-1] - t[0])
+    f = _integrand(objective, tau, dq, eta, motor)
+    return float(np.sum((f[1:] + f[:-1]) / 2 * np.diff(t)))
+
+
+def _as_state(name: str, value: Any, n: int) -> np.ndarray:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (n,) or not np.isfinite(v).all():
+        raise ValueError(f"{name} must be {n} finite numbers, got {np.asarray(value).tolist()!r}")
+    return v
+
+
+def _limit(name: str, value: Any, n: int) -> np.ndarray | None:
+    if value is None:
+        return None
+    v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    if not (np.isfinite(v).all() and (v > 0).all()):
+        raise ValueError(f"{name} must be positive and finite, one value or {n}")
+    return v
+
+
+def plan_motion(
+    arm: SerialArm,
+    q0: Any,
+    qf: Any,
+    *,
+    duration: float | None = 1.0,
+    dq0: Any = None,
+    dqf: Any = None,
+    objective: str = "positive-work",
+    tau_max: Any = None,
+    dq_max: Any = None,
+    intervals: int = 100,
+    substeps: int = 4,
+    eta: float = 0.0,
+    motor: tuple[Any, Any] | None = None,
+    initial: Plan | None = None,
+    max_duration: float = 10.0,
+    ipopt_options: dict[str, Any] | None = None,
+) -> Plan:
+    """The motion of ``arm`` from ``(q0, dq0)`` to ``(qf, dqf)`` (default: at rest) minimising ``objective``.
+
+    ``duration`` in s, or ``None`` for a free duration in (0, ``max_duration``]; ``tau_max`` (N m or N) and
+    ``dq_max`` (rad/s or m/s), one value or one per joint; the arm's joint limits always hold. ``eta`` in [0, 1]
+    for ``regen`` and ``bus``; ``motor = (R, k)`` (ohm, N m/A at the joint; per joint) for ``electrical``.
+    ``initial`` warm-starts from a neighbouring plan (primal and dual values). A failed solve raises
+    ``ConvergenceError`` with IPOPT's status and the best point's figures.
+    """
+    start = time.perf_counter()
+    if objective not in OBJECTIVES:
+        raise ValueError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
+    if objective == "time" and (duration is not None or tau_max is None):
+        raise ValueError(
+            "the time objective needs a free duration (duration=None)"
+            if duration is not None
+            else "the time objective needs tau_max: without torque limits the time has no minimum"
+        )
+    if objective == "electrical" and motor is None:
+        raise ValueError("the electrical objective needs motor = (R, k): resistance (ohm) and torque constant (N m/A)")
+    if initial is None and objective != "effort":
+        # the other objectives start from the least-effort motion (of the same duration, or 1 s when it is free)
+        guess = duration if duration is not None else min(1.0, float(max_duration))
+        initial = plan_motion(
+            arm,
+            q0,
+            qf,
+            duration=guess,
+            dq0=dq0,
+            dqf=dqf,
+            objective="effort",
+            tau_max=tau_max,
+            dq_max=dq_max,
+            intervals=intervals,
+            substeps=substeps,
+            ipopt_options=ipopt_options,
+        )
+    return _solve(
+        arm,
+        q0,
+        qf,
+        duration,
+        dq0,
+        dqf,
+        objective,
+        tau_max,
+        dq_max,
+        intervals,
+        substeps,
+        eta,
+        motor,
+        initial,
+        max_duration,
+        ipopt_options,
+        start,
+    )
+
+
+@dataclass
+class _Problem:
+    """A transcription built once per (arm, objective, grid, limits) and solved again for new boundary states."""
+
+    opti: Any
+    big_x: Any
+    big_u: Any
+    big_t: Any
+    slack: Any
+    total: Any
+    inner: Any
+    steps: Any
+    start: Any
+    end: Any
+    length: Any
+    a_pos: float
+
+
+@functools.lru_cache(maxsize=32)
+def _problem(
+    arm: SerialArm,
+    objective: str,
+    intervals: int,
+    substeps: int,
+    free: bool,
+    eta: float,
+    motor: tuple[tuple[float, ...], tuple[float, ...]] | None,
+    tmax: tuple[float, ...] | None,
+    vmax: tuple[float, ...] | None,
+    max_duration: float,
+    ipopt: tuple[tuple[str, Any], ...],
+) -> _Problem:
+    import casadi as ca
+
+    n = arm.n
+    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
+    motor_arrays = None if motor is None else (np.array(motor[0]), np.array(motor[1]))
+    fd = arm.model.casadi_function("forward_dynamics")
+    params = ca.DM(arm.params)
+    x = ca.SX.sym("x", 2 * n)
+    u = ca.SX.sym("u", n)
+    hs = ca.SX.sym("h")
+    a_pos, b_lin = _POSITIVE_PART[objective](eta)
+
+    def rhs(xx: Any) -> tuple[Any, Any, Any]:
+        qq, vv = xx[:n], xx[n:]
+        g, lin, smooth = _parts(objective, u, vv, motor_arrays)
+        return ca.vertcat(vv, fd(qq, vv, u, params)), g, b_lin * lin + smooth
+
+    # One interval: `substeps` RK4 steps. Returned: the end state, the substep states (for the limits), the
+    # quantities whose positive part the objective integrates at every stage (each bounded by a slack), and the
+    # RK4 quadrature of the objective's smooth part.
+    xs, smooth_cost, states, stages = x, 0, [], []
+    for _ in range(substeps):
+        k1, g1, l1 = rhs(xs)
+        k2, g2, l2 = rhs(xs + hs / 2 * k1)
+        k3, g3, l3 = rhs(xs + hs / 2 * k2)
+        k4, g4, l4 = rhs(xs + hs * k3)
+        xs = xs + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        smooth_cost = smooth_cost + hs / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
+        states.append(xs)
+        stages += [g1, g2, g3, g4]
+    step = ca.Function("interval", [x, u, hs], [xs, smooth_cost, ca.horzcat(*states), ca.horzcat(*stages)])
+    steps = step.map(intervals)
+
+    opti = ca.Opti()
+    big_x = opti.variable(2 * n, intervals + 1)
+    big_u = opti.variable(n, intervals)
+    start_p, end_p = opti.parameter(2 * n), opti.parameter(2 * n)
+    length = None if free else opti.parameter()
+    big_t = opti.variable() if length is None else length
+    h = big_t / (intervals * substeps)
+    x_next, smooth_costs, inner, g_all = steps(big_x[:, :-1], big_u, h)
+    opti.subject_to(big_x[:, 1:] == x_next)
+    opti.subject_to(big_x[:, 0] == start_p)
+    opti.subject_to(big_x[:, -1] == end_p)
+    total = ca.sum2(smooth_costs)
+    slack = None
+    if a_pos:
+        # the positive part, exactly: a slack per stage, slack >= g and slack >= 0 (equal to max(g, 0) at the
+        # optimum), integrated with the stage weights of RK4
+        slack = opti.variable(g_all.shape[0], g_all.shape[1])
+        opti.subject_to(ca.vec(slack) >= 0)
+        opti.subject_to(ca.vec(slack) >= ca.vec(g_all))
+        weights = np.tile([1.0, 2.0, 2.0, 1.0], substeps * intervals) / 6
+        total = total + a_pos * h * ca.sum1(ca.mtimes(slack, ca.DM(weights)))
+    qs = inner[:n, :]
+    vs = inner[n:, :]
+    for i in range(n):
+        if np.isfinite(lo[i]):
+            opti.subject_to(qs[i, :] >= lo[i])
+        if np.isfinite(hi[i]):
+            opti.subject_to(qs[i, :] <= hi[i])
+        if vmax is not None:
+            opti.subject_to(opti.bounded(-vmax[i], vs[i, :], vmax[i]))
+        if tmax is not None:
+            opti.subject_to(opti.bounded(-tmax[i], big_u[i, :], tmax[i]))
+    if free:
+        opti.subject_to(opti.bounded(1e-3, big_t, max_duration))
+    opti.minimize(big_t if objective == "time" else total)
+    options: dict[str, Any] = {
+        "show_eval_warnings": False,  # IPOPT's trial points may overflow; it backs off from them by itself
+        "ipopt.print_level": 0,
+        "print_time": False,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": 3000,
+        "ipopt.tol": 1e-9,
+        "ipopt.mu_strategy": "adaptive",
+    }
+    options.update(dict(ipopt))
+    opti.solver("ipopt", options)
+    return _Problem(opti, big_x, big_u, big_t, slack, total, inner, steps, start_p, end_p, length, a_pos)
+
+
+def _solve(
+    arm: SerialArm,
+    q0: Any,
+    qf: Any,
+    duration: float | None,
+    dq0: Any,
+    dqf: Any,
+    objective: str,
+    tau_max: Any,
+    dq_max: Any,
+    intervals: int,
+    substeps: int,
+    eta: float,
+    motor: Any,
+    initial: Plan | None,
+    max_duration: float,
+    ipopt_options: dict[str, Any] | None,
+    start: float,
+) -> Plan:
+    n = arm.n
+    if objective not in OBJECTIVES:
+        raise ValueError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
+    q0, qf = _as_state("q0", q0, n), _as_state("qf", qf, n)
+    dq0 = np.zeros(n) if dq0 is None else _as_state("dq0", dq0, n)
+    dqf = np.zeros(n) if dqf is None else _as_state("dqf", dqf, n)
+    if int(intervals) != intervals or not 2 <= intervals <= MAX_INTERVALS:
+        raise ValueError(f"intervals must be an integer in [2, {MAX_INTERVALS}], got {intervals!r}")
+    if int(substeps) != substeps or not 1 <= substeps <= 50:
+        raise ValueError(f"substeps must be an integer in [1, 50], got {substeps!r}")
+    if not 0.0 <= eta <= 1.0:
+        raise ValueError(f"eta must lie in [0, 1], got {eta!r}")
+    tmax, vmax = _limit("tau_max", tau_max, n), _limit("dq_max", dq_max, n)
+    if objective == "electrical":
+        if motor is None:
+            raise ValueError(
+                "the electrical objective needs motor = (R, k): resistance (ohm) and torque constant (N m/A)"
+            )
+        motor = (_limit("motor R", motor[0], n), _limit("motor k", motor[1], n))
+    free = duration is None
+    if free:
+        max_duration = positive_number("max_duration", max_duration, 1e4)
+    else:
+        duration = positive_number("duration", duration, 1e4)
+    if objective == "time" and not free:
+        raise ValueError("the time objective needs a free duration (duration=None)")
+    if objective == "time" and tmax is None:
+        raise ValueError("the time objective needs tau_max: without torque limits the time has no minimum")
+
+    pr = _problem(
+        arm,
+        objective,
+        int(intervals),
+        int(substeps),
+        free,
+        float(eta),
+        None if motor is None else (tuple(map(float, motor[0])), tuple(map(float, motor[1]))),
+        None if tmax is None else tuple(map(float, tmax)),
+        None if vmax is None else tuple(map(float, vmax)),
+        float(max_duration),
+        tuple(sorted((ipopt_options or {}).items())),
+    )
+    opti, big_x, big_u, big_t, slack, total, inner, steps = (
+        pr.opti,
+        pr.big_x,
+        pr.big_u,
+        pr.big_t,
+        pr.slack,
+        pr.total,
+        pr.inner,
+        pr.steps,
+    )
+    a_pos = pr.a_pos
+    opti.set_value(pr.start, np.concatenate([q0, dq0]))
+    opti.set_value(pr.end, np.concatenate([qf, dqf]))
+    if not free:
+        opti.set_value(pr.length, duration)
+    else:
+        opti.set_initial(big_t, initial.duration if initial is not None else min(1.0, max_duration))
+    opti.set_initial(opti.lam_g, 0.0)
+    warm = initial is not None and initial.solution is not None and initial.solution[0].shape == (2 * n, intervals + 1)
+    if warm:
+        assert initial is not None
+        xv, uv, lam = initial.solution
+        opti.set_initial(big_x, xv)
+        opti.set_initial(big_u, uv)
+        if initial.objective == objective and np.size(lam) == opti.ng:
+            opti.set_initial(opti.lam_g, lam)
+        if slack is not None:  # the slacks start at the positive parts they bound, a little inside
+            h0 = initial.duration / (intervals * substeps)
+            g0 = np.asarray(steps(xv[:, :-1], uv, h0)[3])
+            opti.set_initial(slack, np.maximum(g0, 0.0) + 1e-3 * max(1.0, float(np.abs(g0).max())))
+    else:
+        ramp = np.linspace(0.0, 1.0, intervals + 1)
+        opti.set_initial(big_x, np.vstack([q0[:, None] + np.outer(qf - q0, ramp), np.zeros((n, intervals + 1))]))
+        rest = arm.gravity(q0[None, :] + np.outer(ramp[:-1], qf - q0))
+        opti.set_initial(big_u, rest.T)
+        if slack is not None:
+            opti.set_initial(slack, 1.0)
+    try:
+        sol = opti.solve()
+    except RuntimeError:
+        stats = opti.stats()
+        raise ConvergenceError(
+            f"IPOPT did not converge ({stats.get('return_status')}) for {objective} after "
+            f"{stats.get('iter_count')} iterations; best point: cost {float(opti.debug.value(total)):.6g}"
+        ) from None
+    iterations = int(sol.stats()["iter_count"])
+    stats = sol.stats()
+    xv, uv = np.atleast_2d(sol.value(big_x)), np.atleast_2d(sol.value(big_u))
+    if n == 1:
+        xv, uv = xv.reshape(2, -1), uv.reshape(1, -1)
+    t_end = float(sol.value(big_t)) if duration is None else float(duration)
+    # the substep grid: the interval ends and the substeps inside, from the solution
+    inner_v = np.asarray(sol.value(inner)).reshape(2 * n, -1)
+    grid = np.hstack([xv[:, :1], inner_v])
+    t = np.linspace(0.0, t_end, intervals * substeps + 1)
+    # the cost with the exact positive parts (max(g, 0) at every stage, not the slacks) and the same quadrature
+    h_end = t_end / (intervals * substeps)
+    _, smooth_v, _, g_v = steps(xv[:, :-1], uv, h_end)
+    weights = np.tile([1.0, 2.0, 2.0, 1.0], substeps * intervals) / 6
+    cost_exact = float(np.sum(np.asarray(smooth_v))) + a_pos * h_end * float(
+        np.sum(np.maximum(np.asarray(g_v), 0) @ weights)
+    )
+    if objective == "time":
+        cost_exact = t_end
+    lam = sol.value(opti.lam_g)
+    return Plan(
+        arm,
+        objective,
+        t_end,
+        intervals,
+        substeps,
+        t,
+        grid[:n].T.copy(),
+        grid[n:].T.copy(),
+        uv.T.copy(),
+        cost_exact,
+        str(stats["return_status"]),
+        iterations,
+        float(stats["iterations"]["inf_pr"][-1]),
+        float(stats["iterations"]["inf_du"][-1]),
+        time.perf_counter() - start,
+        eta,
+        motor,
+        (xv, uv, lam),
+    )
