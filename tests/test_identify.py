@@ -200,6 +200,10 @@ def test_synthetic_benchmark_of_the_2r():
     assert r.validation_relative_rms <= 0.02
     assert r.consistent_min_eigenvalue >= -1e-9 and r.consistent_base_max_relative_error <= 0.01
     assert r.work_identified == pytest.approx(r.work_true, rel=0.01)
+    # the identified model given to the planner: its least positive work predicts the true model's within 1 %
+    assert r.planned_work_identified == pytest.approx(r.planned_work_true_same_motion, rel=0.01)
+    assert r.planned_work_identified == pytest.approx(r.planned_work_true_optimum, rel=0.01)
+    assert r.planned_work_true_optimum <= r.planned_work_true_same_motion * (1 + 1e-3)  # a feasible motion
     # the work of the move re-computed independently: the true model's inverse dynamics, Simpson's rule
     from scipy.integrate import simpson
 
@@ -272,3 +276,27 @@ def test_measurements_need_their_derivatives_for_the_observations():
         observations(arm, data)
     with pytest.raises(ValueError, match="2 joints"):
         identify(arm, Measurements(np.arange(20.0), np.zeros((20, 3)), np.zeros((20, 3))))
+
+
+def test_identified_arm_matches_the_generated_dynamics(rng):
+    """With the arm's own base parameters (no drives), IdentifiedArm is the arm: M, forward and inverse dynamics;
+    and its CasADi forward dynamics equals its NumPy one away from rest."""
+    from twor_sym.identify import IdentifiedArm
+
+    for name in ("twor", "puma560"):
+        arm = models.by_name(name)
+        ident = IdentifiedArm(arm, arm.base_parameters())
+        q, dq, tau = rng.uniform(-1, 1, (3, 5, arm.n))
+        dq = dq + np.sign(dq) * 0.5  # away from rest, where the CasADi friction is smoothed
+        assert_allclose(ident.mass_matrix(q), arm.mass_matrix(q), rtol=1e-10, atol=1e-10)
+        assert_allclose(ident.forward_dynamics(q, dq, tau), arm.forward_dynamics(q, dq, tau), rtol=1e-8, atol=1e-8)
+        fd = ident.casadi_forward_dynamics()
+        for k in range(5):
+            assert_allclose(
+                np.asarray(fd(q[k], dq[k], tau[k])).ravel(),
+                ident.forward_dynamics(q[k], dq[k], tau[k]),
+                rtol=1e-8,
+                atol=1e-8,
+            )
+    with pytest.raises(ValueError, match="finite"):
+        IdentifiedArm(models.twor(), np.full(11, np.nan))

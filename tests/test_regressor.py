@@ -149,52 +149,26 @@ def test_the_2r_groups_as_khalils_rules_say():
     assert sp.expand(grouped["MX2R"] - (mx2 + l2 * m2)) == 0
 
 
-PUMA_MODIFIED = """
-name = "puma_mdh"
-convention = "modified"
-inertia_check = "psd"  # the published link 3 inertia violates the triangle inequality, as in the shipped PUMA
-gravity = [0.0, 0.0, -9.81]
-[[joint]]
-a = 0.0
-alpha = 0.0
-d = 0.0
-mass = 1.0
-inertia = { xx = 0.2, yy = 0.2, zz = 0.35 }
-[[joint]]
-a = 0.0
-alpha = { deg = -90 }
-d = 0.0
-mass = 17.4
-com = [0.068, 0.006, -0.016]
-inertia = { xx = 0.13, yy = 0.524, zz = 0.539 }
-[[joint]]
-a = 0.4318
-alpha = 0.0
-d = 0.15005
-mass = 4.8
-com = [0.0, -0.070, 0.014]
-inertia = { xx = 0.066, yy = 0.0125, zz = 0.086 }
-[[joint]]
-a = 0.0203
-alpha = { deg = -90 }
-d = 0.4318
-mass = 0.82
-com = [0.0, 0.0, -0.019]
-inertia = { xx = 0.0018, yy = 0.0018, zz = 0.0013 }
-[[joint]]
-a = 0.0
-alpha = { deg = 90 }
-d = 0.0
-mass = 0.34
-inertia = { xx = 0.0003, yy = 0.0003, zz = 0.0004 }
-[[joint]]
-a = 0.0
-alpha = { deg = -90 }
-d = 0.0
-mass = 0.09
-com = [0.0, 0.0, 0.032]
-inertia = { xx = 0.00015, yy = 0.00015, zz = 0.00004 }
-"""
+# Craig's modified D-H table of the PUMA 560 (a_{i-1}, alpha_{i-1} in degrees, d_i) with Corke's link masses;
+# centres of mass and inertias are only generic here (the counts do not depend on them).
+PUMA_MODIFIED_ROWS = [
+    (0.0, 0, 0.0, 1.0, "[0.0, 0.0, 0.0]", "xx = 0.2, yy = 0.2, zz = 0.35"),
+    (0.0, -90, 0.0, 17.4, "[0.068, 0.006, -0.016]", "xx = 0.13, yy = 0.524, zz = 0.539"),
+    (0.4318, 0, 0.15005, 4.8, "[0.0, -0.070, 0.014]", "xx = 0.066, yy = 0.0125, zz = 0.086"),
+    (0.0203, -90, 0.4318, 0.82, "[0.0, 0.0, -0.019]", "xx = 0.0018, yy = 0.0018, zz = 0.0013"),
+    (0.0, 90, 0.0, 0.34, "[0.0, 0.0, 0.0]", "xx = 0.0003, yy = 0.0003, zz = 0.0004"),
+    (0.0, -90, 0.0, 0.09, "[0.0, 0.0, 0.032]", "xx = 0.00015, yy = 0.00015, zz = 0.00004"),
+]
+PUMA_MODIFIED = (
+    'name = "puma_mdh"\nconvention = "modified"\n'
+    'inertia_check = "psd"  # the published link 3 inertia violates the triangle inequality, as in the shipped PUMA\n'
+    "gravity = [0.0, 0.0, -9.81]\n"
+    + "".join(
+        f"[[joint]]\na = {a}\nalpha = {{ deg = {alpha} }}\nd = {d}\nmass = {m}\n"
+        f"com = {com}\ninertia = {{ {inertia} }}\n"
+        for a, alpha, d, m, com, inertia in PUMA_MODIFIED_ROWS
+    )
+)
 
 
 def test_the_puma_in_modified_dh_has_36_base_parameters_too(tmp_path):

@@ -27,6 +27,8 @@ def _toolbox(name):
 
 @pytest.mark.parametrize("name", ["puma560", "stanford"])
 def test_matches_the_robotics_toolbox(name):
+    """The dynamics, kinematics and the regressor (Y pi, Y_base pi_base) against the Toolbox's with Corke's
+    parameters."""
     arm, robot = models.by_name(name), _toolbox(name)
     rng = np.random.default_rng(12)
     lo, hi = np.array(arm.joint_limits).T
@@ -35,23 +37,11 @@ def test_matches_the_robotics_toolbox(name):
         dq, ddq = rng.uniform(-2, 2, (2, 6))
         tau = arm.inverse_dynamics(q, dq, ddq)
         assert_allclose(robot.rne(q, dq, ddq), tau, rtol=1e-10, atol=1e-10 * np.abs(tau).max())
+        scale = 1e-10 * max(1.0, np.abs(tau).max())
+        assert_allclose(arm.regressor(q, dq, ddq) @ arm.inertial_parameters(), tau, rtol=1e-10, atol=scale)
+        assert_allclose(arm.base_regressor(q, dq, ddq) @ arm.base_parameters(), tau, rtol=1e-10, atol=scale)
         m = arm.mass_matrix(q)
         assert_allclose(robot.inertia(q), m, rtol=1e-10, atol=1e-12 * np.abs(m).max())
         assert_allclose(robot.gravload(q), arm.gravity(q), rtol=1e-10, atol=1e-10)
         assert_allclose(robot.fkine(q).A, arm.pose(q), atol=1e-12)
         assert_allclose(robot.jacob0(q), arm.jacobian(q), atol=1e-12)
-
-
-@pytest.mark.parametrize("name", ["puma560", "stanford"])
-def test_the_regressor_gives_the_toolboxs_torques(name):
-    """Y pi and Y_base pi_base against the Toolbox's rne with Corke's parameters."""
-    arm, robot = models.by_name(name), _toolbox(name)
-    rng = np.random.default_rng(19)
-    lo, hi = np.array(arm.joint_limits).T
-    for _ in range(10):
-        q = rng.uniform(lo, hi)
-        dq, ddq = rng.uniform(-2, 2, (2, 6))
-        tau = robot.rne(q, dq, ddq)
-        scale = 1e-10 * max(1.0, np.abs(tau).max())
-        assert_allclose(arm.regressor(q, dq, ddq) @ arm.inertial_parameters(), tau, rtol=1e-10, atol=scale)
-        assert_allclose(arm.base_regressor(q, dq, ddq) @ arm.base_parameters(), tau, rtol=1e-10, atol=scale)

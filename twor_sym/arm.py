@@ -299,6 +299,16 @@ class SerialArm:
         """The base parameters ``K pi`` of this arm, shape (r,): the base regressor times them is ``tau``."""
         return self.base_grouping() @ self.inertial_parameters()
 
+    def casadi_forward_dynamics(self) -> Any:
+        """The generated forward dynamics with this arm's parameters, a ``casadi.Function`` ``(q, dq, tau) -> ddq``."""
+        import casadi as ca
+
+        fd = self._model.casadi_function("forward_dynamics")
+        q, dq, tau = (ca.SX.sym(s, self.n) for s in ("q", "dq", "tau"))
+        return ca.Function(
+            "forward_dynamics", [q, dq, tau], [fd(q, dq, tau, ca.DM(self._params))], ["q", "dq", "tau"], ["ddq"]
+        )
+
     def unchecked_forward_dynamics(self) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
         """``f(q, dq, tau) -> ddq`` for inputs already validated (finite float64, one shape): for integrators."""
         compiled, numpy_forward, params = (

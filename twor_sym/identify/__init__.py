@@ -11,6 +11,7 @@ from twor_sym.identify.benchmark import BenchmarkResult, synthetic_benchmark
 from twor_sym.identify.data import Measurements, read_csv, with_derivatives, write_csv
 from twor_sym.identify.estimate import Estimate, least_squares, physically_consistent, weighted_least_squares
 from twor_sym.identify.excitation import ExcitationResult, FourierTrajectory, optimise_excitation
+from twor_sym.identify.model import IdentifiedArm
 from twor_sym.identify.run import Fit, Identification, identify, write_identification
 from twor_sym.identify.synthetic import synthetic_measurements
 
@@ -20,6 +21,7 @@ __all__ = [
     "ExcitationResult",
     "Fit",
     "FourierTrajectory",
+    "IdentifiedArm",
     "Identification",
     "Measurements",
     "identify",

@@ -11,7 +11,11 @@
    to its true value; every other base parameter (those that are zero for this arm included) by the torque its
    error makes, relative to the RMS torque; the validation torque error; the physically consistent estimate's
    constraints; and the absolute work ``sum_i int |tau_i dq_i| dt`` of a quintic rest-to-rest move across the
-   validation range, predicted by the identified model against the true one.
+   validation range, predicted by the identified model against the true one; and the least positive work of a
+   rest-to-rest move across the same range in 1 s, planned by ``twor_sym.plan.plan_motion`` with the identified
+   model (``IdentifiedArm``), against the same motion's positive work under the true model (its torques by the
+   true base parameters, each interval integrated on its own) and the true model's own optimum (arms of up to
+   three joints).
 """
 
 from __future__ import annotations
@@ -48,6 +52,11 @@ class BenchmarkResult:
     consistent_base_max_relative_error: float
     work_true: float
     work_identified: float
+    # the planned move (arms of up to three joints; None beyond: the identified model's CasADi dynamics, a 6 x 6
+    # solve of regressor columns, makes the transcription too large for a benchmark)
+    planned_work_identified: float | None  # the planner's optimum with the identified model, J
+    planned_work_true_same_motion: float | None  # that motion's positive work under the true model, J
+    planned_work_true_optimum: float | None  # the planner's optimum with the true model, J
     true_base_parameters: dict[str, float]
     measurements_drives: np.ndarray  # (n, 3): the drives (Ia, Fv, Fc) the synthetic arm was given
     identification: Identification
@@ -76,6 +85,23 @@ def _quintic_work(arm: SerialArm, params: np.ndarray, start: np.ndarray, goal: n
     tau = arm.base_regressor(q, dq, ddq) @ params
     power = np.abs(tau * dq).sum(axis=1)  # the drives' friction included
     return float(np.sum((power[1:] + power[:-1]) / 2 * np.diff(t)))
+
+
+def _planned_work(
+    arm: SerialArm, est: np.ndarray, true: np.ndarray, start: np.ndarray, goal: np.ndarray
+) -> tuple[float, float, float]:
+    """The least positive work of a 1 s rest-to-rest move, J.
+
+    Planned with the identified model; that motion under the true model; the true model's own optimum.
+    """
+    from twor_sym.identify.model import IdentifiedArm
+    from twor_sym.plan import plan_motion
+
+    identified, reference = IdentifiedArm(arm, est), IdentifiedArm(arm, true)
+    plan = plan_motion(identified, start, goal, objective="positive-work", intervals=50)
+    same = plan.cost_under(reference)
+    best = plan_motion(reference, start, goal, objective="positive-work", intervals=50)
+    return plan.cost, same, best.cost
 
 
 def _drives(arm: SerialArm, traj: FourierTrajectory) -> np.ndarray:
@@ -119,6 +145,9 @@ def synthetic_benchmark(
     a, b = q_val.min(axis=0), q_val.max(axis=0)
     work_true = _quintic_work(arm, true, a, b, 1.0)
     work_identified = _quintic_work(arm, est, a, b, 1.0)
+    planned: tuple[float | None, float | None, float | None] = (
+        _planned_work(arm, est, true, a, b) if arm.n <= 3 else (None, None, None)
+    )
     return BenchmarkResult(
         arm.name,
         excitation.condition,
@@ -135,6 +164,9 @@ def synthetic_benchmark(
         float(cons_rel.max()),
         work_true,
         work_identified,
+        planned[0],
+        planned[1],
+        planned[2],
         dict(zip(result.wls.names, map(float, true))),
         drives,
         result,

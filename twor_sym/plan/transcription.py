@@ -34,7 +34,6 @@ from typing import Any
 import numpy as np
 
 from twor_sym._validate import positive_number
-from twor_sym.arm import SerialArm
 from twor_sym.errors import ConvergenceError
 
 OBJECTIVES = ("effort", "positive-work", "absolute-work", "regen", "bus", "electrical", "time")
@@ -45,7 +44,7 @@ MAX_INTERVALS = 2000
 class Plan:
     """A solved motion: the torques per interval and the states of every Runge-Kutta substep."""
 
-    arm: SerialArm = field(repr=False)
+    arm: Any = field(repr=False)  # the model it was solved for (a SerialArm, or an IdentifiedArm)
     objective: str
     duration: float
     intervals: int
@@ -69,6 +68,24 @@ class Plan:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         k = np.clip((t / self.duration * self.intervals).astype(int), 0, self.intervals - 1)
         return self.tau[k]
+
+    def cost_under(self, model: Any, objective: str | None = None, per_interval: int = 40) -> float:
+        """The objective of this motion with the torques of ``model`` (its ``inverse_dynamics``) on it.
+
+        Each interval is integrated on its own (``per_interval`` trapezoids between its ends, where the held torque
+        jumps), so the jumps of the power at the interval ends cost no accuracy.
+        """
+        objective = self.objective if objective is None else objective
+        if objective == "time":
+            return self.duration
+        h = self.duration / self.intervals
+        total = 0.0
+        for k in range(self.intervals):
+            t = np.linspace(k * h, (k + 1) * h, per_interval + 1)
+            t[-1] = np.nextafter(t[-1], t[0])  # the right end as the limit from inside the interval
+            q, dq, ddq, _ = self(t)
+            total += exact_cost(objective, t, model.inverse_dynamics(q, dq, ddq), dq, self.eta, self.motor)
+        return total
 
     def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(q, dq, ddq, tau)`` at the times ``t`` in [0, duration], each (len(t), n).
@@ -184,7 +201,7 @@ def _limit(name: str, value: Any, n: int) -> np.ndarray | None:
 
 
 def plan_motion(
-    arm: SerialArm,
+    arm: Any,
     q0: Any,
     qf: Any,
     *,
@@ -203,6 +220,9 @@ def plan_motion(
     ipopt_options: dict[str, Any] | None = None,
 ) -> Plan:
     """The motion of ``arm`` from ``(q0, dq0)`` to ``(qf, dqf)`` (default: at rest) minimising ``objective``.
+
+    ``arm`` is a ``SerialArm``, or any model with its ``n``, ``joint_limits``, ``gravity``, ``forward_dynamics``
+    and ``casadi_forward_dynamics`` (``twor_sym.identify.IdentifiedArm``: an identified arm's base parameters).
 
     ``duration`` in s, or ``None`` for a free duration in (0, ``max_duration``]; ``tau_max`` (N m or N) and
     ``dq_max`` (rad/s or m/s), one value or one per joint; the arm's joint limits always hold. ``eta`` in [0, 1]
@@ -279,7 +299,7 @@ class _Problem:
 
 @functools.lru_cache(maxsize=32)
 def _problem(
-    arm: SerialArm,
+    arm: Any,
     objective: str,
     intervals: int,
     substeps: int,
@@ -296,8 +316,7 @@ def _problem(
     n = arm.n
     lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
     motor_arrays = None if motor is None else (np.array(motor[0]), np.array(motor[1]))
-    fd = arm.model.casadi_function("forward_dynamics")
-    params = ca.DM(arm.params)
+    fd = arm.casadi_forward_dynamics()
     x = ca.SX.sym("x", 2 * n)
     u = ca.SX.sym("u", n)
     hs = ca.SX.sym("h")
@@ -306,7 +325,7 @@ def _problem(
     def rhs(xx: Any) -> tuple[Any, Any, Any]:
         qq, vv = xx[:n], xx[n:]
         g, lin, smooth = _parts(objective, u, vv, motor_arrays)
-        return ca.vertcat(vv, fd(qq, vv, u, params)), g, b_lin * lin + smooth
+        return ca.vertcat(vv, fd(qq, vv, u)), g, b_lin * lin + smooth
 
     # One interval: `substeps` RK4 steps. Returned: the end state, the substep states (for the limits), the
     # quantities whose positive part the objective integrates at every stage (each bounded by a slack), and the
@@ -374,7 +393,7 @@ def _problem(
 
 
 def _solve(
-    arm: SerialArm,
+    arm: Any,
     q0: Any,
     qf: Any,
     duration: float | None,
