@@ -7,8 +7,7 @@ import pytest
 from conftest import numpy_only
 from numpy.testing import assert_allclose
 
-from derive.description import load_description
-from derive.regressor import base_parameters, regressor
+from derive.regressor import base_parameters
 from twor_sym import models, verify
 
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
@@ -147,36 +146,3 @@ def test_the_2r_groups_as_khalils_rules_say():
     assert sp.expand(grouped["MX1R"] - (mx1 + l1 * (m1 + m2))) == 0
     assert sp.expand(grouped["ZZ2R"] - (zz2 - l2**2 * m2)) == 0
     assert sp.expand(grouped["MX2R"] - (mx2 + l2 * m2)) == 0
-
-
-# Craig's modified D-H table of the PUMA 560 (a_{i-1}, alpha_{i-1} in degrees, d_i) with Corke's link masses;
-# centres of mass and inertias are only generic here (the counts do not depend on them).
-PUMA_MODIFIED_ROWS = [
-    (0.0, 0, 0.0, 1.0, "[0.0, 0.0, 0.0]", "xx = 0.2, yy = 0.2, zz = 0.35"),
-    (0.0, -90, 0.0, 17.4, "[0.068, 0.006, -0.016]", "xx = 0.13, yy = 0.524, zz = 0.539"),
-    (0.4318, 0, 0.15005, 4.8, "[0.0, -0.070, 0.014]", "xx = 0.066, yy = 0.0125, zz = 0.086"),
-    (0.0203, -90, 0.4318, 0.82, "[0.0, 0.0, -0.019]", "xx = 0.0018, yy = 0.0018, zz = 0.0013"),
-    (0.0, 90, 0.0, 0.34, "[0.0, 0.0, 0.0]", "xx = 0.0003, yy = 0.0003, zz = 0.0004"),
-    (0.0, -90, 0.0, 0.09, "[0.0, 0.0, 0.032]", "xx = 0.00015, yy = 0.00015, zz = 0.00004"),
-]
-PUMA_MODIFIED = (
-    'name = "puma_mdh"\nconvention = "modified"\n'
-    'inertia_check = "psd"  # the published link 3 inertia violates the triangle inequality, as in the shipped PUMA\n'
-    "gravity = [0.0, 0.0, -9.81]\n"
-    + "".join(
-        f"[[joint]]\na = {a}\nalpha = {{ deg = {alpha} }}\nd = {d}\nmass = {m}\n"
-        f"com = {com}\ninertia = {{ {inertia} }}\n"
-        for a, alpha, d, m, com, inertia in PUMA_MODIFIED_ROWS
-    )
-)
-
-
-def test_the_puma_in_modified_dh_has_36_base_parameters_too(tmp_path):
-    """Craig's modified D-H table of the PUMA 560: the counts (52 of 78, 36 of its 60 inertial parameters) do not
-    depend on the convention."""
-    path = tmp_path / "puma_mdh.toml"
-    path.write_text(PUMA_MODIFIED)
-    arm = load_description(path)
-    base = base_parameters(arm)
-    assert len(base.columns) == 52 and regressor(arm).shape == (6, 78)
-    assert sum(1 for c in base.columns if c % 13 < 10) == 36

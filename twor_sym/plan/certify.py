@@ -49,7 +49,14 @@ class Certificate:
 
 def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
     """The certificate of ``plan`` (limits as the plan was solved with)."""
+    from twor_sym.arm import SerialArm
+
     arm = plan.arm
+    if not isinstance(arm, SerialArm):
+        raise TypeError(
+            "certify needs a plan of a SerialArm (its simulation and its energies); for another model re-evaluate "
+            "the motion with plan.cost_under(model)"
+        )
     q, dq = plan.q[0].copy(), plan.dq[0].copy()
     h = plan.duration / plan.intervals
     sub = plan.substeps
