@@ -121,3 +121,17 @@ def test_plan_command_errors_are_one_line(tmp_path, capsys, args, message):
     err = capsys.readouterr().err
     assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_an_identified_model_is_planned_and_refused_by_certify(arm, move):
+    """IdentifiedArm with the arm's own base parameters plans the same least-effort motion as the arm."""
+    from twor_sym.identify import IdentifiedArm
+
+    q0, qf = move
+    ident = IdentifiedArm(arm, arm.base_parameters())
+    ours = plan_motion(ident, q0, qf, objective="effort", intervals=20)
+    theirs = plan_motion(arm, q0, qf, objective="effort", intervals=20)
+    assert ours.cost == pytest.approx(theirs.cost, rel=1e-6)
+    assert ours.cost_under(arm) == pytest.approx(ours.cost_under(ident), rel=1e-9)
+    with pytest.raises(TypeError, match="cost_under"):
+        certify(ours)
