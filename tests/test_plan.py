@@ -135,3 +135,30 @@ def test_an_identified_model_is_planned_and_refused_by_certify(arm, move):
     assert ours.cost_under(arm) == pytest.approx(ours.cost_under(ident), rel=1e-9)
     with pytest.raises(TypeError, match="cost_under"):
         certify(ours)
+
+
+def test_every_energy_objective_solves_and_orders_as_physics_says(arm, move):
+    """Each objective's optimum is certified (same quadrature as the fine grid); on one motion the integrands order
+    as they must: bus <= positive <= absolute, electrical >= positive, and full regeneration is the net work."""
+    q0, qf = move
+    motor = ([0.5, 0.8], [2.0, 1.5])
+    costs = {}
+    for objective, extra in (
+        ("regen", {"eta": 0.6}),
+        ("bus", {}),
+        ("electrical", {"motor": motor}),
+        ("positive-work", {}),
+    ):
+        plan = plan_motion(arm, q0, qf, objective=objective, intervals=30, substeps=8, **extra)
+        cert = certify(plan)
+        assert plan.status == "Solve_Succeeded" and cert.resimulation_error <= 1e-6 and cert.cost_gap <= 0.005
+        costs[objective] = plan.cost
+    # one motion under every integrand
+    plan = plan_motion(arm, q0, qf, objective="effort", intervals=30)
+    under = {o: plan.cost_under(arm, o) for o in ("bus", "positive-work", "absolute-work")}
+    assert under["bus"] <= under["positive-work"] <= under["absolute-work"]
+    full = plan_motion(arm, q0, qf, objective="regen", eta=1.0, intervals=30)
+    assert full.cost == pytest.approx(certify(full).energy_change, rel=1e-4)  # any motion: the net work = dE
+    assert costs["bus"] <= costs["positive-work"] * (1 + 1e-6)
+    assert costs["regen"] <= costs["positive-work"] * (1 + 1e-6)
+    assert costs["electrical"] >= costs["positive-work"] * (1 - 1e-6)

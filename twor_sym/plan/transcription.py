@@ -38,6 +38,7 @@ from twor_sym.errors import ConvergenceError
 
 OBJECTIVES = ("effort", "positive-work", "absolute-work", "regen", "bus", "electrical", "time")
 MAX_INTERVALS = 2000
+REGULARISATION = 1e-8  # J per N^2 m^2 s: the tie-break of bus and regen (about 1e-6 of the 2-R's costs)
 
 
 @dataclass(frozen=True)
@@ -146,8 +147,6 @@ def _parts(objective: str, tau: Any, dq: Any, motor: Any) -> tuple[Any, Any, Any
         return np.sum(v, axis=-1) if exact else ca.sum1(v)
 
     p = tau * dq
-    a, b = _POSITIVE_PART[objective](0.0)
-    del a, b
     if objective == "effort":
         return 0 * total(p), 0 * total(p), total(tau**2)
     if objective == "time":
@@ -377,7 +376,11 @@ def _problem(
             opti.subject_to(opti.bounded(-tmax[i], big_u[i, :], tmax[i]))
     if free:
         opti.subject_to(opti.bounded(1e-3, big_t, max_duration))
-    opti.minimize(big_t if objective == "time" else total)
+    # The objectives that credit braking (bus, regen) are degenerate: many motions cost exactly the energy they
+    # store, and IPOPT wanders among them. A vanishing effort term (REGULARISATION J per N^2 m^2 s) picks one; the
+    # reported cost leaves it out. (On positive and absolute work it made IPOPT slower: they go without.)
+    tie_break = REGULARISATION * (big_t / intervals) * ca.sumsqr(big_u) if objective in ("bus", "regen") else 0
+    opti.minimize(big_t if objective == "time" else total + tie_break)
     options: dict[str, Any] = {
         "show_eval_warnings": False,  # IPOPT's trial points may overflow; it backs off from them by itself
         "ipopt.print_level": 0,
