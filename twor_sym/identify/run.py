@@ -168,9 +168,9 @@ def identify(
 
 
 def _figure(fits: dict[str, Fit], n: int) -> bytes:
-    from twor_sym.paper.figures import _png, _pyplot
+    from twor_sym._plotting import png, pyplot
 
-    plt = _pyplot()
+    plt = pyplot("identify", "identify")
     fig, axes = plt.subplots(n, len(fits), figsize=(6 * len(fits), 1.8 * n + 1), squeeze=False, sharex="col")
     for c, (title, fit) in enumerate(fits.items()):
         for j in range(n):
@@ -182,7 +182,7 @@ def _figure(fits: dict[str, Fit], n: int) -> bytes:
         axes[-1, c].set_xlabel("t (s)")
     axes[0, 0].legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    return _png(fig)
+    return png(fig)
 
 
 def _estimates_csv(result: Identification) -> str:

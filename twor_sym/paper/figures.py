@@ -10,34 +10,14 @@ from typing import Any
 
 import numpy as np
 
+from twor_sym._plotting import png, pyplot
 from twor_sym.paper.data import POSTURES
 from twor_sym.paper.study import PostureRun
 from twor_sym.twor import TwoR
 
 
 def _pyplot() -> Any:
-    """Matplotlib's pyplot on the Agg backend, or an error that names the extra to install."""
-    try:
-        import matplotlib
-        import PIL  # noqa: F401 - the animation needs it; say so now rather than after the figures
-    except ImportError as exc:
-        raise ImportError(
-            f"twor-sym paper draws its figures with matplotlib and Pillow ({exc.name} is missing): "
-            "pip install 'twor-sym[paper]'"
-        ) from None
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _png(fig: Any) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return buf.getvalue()
+    return pyplot("paper", "paper", pillow=True)
 
 
 def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
@@ -58,7 +38,7 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
         ax.legend()
     fig.suptitle(f"Joint angles: {title}")
     fig.tight_layout()
-    out["joint_angles.png"] = _png(fig)
+    out["joint_angles.png"] = png(fig)
 
     fig, ax = plt.subplots(figsize=(5.5, 5))
     for p, run in runs.items():
@@ -68,7 +48,7 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    out["end_effector_path.png"] = _png(fig)
+    out["end_effector_path.png"] = png(fig)
 
     fig, axes = plt.subplots(2, 4, figsize=(14, 6), sharex=True)
     for row, p in enumerate(POSTURES):
@@ -83,7 +63,7 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
         ax.set_xlabel("time t (s)")
     fig.suptitle(f"Centres of mass (the paper's Figures 21-28): {title}")
     fig.tight_layout()
-    out["centres_of_mass.png"] = _png(fig)
+    out["centres_of_mass.png"] = png(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for p, run in runs.items():
@@ -96,7 +76,7 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
         ax.legend()
     fig.suptitle(title)
     fig.tight_layout()
-    out["energies.png"] = _png(fig)
+    out["energies.png"] = png(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for p, run in runs.items():
@@ -110,7 +90,7 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
         ax.legend()
     fig.suptitle(title)
     fig.tight_layout()
-    out["torques.png"] = _png(fig)
+    out["torques.png"] = png(fig)
     return out
 
 
