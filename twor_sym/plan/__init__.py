@@ -1,6 +1,7 @@
 """Optimal motions: the least-energy (or least-effort, least-time) move of any arm, solved and certified."""
 
 from twor_sym.plan.certify import Certificate, certify
-from twor_sym.plan.transcription import OBJECTIVES, Plan, exact_cost, plan_motion
+from twor_sym.plan.objectives import OBJECTIVES, exact_cost
+from twor_sym.plan.transcription import Plan, plan_motion
 
 __all__ = ["OBJECTIVES", "Certificate", "Plan", "certify", "exact_cost", "plan_motion"]

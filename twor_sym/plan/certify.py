@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from twor_sym.integrate import simulate
-from twor_sym.plan.transcription import Plan, exact_cost
+from twor_sym.plan.objectives import integrand
+from twor_sym.plan.transcription import Plan
 
 FINE_STEP = 1e-3  # s
 
@@ -117,9 +118,4 @@ def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
 def _rate(objective: str, tau: np.ndarray, dq: np.ndarray, plan: Plan) -> np.ndarray:
     if objective == "net":
         return np.sum(tau * dq, axis=-1)
-    from twor_sym.plan.transcription import _integrand
-
-    return _integrand(objective, tau, dq, plan.eta, plan.motor)
-
-
-__all__ = ["Certificate", "certify", "exact_cost"]
+    return integrand(objective, tau, dq, plan.eta, plan.motor)

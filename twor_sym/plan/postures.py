@@ -15,7 +15,8 @@ import numpy as np
 
 from twor_sym.motion import JointPolynomials, paper_trajectory, quintic_rest_to_rest
 from twor_sym.plan.certify import FINE_STEP, Certificate, certify
-from twor_sym.plan.transcription import Plan, exact_cost, plan_motion
+from twor_sym.plan.objectives import exact_cost
+from twor_sym.plan.transcription import Plan, plan_motion
 from twor_sym.twor import TwoR
 
 ELBOWS = ("up", "down")

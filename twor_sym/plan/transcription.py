@@ -35,8 +35,8 @@ import numpy as np
 
 from twor_sym._validate import positive_number
 from twor_sym.errors import ConvergenceError
+from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, exact_cost, parts
 
-OBJECTIVES = ("effort", "positive-work", "absolute-work", "regen", "bus", "electrical", "time")
 MAX_INTERVALS = 2000
 REGULARISATION = 1e-8  # J per N^2 m^2 s: the tie-break of bus and regen (about 1e-6 of the 2-R's costs)
 
@@ -116,71 +116,6 @@ class Plan:
         q = hermite(self.q[k], self.dq[k], self.q[k + 1], self.dq[k + 1])
         dq = hermite(self.dq[k], a0, self.dq[k + 1], a1)
         return q, dq, fd(q, dq, tau), tau
-
-
-def _positive_part(eta: float) -> tuple[float, float]:
-    return 1.0 - eta, eta
-
-
-# objective -> eta -> (coefficient of the integrated positive part, coefficient of the linear part)
-_POSITIVE_PART = {
-    "effort": lambda eta: (0.0, 0.0),
-    "time": lambda eta: (0.0, 0.0),
-    "positive-work": lambda eta: (1.0, 0.0),
-    "absolute-work": lambda eta: (2.0, -1.0),  # |p| = 2 max(p, 0) - p
-    "regen": _positive_part,
-    "bus": _positive_part,
-    "electrical": lambda eta: (1.0, 0.0),
-}
-
-
-def _parts(objective: str, tau: Any, dq: Any, motor: Any) -> tuple[Any, Any, Any]:
-    """``(g, linear, smooth)``: the integrand is ``a sum max(g, 0) + b linear + smooth`` (see ``_POSITIVE_PART``).
-
-    Works on CasADi and NumPy values alike (the joint axis first for CasADi, last for NumPy).
-    """
-    import casadi as ca
-
-    exact = isinstance(tau, np.ndarray)
-
-    def total(v: Any) -> Any:
-        return np.sum(v, axis=-1) if exact else ca.sum1(v)
-
-    p = tau * dq
-    if objective == "effort":
-        return 0 * total(p), 0 * total(p), total(tau**2)
-    if objective == "time":
-        return 0 * total(p), 0 * total(p), 0 * total(p)
-    if objective == "bus":
-        net = total(p)
-        return net, net, 0 * net
-    if objective == "electrical":
-        r, k = motor
-        loss = (
-            (np.asarray(r) / np.asarray(k) ** 2) * tau**2
-            if exact
-            else ca.DM(np.asarray(r) / np.asarray(k) ** 2) * tau**2
-        )
-        return p + loss, 0 * total(p), 0 * total(p)
-    return p, total(p), 0 * total(p)
-
-
-def _integrand(objective: str, tau: np.ndarray, dq: np.ndarray, eta: float, motor: Any) -> np.ndarray:
-    """The exact integrand of ``objective`` at NumPy samples (joint axis last)."""
-    a, b = _POSITIVE_PART[objective](eta)
-    g, lin, smooth = _parts(objective, tau, dq, motor)
-    pos = np.maximum(g, 0.0)
-    return a * (np.sum(pos, axis=-1) if np.ndim(pos) == np.ndim(tau) else pos) + b * lin + smooth
-
-
-def exact_cost(
-    objective: str, t: np.ndarray, tau: np.ndarray, dq: np.ndarray, eta: float = 0.0, motor: Any = None
-) -> float:
-    """The objective of the samples ``(t, tau, dq)`` with the exact integrand, by the trapezoidal rule."""
-    if objective == "time":
-        return float(t[-1] - t[0])
-    f = _integrand(objective, tau, dq, eta, motor)
-    return float(np.sum((f[1:] + f[:-1]) / 2 * np.diff(t)))
 
 
 def _as_state(name: str, value: Any, n: int) -> np.ndarray:
@@ -319,11 +254,11 @@ def _problem(
     x = ca.SX.sym("x", 2 * n)
     u = ca.SX.sym("u", n)
     hs = ca.SX.sym("h")
-    a_pos, b_lin = _POSITIVE_PART[objective](eta)
+    a_pos, b_lin = POSITIVE_PART[objective](eta)
 
     def rhs(xx: Any) -> tuple[Any, Any, Any]:
         qq, vv = xx[:n], xx[n:]
-        g, lin, smooth = _parts(objective, u, vv, motor_arrays)
+        g, lin, smooth = parts(objective, u, vv, motor_arrays)
         return ca.vertcat(vv, fd(qq, vv, u)), g, b_lin * lin + smooth
 
     # One interval: `substeps` RK4 steps. Returned: the end state, the substep states (for the limits), the
@@ -415,8 +350,6 @@ def _solve(
     start: float,
 ) -> Plan:
     n = arm.n
-    if objective not in OBJECTIVES:
-        raise ValueError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
     q0, qf = _as_state("q0", q0, n), _as_state("qf", qf, n)
     dq0 = np.zeros(n) if dq0 is None else _as_state("dq0", dq0, n)
     dqf = np.zeros(n) if dqf is None else _as_state("dqf", dqf, n)
@@ -427,21 +360,13 @@ def _solve(
     if not 0.0 <= eta <= 1.0:
         raise ValueError(f"eta must lie in [0, 1], got {eta!r}")
     tmax, vmax = _limit("tau_max", tau_max, n), _limit("dq_max", dq_max, n)
-    if objective == "electrical":
-        if motor is None:
-            raise ValueError(
-                "the electrical objective needs motor = (R, k): resistance (ohm) and torque constant (N m/A)"
-            )
+    if objective == "electrical":  # plan_motion checked that motor is given
         motor = (_limit("motor R", motor[0], n), _limit("motor k", motor[1], n))
     free = duration is None
     if free:
         max_duration = positive_number("max_duration", max_duration, 1e4)
     else:
         duration = positive_number("duration", duration, 1e4)
-    if objective == "time" and not free:
-        raise ValueError("the time objective needs a free duration (duration=None)")
-    if objective == "time" and tmax is None:
-        raise ValueError("the time objective needs tau_max: without torque limits the time has no minimum")
 
     pr = _problem(
         arm,
