@@ -37,7 +37,9 @@ def derivation() -> dict[str, Any]:
     from derive.codegen import render_model
     from derive.functions import function_specs
     from derive.model import shipped_models
+    from derive.newton_euler import recursion
     from derive.program import arithmetic_count, operation_count, prune
+    from derive.regressor import base_inverse_dynamics
 
     out: dict[str, Any] = {}
     total = 0.0
@@ -51,6 +53,12 @@ def derivation() -> dict[str, Any]:
             if spec.program:
                 kept = prune(spec.program, spec.exprs)
                 counts[spec.name] = (operation_count(kept, spec.exprs), *arithmetic_count(kept, spec.exprs))
+        if arm.method == "newton_euler":
+            # not a generated function: the inverse dynamics with the base parameters as inputs, as counted
+            _, torques = base_inverse_dynamics(arm)
+            kept = prune(recursion(arm).program.assignments, torques)
+            key = "inverse_dynamics (base parameters as inputs)"
+            counts[key] = (operation_count(kept, torques), *arithmetic_count(kept, torques))
         out[arm.name] = {"seconds": seconds, "method": arm.method, "counts": counts}
     out["total_seconds"] = total
     return out

@@ -181,8 +181,11 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
         revolute = row.joint == "revolute"
         if arm.convention == "standard":
             if revolute:
-                w_new = prog.vector(rt * (omega + Z * dq[i]))
-                dw_new = prog.vector(rt * (domega + Z * ddq[i] + _cross(omega, Z * dq[i])))
+                # omega_{i-1} x z dq_i, taken in frame i: (R^T omega_{i-1}) x (R^T z) dq_i. Its products are
+                # those of U when the previous link turns about an axis normal to this one.
+                w_rot, axis = prog.vector(rt * omega), rt * Z
+                w_new = prog.vector(w_rot + axis * dq[i])
+                dw_new = prog.vector(rt * domega + axis * ddq[i] + _cross(w_rot, axis * dq[i]))
                 u_new = _u_matrix(prog, w_new, dw_new)
                 dv = prog.vector(rt * dv + u_new * p)
             else:
@@ -225,14 +228,17 @@ def transmit(
         rot_next = rec.rotations[i + 1] if i + 1 < n else sp.eye(3)
         f_carried = prog.vector(rot_next * f_next)
         n_carried = prog.vector(rot_next * n_next)
+        f_next = prog.vector(f_carried + forces[i])
         if arm.convention == "standard":
-            moment = n_carried + _cross(p, f_carried) + _cross(p + point, forces[i]) + moments[i]
+            if point.is_zero_matrix:  # p x f_carried + p x force = p x f_i: one cross product, with f_i's sums
+                moment = n_carried + _cross(p, f_next) + moments[i]
+            else:
+                moment = n_carried + _cross(p, f_carried) + _cross(p + point, forces[i]) + moments[i]
             axis = rec.rotations[i].T * Z
         else:
             p_next = rec.offsets[i + 1] if i + 1 < n else sp.zeros(3, 1)
             moment = moments[i] + n_carried + _cross(point, forces[i]) + _cross(p_next, f_carried)
             axis = Z
-        f_next = prog.vector(f_carried + forces[i])
         n_next = prog.vector(moment)
         carrier = n_next if row.joint == "revolute" else f_next
         tau[i] = prog.let((carrier.T * axis)[0, 0])
@@ -251,11 +257,7 @@ def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) ->
         dvc = prog.vector(motion.dv + motion.u * link.com)
         inertia = link.inertia
         forces.append(prog.vector(link.mass * dvc))
-        if all(inertia[j, k] == 0 for j in range(3) for k in range(3) if j != k):
-            gyro = _gyroscopic(prog, inertia, _products(prog, motion.omega))  # principal axes: one product per row
-        else:
-            gyro = _cross(motion.omega, prog.vector(inertia * motion.omega))
-        moments.append(prog.vector(inertia * motion.domega + gyro))
+        moments.append(euler_moment(prog, inertia, motion.omega, motion.domega))
     return transmit(arm, forces, moments, [link.com for link in arm.links])
 
 
@@ -273,19 +275,39 @@ def _products(prog: Program, omega: sp.Matrix) -> dict[tuple[int, int, int], sp.
 
 
 _W = sp.symbols("w_x w_y w_z", real=True)
+_A = sp.symbols("a_x a_y a_z", real=True)
 
 
-def _gyroscopic(prog: Program, inertia: sp.Matrix, products: dict[tuple[int, int, int], sp.Expr]) -> sp.Matrix:
-    """``omega x (I omega)`` as a linear combination of the six products of omega's components.
+def euler_moment(prog: Program, inertia: sp.Matrix, omega: sp.Matrix, domega: sp.Matrix) -> sp.Matrix:
+    """Euler's equations ``J domega + omega x (J omega)``, grouped so that each inertia parameter multiplies once.
 
-    For a diagonal inertia that is ``((Izz - Iyy) wy wz, (Ixx - Izz) wz wx, (Iyy - Ixx) wx wy)``: one
-    multiplication per component, reusing the products ``U`` needs, instead of a matrix product and a cross.
+    Each component is linear in the entries of ``J`` and in the angular acceleration and the six products of
+    the angular velocity: ``XX ax + XY (ay - wx wz) + XZ (az + wx wy) + (ZZ - YY) wy wz + YZ (wy^2 - wz^2)``
+    for x. The kinematic factors are entries of Khalil's ``U`` (or differences of its diagonal), which the
+    program already holds; a parameter that is a symbol multiplies the sum of its terms once, and numbers of
+    equal magnitude are factored out (``factor_coefficients``). Five multiplications per component instead of
+    eight for a general ``J``.
     """
-    w = sp.Matrix(_W)
+    products = _products(prog, omega)
+    w, a = sp.Matrix(_W), sp.Matrix(_A)
+    j = sp.Matrix(inertia)
     out = []
-    for component in _cross(w, sp.Matrix(inertia) * w):
-        poly = sp.Poly(sp.expand(component), *_W)
-        out.append(sp.Add(*[coeff * products[exps] for exps, coeff in poly.terms() if coeff != 0]))
+    for component in j * a + _cross(w, j * w):
+        poly = sp.Poly(sp.expand(component), *_W, *_A)
+        by_symbol: dict[sp.Expr, list[sp.Expr]] = {}
+        rest = []
+        for exps, coeff in poly.terms():
+            if coeff == 0:  # the zero polynomial's one term
+                continue
+            k = exps[3:].index(1) if any(exps[3:]) else -1
+            kinematic = domega[k] if k >= 0 else products[exps[:3]]
+            sign, symbol = coeff.as_coeff_Mul()
+            if symbol.is_Symbol and abs(sign) == 1:
+                by_symbol.setdefault(symbol, []).append(sign * kinematic)
+            else:
+                rest.append(coeff * kinematic)
+        grouped = [s * prog.let(sp.Add(*terms)) for s, terms in by_symbol.items()]
+        out.append(sp.Add(*rest, *grouped))
     return prog.vector(out)
 
 

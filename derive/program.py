@@ -40,6 +40,8 @@ class Program:
         coeff, rest = e.as_coeff_Mul()
         if coeff == -1 and rest in self._memo:
             return -self._memo[rest]
+        if isinstance(e, sp.Add) and -e in self._memo:  # a - b when b - a is held
+            return -self._memo[-e]
         sym = sp.Symbol(f"t{len(self.assignments)}")  # no assumptions: they cost more than they help here
         self.assignments.append((sym, e))
         self._memo[e] = sym

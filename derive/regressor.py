@@ -238,7 +238,42 @@ def base_regressor(arm: ArmModel) -> sp.Matrix:
     return sp.Matrix(arm.n, len(cols), lambda i, k: y[i, cols[k]])
 
 
+@cache
+def base_inverse_dynamics(arm: ArmModel) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Expr, ...]]:
+    """``tau = Y_base pi_base`` as a Newton-Euler with the base parameters as inputs: ``(symbols, torques)``.
+
+    Each link's wrench about its frame origin is built from its parameters (``F = M dv + U MS``, ``N = J domega
+    + omega x J omega + MS x dv``), in which the parameters that regroup into others are zero and each pivot is
+    its base parameter's symbol (Khalil's customised inverse dynamics with base parameters); the backward pass
+    is the inverse dynamics' own. The torques are atoms of the arm's program. This is the form in which the
+    operation count of inverse dynamics with the inertial parameters as inputs is measured.
+    """
+    base = base_parameters(arm)
+    symbols = tuple(sp.Symbol(name) for name in base.names)
+    pi: list[sp.Expr] = [sp.S.Zero] * (PER_LINK * arm.n)
+    for column, symbol in zip(base.columns, symbols):
+        pi[column] = symbol
+    prog = ne.recursion(arm).program
+    forces, moments = [], []
+    for i, motion in enumerate(ne.link_motions(arm, list(arm.dq), list(arm.ddq), gravity=True)):
+        p = dict(zip(PARAMETERS, pi[PER_LINK * i : PER_LINK * (i + 1)]))
+        inertia = sp.Matrix([[p["XX"], p["XY"], p["XZ"]], [p["XY"], p["YY"], p["YZ"]], [p["XZ"], p["YZ"], p["ZZ"]]])
+        first = sp.Matrix([p["MX"], p["MY"], p["MZ"]])
+        forces.append(prog.vector(p["M"] * motion.dv + motion.u * first))
+        euler = ne.euler_moment(prog, inertia, motion.omega, motion.domega)
+        moments.append(prog.vector(euler + ne._cross(first, motion.dv)))
+    zero = sp.zeros(3, 1)
+    tau = ne.transmit(arm, forces, moments, [zero] * arm.n)
+    out = []
+    for i, t in enumerate(tau):
+        p = dict(zip(PARAMETERS, pi[PER_LINK * i : PER_LINK * (i + 1)]))
+        drive = p["Ia"] * arm.ddq[i] + p["Fv"] * arm.dq[i] + p["Fc"] * sp.sign(arm.dq[i])
+        out.append(prog.let(t + drive))
+    return symbols, tuple(out)
+
+
 def clear_caches() -> None:
     """Forget the derived regressor (it lives in the arm's program, which ``newton_euler.clear_caches`` resets)."""
     regressor.cache_clear()
     base_parameters.cache_clear()
+    base_inverse_dynamics.cache_clear()

@@ -354,3 +354,18 @@ def test_shipped_descriptions_match_the_toolbox_tables():
     assert [float(r.d) for r in arm.dh] == [0.67183, 0.0, 0.15005, 0.4318, 0.0, 0.0]
     assert [r.alpha for r in arm.dh] == [sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, -sp.pi / 2, 0]
     assert [float(link.mass) for link in arm.links] == [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]
+
+
+def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():
+    """The PUMA 560's generated inverse dynamics (the Robotics Toolbox's numeric parameters) in multiplications +
+    additions, counted as a compiler executes the pruned program, against the ARM package's simplified Newton-Euler
+    (224 + 174 = 398, the Robotics Toolbox manual's table): a change of the derivation that grows it fails here."""
+    from derive.functions import function_specs
+    from derive.model import shipped_models
+    from derive.program import arithmetic_count, prune
+
+    arm = next(a for a in shipped_models() if a.name == "puma560")
+    spec = next(s for s in function_specs(arm) if s.name == "inverse_dynamics")
+    muls, adds, other = arithmetic_count(prune(spec.program, spec.exprs), spec.exprs)
+    assert muls + adds <= 398, (muls, adds)
+    assert other == 10  # the sines and cosines of the six joint angles but q1 (whose rotation does not enter)

@@ -146,3 +146,42 @@ def test_the_2r_groups_as_khalils_rules_say():
     assert sp.expand(grouped["MX1R"] - (mx1 + l1 * (m1 + m2))) == 0
     assert sp.expand(grouped["ZZ2R"] - (zz2 - l2**2 * m2)) == 0
     assert sp.expand(grouped["MX2R"] - (mx2 + l2 * m2)) == 0
+
+
+@pytest.mark.parametrize("name", ("twor", "puma560", "panda"))
+def test_inverse_dynamics_with_the_base_parameters_as_inputs_is_pinocchios(name):
+    """``derive.regressor.base_inverse_dynamics`` (the base parameters as symbols) evaluated at this arm's base
+    parameters, with drives added in both, against Pinocchio's ``rnea`` on the exported URDF plus the drive
+    torques written out here."""
+    import sympy as sp
+
+    from derive import regressor as reg
+    from derive.model import shipped_models
+    from derive.newton_euler import recursion
+    from derive.program import prune
+
+    model_arm = next(a for a in shipped_models() if a.name == name)
+    reg.clear_caches()
+    symbols, torques = reg.base_inverse_dynamics(model_arm)
+    steps = prune(recursion(model_arm).program.assignments, torques)
+    arm = _arm(name, "compiled")
+    rng = np.random.default_rng(5)
+    pi = arm.inertial_parameters()
+    drives = rng.uniform(0.1, 1.0, (arm.n, 3))  # Ia, Fv, Fc of each joint
+    for i in range(arm.n):
+        pi[13 * i + 10 : 13 * i + 13] = drives[i]
+    base = arm.base_grouping() @ pi
+    pinocchio_model = verify.pinocchio_model(arm)
+    data = pinocchio_model.createData()
+    q, dq, ddq, _ = verify.random_states(arm, 3, seed=8)
+    for k in range(3):
+        values = dict(zip(symbols, base))
+        values.update(zip((*model_arm.q, *model_arm.dq, *model_arm.ddq), (*q[k], *dq[k], *ddq[k])))
+        values.update(zip(model_arm.params, arm.params))
+        for lhs, rhs in steps:
+            values[lhs] = float(sp.sympify(rhs).xreplace(values))
+        ours = np.array([float(sp.sympify(t).xreplace(values)) for t in torques])
+        expected = pin.rnea(pinocchio_model, data, q[k], dq[k], ddq[k]) + (
+            drives[:, 0] * ddq[k] + drives[:, 1] * dq[k] + drives[:, 2] * np.sign(dq[k])
+        )
+        assert_allclose(ours, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
