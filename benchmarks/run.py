@@ -237,7 +237,7 @@ def markdown(results: dict[str, Any]) -> str:
         undefined=jinja2.StrictUndefined,
     )
     return env.get_template("bench.md.jinja").render(
-        results={"serial_arms": None, "identification": None, **results}, published=PUBLISHED
+        results={"serial_arms": None, "identification": None, "planning": None, **results}, published=PUBLISHED
     )
 
 
@@ -247,12 +247,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=REPO / "bench-out")
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no 10^7 batch")
     args = parser.parse_args(argv)
-    from benchmarks import identification, serial_arms
+    from benchmarks import identification, planning, serial_arms
     from twor_sym._io import write_atomic
 
     results = run(args.quick)
     results["serial_arms"] = serial_arms.run(args.quick)
     results["identification"] = identification.run(args.quick)
+    results["planning"] = planning.run(args.quick)
     write_atomic(args.out / "bench.json", (json.dumps(results, indent=2) + "\n").encode())
     table = markdown(results)
     write_atomic(args.out / "bench.md", table.encode())

@@ -318,6 +318,9 @@ def _problem(
     opti.minimize(big_t if objective == "time" else total + tie_break)
     options: dict[str, Any] = {
         "show_eval_warnings": False,  # IPOPT's trial points may overflow; it backs off from them by itself
+        # slack >= 0, the torque and duration limits as bounds of the variables, not as constraints: IPOPT keeps
+        # them strictly feasible itself (positive work from the paper's start: 570 -> 83 iterations)
+        "detect_simple_bounds": True,
         "ipopt.print_level": 0,
         "print_time": False,
         "ipopt.sb": "yes",

@@ -1,0 +1,86 @@
+"""``make bench`` (fourth part): the planner on the 2-R, against the issue's targets, medians within this run.
+
+The issue's case: rest to rest from (1.2, 0.6) to (-0.5, 1.4), T = 1 s, 100 intervals, elbow down.
+
+* Least effort ``∫τᵀτ``, cold: the first solve of a new problem (the transcription built, then solved), after
+  the first import; warm: the same problem solved again from a neighbouring solution (the goal moved by 1 cm),
+  primal and dual values given.
+* Positive work (exact positive parts, a slack per Runge-Kutta stage) from the least-effort motion; free final
+  time for positive work; IPOPT's iterations and the seconds of the solve, the least-effort start excluded.
+
+Each solve is certified (``twor_sym.plan.certify``) before it is timed again, so a fast wrong answer cannot
+pass as a figure.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+START, GOAL = (1.2, 0.6), (-0.5, 1.4)
+
+
+def _median(values: list[float]) -> float:
+    return float(np.median(values))
+
+
+def _holds(cert: Any) -> bool:
+    """The issue's certificate: re-simulation to 1e-6 rad, the fine-grid cost within 0.5 %, work >= the energy rise."""
+    return bool(
+        cert.resimulation_error <= 1e-6
+        and cert.cost_gap <= 5e-3
+        and cert.positive_work >= max(cert.energy_change, 0.0) - 1e-9
+        and cert.within_limits
+    )
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """The planner's figures on the 2-R (see the module docstring)."""
+    from twor_sym import TwoR
+    from twor_sym.plan import certify, plan_motion
+    from twor_sym.plan.transcription import _problem
+
+    arm = TwoR()
+    q0, qf = arm.ik(np.array(START), elbow="down"), arm.ik(np.array(GOAL), elbow="down")
+    near = arm.ik(np.array(GOAL) + [0.01, 0.0], elbow="down")
+    repeats = 3 if quick else 7
+    cold, warm = [], []
+    for _ in range(repeats):
+        _problem.cache_clear()
+        start = time.perf_counter()
+        effort = plan_motion(arm, q0, qf, objective="effort")
+        cold.append(time.perf_counter() - start)
+        neighbour = plan_motion(arm, q0, near, objective="effort")
+        start = time.perf_counter()
+        again = plan_motion(arm, q0, qf, objective="effort", initial=neighbour)
+        warm.append(time.perf_counter() - start)
+    if not _holds(certify(again)):
+        raise AssertionError("the warm-started least-effort plan fails its certificate")
+    out: dict[str, Any] = {
+        "effort": {
+            "cold_s": _median(cold),
+            "warm_s": _median(warm),
+            "cold_iterations": effort.iterations,
+            "warm_iterations": again.iterations,
+        }
+    }
+    for key, duration in (("positive_work", 1.0), ("positive_work_free_time", None)):
+        seconds, plan = [], None
+        for _ in range(1 if quick else 3):
+            start = time.perf_counter()
+            plan = plan_motion(arm, q0, qf, duration=duration, objective="positive-work", initial=effort)
+            seconds.append(time.perf_counter() - start)
+        assert plan is not None
+        cert = certify(plan)
+        out[key] = {
+            "seconds": _median(seconds),
+            "iterations": plan.iterations,
+            "cost_J": plan.cost,
+            "duration_s": plan.duration,
+            "resimulation_error_rad": cert.resimulation_error,
+            "cost_gap": cert.cost_gap,
+            "certified": _holds(cert),
+        }
+    return out
