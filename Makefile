@@ -19,10 +19,10 @@ help: ## List the targets.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip "setuptools>=77" wheel
-	$(PY) -m pip install --quiet -e ".[derive,paper,verify,identify,test,dev]"
+	$(PY) -m pip install --quiet -e ".[derive,paper,verify,identify,plan,test,dev]"
 	touch $(STAMP)
 
-setup: $(EXT) ## Create .venv and install twor-sym with every extra (derive, paper, verify, identify, test, dev).
+setup: $(EXT) ## Create .venv and install twor-sym with every extra (derive, paper, verify, identify, plan, test, dev).
 
 # The compiled extensions are built from the generated C: rebuilt in place whenever make derive changed it.
 $(EXT): $(STAMP) setup.py $(wildcard generated/*.c generated/*.h)

@@ -162,3 +162,82 @@ def test_every_energy_objective_solves_and_orders_as_physics_says(arm, move):
     assert costs["bus"] <= costs["positive-work"] * (1 + 1e-6)
     assert costs["regen"] <= costs["positive-work"] * (1 + 1e-6)
     assert costs["electrical"] >= costs["positive-work"] * (1 - 1e-6)
+
+
+# Targets of the map test: four reachable ones away from the fold (the elbows differ) and one out of reach.
+MAP_TARGETS = np.array([[1.2, 0.6], [-0.5, 1.4], [0.3, -1.1], [1.4, 1.0], [2.5, 0.0]])
+
+
+def _quintic_effort_by_pinocchio(arm, q0, qf, duration=1.0):
+    """The quintic rest-to-rest move's effort, written out here: its own polynomial, Pinocchio's torques on the
+    exported URDF, the trapezoidal rule on the 1 ms grid."""
+    import pinocchio as pin
+
+    from twor_sym.verify import pinocchio_model
+
+    model = pinocchio_model(arm)
+    data = model.createData()
+    t = np.linspace(0.0, duration, 1001)
+    s = t / duration
+    shape = 10 * s**3 - 15 * s**4 + 6 * s**5
+    rate = (30 * s**2 - 60 * s**3 + 30 * s**4) / duration
+    accel = (60 * s - 180 * s**2 + 120 * s**3) / duration**2
+    dqv = np.asarray(qf) - np.asarray(q0)
+    power = [
+        float(np.sum(pin.rnea(model, data, q0 + dqv * a, dqv * b, dqv * c) ** 2)) for a, b, c in zip(shape, rate, accel)
+    ]
+    return float(np.trapezoid(power, t))
+
+
+def test_workspace_map_engines_agree_and_each_cost_is_checked(arm):
+    """The map on five targets, in this process, in two local processes and on a Dask LocalCluster: the same
+    figures; each quintic cost against Pinocchio's torques of a quintic written out here; each optimum certified
+    and no costlier than the quintic; the unreachable target marked."""
+    distributed = pytest.importorskip("distributed", reason="the Dask test needs 'dask[distributed]' (the plan extra)")
+    from twor_sym.plan.workspace import posture_map
+
+    serial = posture_map(arm, targets=MAP_TARGETS, workers=1)
+    local = posture_map(arm, targets=MAP_TARGETS, workers=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        dask = posture_map(arm, targets=MAP_TARGETS, scheduler=c.scheduler_address)
+    assert "dask" in dask.engine and local.engine == "2 local processes"
+    for other in (local, dask):
+        assert other.status == serial.status
+        assert_allclose(other.quintic, serial.quintic, rtol=1e-12, equal_nan=True)
+        assert_allclose(other.optimal, serial.optimal, rtol=1e-9, equal_nan=True)
+    assert serial.status[-1] == ("unreachable", "unreachable")
+    assert all(s == ("ok", "ok") for s in serial.status[:-1])
+    for k, target in enumerate(MAP_TARGETS[:-1]):
+        for j, elbow in enumerate(("up", "down")):
+            q0, qf = arm.ik([2.0, 0.0], elbow), arm.ik(target, elbow)
+            expected = _quintic_effort_by_pinocchio(arm, q0, qf)
+            assert serial.quintic[k, j] == pytest.approx(expected, rel=1e-9)
+            assert serial.optimal[k, j] <= serial.quintic[k, j]
+    summary = serial.summary()
+    assert summary["optimal"]["costed"] == 4 and summary["not_ok"] == 0
+    # the figures are the costs' own: the saving's sign says which elbow is cheaper
+    s = serial.saving("optimal")[:-1]
+    assert (summary["optimal"]["elbow_down_cheaper"], summary["optimal"]["elbow_up_cheaper"]) == (
+        int((s > 0).sum()),
+        int((s < 0).sum()),
+    )
+
+
+def test_map_command_writes_its_files_and_refuses_bad_options(tmp_path, capsys):
+    out = tmp_path / "map"
+    assert main(["map", "--points", "3", "--quintic-only", "--workers", "1", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["map.csv", "map.json", "map.png"]
+    summary = json.loads((out / "map.json").read_text())
+    assert summary["targets"] == 9 and summary["quintic"]["costed"] == 4
+    assert "rows of targets" in capsys.readouterr().err  # progress
+    for bad, message in (
+        (["--points", "1"], "points must be an integer in [2, 200]"),
+        (["--objective", "time"], "not one the map compares"),
+        (["--start", "3", "0"], "the start of the map: target (3, 0) is out of reach"),
+        (["--duration", "-1"], "--duration"),
+        (["--workers", "0"], "--workers must be at least 1"),
+    ):
+        code = main(["map", "--quintic-only", "--out", str(tmp_path / "bad"), *bad])
+        err = capsys.readouterr().err
+        assert code == 2 and message in err and "Traceback" not in err, (bad, err)
+        assert not (tmp_path / "bad").exists()

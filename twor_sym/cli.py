@@ -1,8 +1,9 @@
-"""The ``twor-sym`` command: ``derive``, ``paper``, ``export``, ``verify``, ``plan`` and ``identify``.
+"""The ``twor-sym`` command: ``derive``, ``paper``, ``export``, ``verify``, ``plan``, ``map`` and ``identify``.
 
 ``derive`` generates the code of a description file, ``paper`` runs the paper's study, ``export`` writes URDF or
 MJCF, ``verify`` checks an arm against Pinocchio and MuJoCo, ``plan`` solves and certifies the optimal move of
-each posture of the 2-R, ``identify`` estimates an arm's inertial parameters from measured motion.
+each posture of the 2-R, ``map`` draws which posture is cheaper over a grid of targets, ``identify`` estimates an
+arm's inertial parameters from measured motion.
 """
 
 from __future__ import annotations
@@ -361,6 +362,60 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_map(args: argparse.Namespace) -> int:
+    """``twor-sym map``: which elbow costs less over a grid of targets, quintic and optimal; map.json/csv/png."""
+    import time
+
+    from twor_sym.plan import OBJECTIVES
+    from twor_sym.plan.workspace import map_figure, posture_map
+
+    if args.objective not in OBJECTIVES or args.objective == "time":
+        allowed = ", ".join(o for o in OBJECTIVES if o not in ("time", "electrical"))
+        raise ValueError(f"--objective {args.objective!r} is not one the map compares; allowed: {allowed}")
+    if args.objective == "electrical":
+        raise ValueError("--objective electrical needs motor constants, which the map does not take")
+    arm = _paper_arm(args)
+    duration = positive_number("--duration", 1.0 if args.duration is None else args.duration, 1e4)
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {args.workers}")
+    begun = time.perf_counter()
+
+    def progress(done: int, total: int) -> None:
+        print(f"twor-sym map: {done}/{total} rows of targets ({time.perf_counter() - begun:.0f} s)", file=sys.stderr)
+
+    options = {"intervals": args.intervals}
+    if args.tau_max is not None:
+        options["tau_max"] = tuple(args.tau_max)
+    result = posture_map(
+        arm,
+        start=tuple(args.start) if args.start else (2.0, 0.0),
+        points=args.points,
+        duration=duration,
+        objective=args.objective,
+        optimal=not args.quintic_only,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=progress,
+        **options,
+    )
+    summary = result.summary()
+    files = {
+        "map.json": (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode(),
+        "map.csv": result.csv().encode(),
+        "map.png": map_figure(result),
+    }
+    from twor_sym._io import write_directory
+
+    write_directory(files, args.out)
+    kind = "quintic" if args.quintic_only else "optimal"
+    print(
+        f"wrote {len(files)} files to {args.out}/: {kind} moves, elbow down cheaper at "
+        f"{summary[kind]['elbow_down_cheaper']} of {summary[kind]['costed']} targets; {result.seconds:.1f} s on "
+        f"{result.engine}"
+    )
+    return 0
+
+
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
@@ -425,6 +480,20 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
     _add_arm_options(plan, other_models=False)
     plan.set_defaults(func=_cmd_plan)
+
+    wmap = sub.add_parser("map", help="which posture of the 2-R costs less, over a grid of targets (a picture)")
+    wmap.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"), help="start point, m (default: home 2 0)")
+    wmap.add_argument("--points", type=_samples, default=20, help="targets per side of the grid (default 20: 400)")
+    wmap.add_argument("--duration", type=float, help="duration of every move, s (default 1)")
+    wmap.add_argument("--objective", default="effort", help="effort (default), positive-work, absolute-work, ...")
+    wmap.add_argument("--tau-max", type=float, nargs=2, metavar=("T1", "T2"), help="torque limits, N m")
+    wmap.add_argument("--intervals", type=_samples, default=100, help="intervals of each transcription (default 100)")
+    wmap.add_argument("--quintic-only", action="store_true", help="cost the quintic moves only (no solves)")
+    wmap.add_argument("--workers", type=int, help="local processes (default: the machine's cores)")
+    wmap.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler, e.g. tcp://host:8786")
+    wmap.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
+    _add_arm_options(wmap, other_models=False)
+    wmap.set_defaults(func=_cmd_map)
 
     ident = sub.add_parser("identify", help="estimate an arm's inertial parameters from measured motion")
     ident.add_argument("data", nargs="?", type=Path, help="measurements, CSV: t,q1..qn,tau1..taun (see the README)")

@@ -140,8 +140,8 @@ def simulate(
     taus = np.empty((count + 1, *shape, n))
     ddqs = np.empty((count + 1, *shape, n))
     ys[0] = y
-    f0, taus[0] = rhs(0.0, y)
-    ddqs[0] = f0[..., n:]
+    f, taus[0] = rhs(0.0, y)
+    ddqs[0] = f[..., n:]
     steps = 0
     t = 0.0
     h = dt if method == "rk4" else min(dt, 1e-3)
@@ -161,11 +161,12 @@ def simulate(
                 )
             t = t_out
             steps += 1
+            ys[i] = y
+            f, taus[i] = rhs(t, y)
         else:
-            t, y, h, taken = _dopri5_to(rhs, t, y, t_out, h, rtol, atol)
+            t, y, h, taken, (f, taus[i]) = _dopri5_to(rhs, t, y, t_out, h, rtol, atol, (f, taus[i - 1]))
             steps += taken
-        ys[i] = y
-        f, taus[i] = rhs(t, y)
+            ys[i] = y
         ddqs[i] = f[..., n:]
     return Trajectory(t=times, q=ys[..., :n], dq=ys[..., n:], ddq=ddqs, tau=taus, steps=steps)
 
@@ -178,23 +179,30 @@ def _dopri5_to(
     h: float,
     rtol: float,
     atol: float,
-) -> tuple[float, np.ndarray, float, int]:
-    """Adaptive Dormand-Prince steps from ``t`` to exactly ``t_end``; returns ``(t_end, y, next h, steps)``."""
+    first: tuple[np.ndarray, np.ndarray],
+) -> tuple[float, np.ndarray, float, int, tuple[np.ndarray, np.ndarray]]:
+    """Adaptive Dormand-Prince steps from ``t`` to exactly ``t_end``; returns ``(t_end, y, next h, steps, rhs)``.
+
+    ``first`` is ``rhs(t, y)``; the returned ``rhs`` is ``rhs(t_end, y)``: the method's last stage is evaluated at
+    the new state (first same as last), so an accepted step's seventh evaluation starts the next step.
+    """
     taken = 0
     while t_end - t > 1e-15 * max(1.0, abs(t_end)):
         step = min(h, t_end - t)
-        k = [rhs(t, y)[0]]
-        for stage in range(1, 7):
+        k = [first[0]]
+        for stage in range(1, 6):
             yi = y + step * sum(a * kj for a, kj in zip(_A[stage], k) if a != 0.0)
             k.append(rhs(t + _C[stage] * step, yi)[0])
         y_new = y + step * sum(b * kj for b, kj in zip(_B5, k) if b != 0.0)
+        last = rhs(t + step, y_new)  # the seventh stage: _A[6] is _B5
+        k.append(last[0])
         err_vec = step * sum(e * kj for e, kj in zip(_E, k) if e != 0.0)
         scale = atol + rtol * np.maximum(np.abs(y), np.abs(y_new))
         err = float(np.sqrt(np.mean((err_vec / scale) ** 2)))
         if not np.isfinite(err):
             raise FloatingPointError(f"the integration diverged at t = {t:.6g} s (step {step:.3g} s)")
         if err <= 1.0:
-            t, y = t + step, y_new
+            t, y, first = t + step, y_new, last
             taken += 1
             grow = 5.0 if err == 0 else min(5.0, max(0.2, 0.9 * err**-0.2))
             if step == h or grow < 1.0:
@@ -203,4 +211,4 @@ def _dopri5_to(
             h = step * max(0.2, 0.9 * err**-0.2)
             if h < 1e-14 * max(1.0, abs(t)):
                 raise FloatingPointError(f"step size underflow at t = {t:.6g} s; the motion is too stiff or singular")
-    return t_end, y, h, taken
+    return t_end, y, h, taken, first

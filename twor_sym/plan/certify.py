@@ -63,7 +63,7 @@ def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
     sub = plan.substeps
     worst = 0.0
     fine_t, fine_q, fine_dq, fine_tau = [np.zeros(1)], [q[None]], [dq[None]], []
-    per = max(1, int(np.ceil(h / FINE_STEP)))
+    per = max(1, int(np.ceil(h / sub / FINE_STEP - 1e-9)))  # samples per substep: a grid of at most FINE_STEP
     for k in range(plan.intervals):
         run = simulate(arm, q, dq, h, torque=plan.tau[k], dt=h / (sub * per), rtol=1e-12, atol=1e-13)
         worst = max(worst, float(np.abs(run.q[::per] - plan.q[k * sub : (k + 1) * sub + 1]).max()))

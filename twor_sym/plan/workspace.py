@@ -1,0 +1,283 @@
+"""The workspace map: for a grid of targets from one start, which elbow of the 2-R costs less, and by how much.
+
+For every target of the grid, both elbows are moved from the start (the inverse kinematics at both ends) in the
+same duration, and costed twice with the same exact integrand on the same 1 ms grid: the quintic rest-to-rest
+move (``reference_cost``) and, unless ``optimal=False``, the optimal move (``plan_motion``), certified
+(``certify``: re-simulated open loop, re-evaluated on the fine grid, positive work against the energy rise) and
+checked against the quintic, which is a feasible point of the same problem.
+
+The solves run in parallel through an existing engine: local processes (``concurrent.futures``) by default, or
+a Dask distributed cluster when ``scheduler`` gives its address. A task is one row of the grid, solved left to
+right, each target warm-started from its neighbour's solution (primal and dual). ``progress(done, total)`` is
+called as rows complete.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from twor_sym.errors import ConvergenceError, UnreachableTargetError
+from twor_sym.motion import quintic_rest_to_rest
+from twor_sym.plan.certify import Certificate, certify
+from twor_sym.plan.postures import ELBOWS, reference_cost
+from twor_sym.plan.transcription import Plan, plan_motion
+from twor_sym.twor import TwoR
+
+# The certificate's bounds (the planning issue's): re-simulation, fine-grid cost, and the optimum against the
+# quintic, a feasible point (relative).
+RESIMULATION_TOLERANCE = 1e-6  # rad
+COST_GAP_TOLERANCE = 5e-3
+HOME = (2.0, 0.0)  # the paper's home position, m
+
+
+@dataclass(frozen=True)
+class PostureMap:
+    """The costs of both elbows at every target (J, or the objective's unit); NaN where a move was not costed.
+
+    ``quintic`` and ``optimal`` have shape (K, 2), columns ``ELBOWS`` (up, down); ``status`` holds, per target and
+    elbow, ``"ok"``, ``"unreachable"``, ``"start"`` (the target is the start), ``"failed: ..."`` (IPOPT) or
+    ``"uncertified: ..."`` (the certificate's check that failed; its cost is then NaN).
+    """
+
+    start: tuple[float, float]
+    targets: np.ndarray
+    objective: str
+    duration: float
+    quintic: np.ndarray
+    optimal: np.ndarray
+    status: tuple[tuple[str, str], ...]
+    seconds: float
+    engine: str
+
+    def saving(self, kind: str = "optimal") -> np.ndarray:
+        """``(cost_up - cost_down) / min(cost_up, cost_down)`` per target: > 0 where elbow down is cheaper."""
+        costs = self.quintic if kind == "quintic" else self.optimal
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return (costs[:, 0] - costs[:, 1]) / np.minimum(costs[:, 0], costs[:, 1])
+
+    def summary(self) -> dict[str, Any]:
+        """Counts: targets where each elbow is cheaper, for the quintic and the optimal moves, and where they differ."""
+        out: dict[str, Any] = {
+            "start": list(self.start),
+            "objective": self.objective,
+            "duration": self.duration,
+            "targets": len(self.targets),
+            "seconds": self.seconds,
+            "engine": self.engine,
+        }
+        for kind in ("quintic", "optimal"):
+            s = self.saving(kind)
+            known = np.isfinite(s)
+            out[kind] = {
+                "costed": int(known.sum()),
+                "elbow_down_cheaper": int((s[known] > 0).sum()),
+                "elbow_up_cheaper": int((s[known] < 0).sum()),
+            }
+        both = np.isfinite(self.saving("quintic")) & np.isfinite(self.saving("optimal"))
+        flips = np.sign(self.saving("quintic")[both]) != np.sign(self.saving("optimal")[both])
+        out["ranking_reversed_by_optimisation"] = int(flips.sum())
+        out["not_ok"] = sum(1 for row in self.status for s in row if s not in ("ok", "unreachable", "start"))
+        return out
+
+    def csv(self) -> str:
+        """One row per target: ``x,y,quintic_up,quintic_down,optimal_up,optimal_down,status_up,status_down``."""
+        lines = ["x,y,quintic_up,quintic_down,optimal_up,optimal_down,status_up,status_down"]
+        for p, qc, oc, st in zip(self.targets, self.quintic, self.optimal, self.status):
+            cells = [*p, *qc, *oc]
+            lines.append(",".join(repr(float(v)) for v in cells) + "," + ",".join(s.replace(",", ";") for s in st))
+        return "\n".join(lines) + "\n"
+
+
+def target_grid(arm: TwoR, points: int) -> np.ndarray:
+    """``points`` x ``points`` targets on the square around the reachable disc, shape (points^2, 2), row by row."""
+    if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 200:
+        raise ValueError(f"points must be an integer in [2, 200], got {points!r}")
+    reach = arm.l1 + arm.l2
+    axis = np.linspace(-reach, reach, points)
+    return np.array([(x, y) for y in axis[::-1] for x in axis])
+
+
+def _certified(plan: Plan, cert: Certificate, quintic: float) -> str:
+    """``"ok"``, or which of the certificate's checks failed."""
+    if cert.resimulation_error > RESIMULATION_TOLERANCE:
+        return f"uncertified: re-simulation {cert.resimulation_error:.2g} rad"
+    if cert.cost_gap > COST_GAP_TOLERANCE:
+        return f"uncertified: fine-grid cost differs by {cert.cost_gap:.2%}"
+    if cert.positive_work < max(cert.energy_change, 0.0) - 1e-9:
+        return "uncertified: positive work below the energy rise"
+    if not cert.within_limits:
+        return "uncertified: outside the limits"
+    if math.isfinite(quintic) and plan.cost > quintic * (1 + COST_GAP_TOLERANCE) + 1e-9:
+        return "uncertified: costlier than the quintic (a local optimum)"
+    return "ok"
+
+
+def _move(
+    arm: TwoR,
+    start: tuple[float, float],
+    target: np.ndarray,
+    elbow: str,
+    duration: float,
+    objective: str,
+    optimal: bool,
+    options: dict[str, Any],
+    previous: Plan | None,
+) -> tuple[float, float, str, Plan | None]:
+    """One elbow's move: ``(quintic cost, optimal cost, status, plan)``; the plan warm-starts the next target."""
+    if np.hypot(*(np.asarray(target) - start)) < 1e-9:
+        return math.nan, math.nan, "start", previous
+    try:
+        q0, qf = arm.ik(start, elbow), arm.ik(target, elbow)
+    except UnreachableTargetError:
+        return math.nan, math.nan, "unreachable", previous
+    quintic = reference_cost(arm, quintic_rest_to_rest(q0, qf, duration, f"quintic, elbow {elbow}"), objective)
+    if not optimal:
+        return quintic, math.nan, "ok", None
+    try:
+        plan = plan_motion(arm, q0, qf, duration=duration, objective=objective, initial=previous, **options)
+    except ConvergenceError as exc:
+        return quintic, math.nan, f"failed: {exc}", None
+    state = _certified(plan, certify(plan, options.get("tau_max"), options.get("dq_max")), quintic)
+    return quintic, plan.cost if state == "ok" else math.nan, state, plan
+
+
+def _row(
+    arm: TwoR,
+    start: tuple[float, float],
+    targets: np.ndarray,
+    duration: float,
+    objective: str,
+    optimal: bool,
+    options: dict[str, Any],
+) -> list[tuple[list[float], list[float], list[str]]]:
+    """One row of the map, left to right, warm-starting each elbow from its previous target's plan."""
+    out = []
+    previous: dict[str, Plan | None] = {e: None for e in ELBOWS}
+    for target in targets:
+        cells = []
+        for elbow in ELBOWS:
+            q_cost, o_cost, state, previous[elbow] = _move(
+                arm, start, target, elbow, duration, objective, optimal, options, previous[elbow]
+            )
+            cells.append((q_cost, o_cost, state))
+        out.append(([c[0] for c in cells], [c[1] for c in cells], [c[2] for c in cells]))
+    return out
+
+
+def posture_map(
+    arm: TwoR,
+    *,
+    start: Sequence[float] = HOME,
+    points: int = 20,
+    targets: Any = None,
+    duration: float = 1.0,
+    objective: str = "effort",
+    optimal: bool = True,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    **options: Any,
+) -> PostureMap:
+    """The workspace map of ``arm`` from ``start`` (m; the paper's home by default); see the module docstring.
+
+    ``targets`` (shape (K, 2), m) replaces the ``points`` x ``points`` grid (``target_grid``); a row of tasks is
+    then ``points`` targets long. ``workers`` local processes (default: the machine's cores; 1 runs in this
+    process), or ``scheduler``, the address of a Dask distributed scheduler (``tcp://host:port``). ``options``
+    go to ``plan_motion`` (``intervals``, ``tau_max``, ...).
+    """
+    begun = time.perf_counter()
+    start_xy = (float(start[0]), float(start[1]))
+    try:
+        arm.ik(np.array(start_xy), "up")
+    except UnreachableTargetError as exc:
+        raise UnreachableTargetError(f"the start of the map: {exc}") from None
+    grid = target_grid(arm, points) if targets is None else np.asarray(targets, dtype=float)
+    if grid.ndim != 2 or grid.shape[1] != 2 or not np.isfinite(grid).all() or len(grid) == 0:
+        raise ValueError(f"targets must be a finite array of shape (K, 2), m; got shape {grid.shape}")
+    duration = float(duration)
+    if not math.isfinite(duration) or duration <= 0:
+        raise ValueError(f"duration must be a finite number > 0 s, got {duration!r}")
+    row = points if targets is None else max(1, int(math.sqrt(len(grid))))
+    rows = [grid[i : i + row] for i in range(0, len(grid), row)]
+    jobs = [(arm, start_xy, r, duration, objective, optimal, options) for r in rows]
+    results: list[Any] = [None] * len(rows)
+
+    def done(k: int) -> None:
+        if progress is not None:
+            progress(k, len(rows))
+
+    if scheduler is not None:
+        engine = f"dask {scheduler}"
+        try:
+            from distributed import Client
+            from distributed import as_completed as dask_completed
+        except ImportError:
+            raise ImportError("a Dask scheduler needs dask.distributed: pip install 'twor-sym[plan]'") from None
+        with Client(scheduler) as client:
+            futures = {client.submit(_row, *job, pure=False): i for i, job in enumerate(jobs)}
+            for k, future in enumerate(dask_completed(list(futures)), start=1):
+                results[futures[future]] = future.result()
+                done(k)
+    elif workers == 1:
+        engine = "this process"
+        for k, job in enumerate(jobs, start=1):
+            results[k - 1] = _row(*job)
+            done(k)
+    else:
+        count = workers if workers is not None else (os.cpu_count() or 1)
+        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+            raise ValueError(f"workers must be a positive integer, got {workers!r}")
+        engine = f"{count} local processes"
+        with ProcessPoolExecutor(max_workers=count) as pool:
+            pending = {pool.submit(_row, *job): i for i, job in enumerate(jobs)}
+            for k, future in enumerate(as_completed(pending), start=1):
+                results[pending[future]] = future.result()
+                done(k)
+    cells = [cell for part in results for cell in part]
+    return PostureMap(
+        start_xy,
+        grid,
+        objective,
+        duration,
+        np.array([c[0] for c in cells]),
+        np.array([c[1] for c in cells]),
+        tuple((c[2][0], c[2][1]) for c in cells),
+        time.perf_counter() - begun,
+        engine,
+    )
+
+
+def map_figure(result: PostureMap) -> bytes:
+    """The map as a PNG: for the quintic and the optimal moves, the ratio of the elbows' costs (log scale)."""
+    from twor_sym._plotting import png, pyplot
+
+    plt = pyplot("map", "paper")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharey=True)
+    x, y = result.targets[:, 0], result.targets[:, 1]
+    panels = (("quintic", "quintic rest-to-rest move"), ("optimal", f"optimal move ({result.objective})"))
+    for ax, (kind, title) in zip(axes, panels):
+        costs = result.quintic if kind == "quintic" else result.optimal
+        with np.errstate(invalid="ignore", divide="ignore"):
+            s = np.log10(costs[:, 0] / costs[:, 1])  # symmetric: elbow up twice as costly is +0.3, half is -0.3
+        known = np.isfinite(s)
+        limit = max(float(np.abs(s[known]).max()) if known.any() else 1.0, 1e-3)
+        ax.scatter(x[~known], y[~known], c="0.85", s=18, marker="s", label="not costed")
+        sc = ax.scatter(x[known], y[known], c=s[known], cmap="RdBu", vmin=-limit, vmax=limit, s=30, marker="s")
+        ax.plot(*result.start, marker="*", color="k", markersize=12, label="start")
+        ax.set_title(title)
+        ax.set_xlabel("x (m)")
+        ax.set_aspect("equal")
+        fig.colorbar(sc, ax=ax, label="log10(cost up / cost down): > 0 where elbow down is cheaper")
+    axes[0].set_ylabel("y (m)")
+    axes[0].legend(loc="lower left", fontsize=8)
+    fig.suptitle(f"Which elbow costs less from {result.start}, {result.duration:g} s moves")
+    fig.tight_layout()
+    return png(fig)
