@@ -42,11 +42,21 @@ def test_least_effort_move_is_certified(arm, move):
     assert_allclose(arm.inverse_dynamics(q, dq, ddq), tau, rtol=1e-9, atol=1e-7)
 
 
-def test_refining_the_grid_changes_the_cost_little(arm, move):
+def test_doubling_the_intervals_changes_the_cost_by_at_most_a_thousandth(arm, move):
+    """The issue's bound (0.1 %) on the least-effort move at 100 -> 200 intervals, and on positive work from the
+    paper's start with its boundary states (elbow down) at 50 -> 100; each cost the fine grid's, from certify."""
     q0, qf = move
-    coarse = plan_motion(arm, q0, qf, objective="effort", intervals=50)
-    fine = plan_motion(arm, q0, qf, objective="effort", intervals=100)
-    assert fine.cost == pytest.approx(coarse.cost, rel=0.01)
+    costs = [certify(plan_motion(arm, q0, qf, objective="effort", intervals=k)).cost_fine for k in (100, 200)]
+    assert costs[1] == pytest.approx(costs[0], rel=1e-3)
+    from twor_sym.motion import paper_trajectory
+
+    poly = paper_trajectory("section_5_1", "elbow_down")
+    (a, b), (da, db), _ = poly.evaluate(np.array([0.0, poly.duration]))
+    work = [
+        certify(plan_motion(arm, a, b, dq0=da, dqf=db, objective="positive-work", intervals=k)).positive_work
+        for k in (50, 100)
+    ]
+    assert work[1] == pytest.approx(work[0], rel=1e-3)
 
 
 def test_the_papers_case_positive_work(arm):
