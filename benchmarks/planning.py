@@ -27,13 +27,8 @@ def _median(values: list[float]) -> float:
 
 
 def _holds(cert: Any) -> bool:
-    """The issue's certificate: re-simulation to 1e-6 rad, the fine-grid cost within 0.5 %, work >= the energy rise."""
-    return bool(
-        cert.resimulation_error <= 1e-6
-        and cert.cost_gap <= 5e-3
-        and cert.positive_work >= max(cert.energy_change, 0.0) - 1e-9
-        and cert.within_limits
-    )
+    """The issue's certificate (``Certificate.failures``: re-simulation, fine-grid cost, energy, limits)."""
+    return not cert.failures()
 
 
 def run(quick: bool = False) -> dict[str, Any]:
@@ -83,4 +78,43 @@ def run(quick: bool = False) -> dict[str, Any]:
             "cost_gap": cert.cost_gap,
             "certified": _holds(cert),
         }
+    out["paper_case"] = paper_case()
     return out
+
+
+def paper_case() -> list[dict[str, Any]]:
+    """The paper's move, (2, 0) to (√3/2, 1.5): the least positive work of each elbow, certified.
+
+    With the paper's boundary states (against its polynomials) and at rest (against the quintic), in 1 s and with
+    a free duration, on the paper's point-mass arm and on the SolidWorks link of its Figure 5.
+    """
+    from twor_sym import TwoR
+    from twor_sym.paper.run import solidworks_arm
+    from twor_sym.plan.postures import compare_postures
+
+    rows = []
+    for arm_name, arm in (("point masses", TwoR()), ("SolidWorks link", solidworks_arm(TwoR()))):
+        for ends in ("paper", "rest"):
+            for duration in (1.0, None):
+                results = compare_postures(
+                    arm, (2.0, 0.0), (3**0.5 / 2, 1.5), duration=duration, objective="positive-work", end_velocity=ends
+                )
+                for elbow, r in results.items():
+                    c = r.certificate
+                    rows.append(
+                        {
+                            "arm": arm_name,
+                            "ends": ends,
+                            "duration": "1 s" if duration else "free",
+                            "elbow": elbow,
+                            "optimum_J": r.plan.cost,
+                            "T_s": r.plan.duration,
+                            "reference": next(iter(r.references), None),
+                            "reference_J": next(iter(r.references.values()), None),
+                            "energy_rise_J": c.energy_change,
+                            "resimulation_error_rad": c.resimulation_error,
+                            "iterations": r.plan.iterations,
+                            "certified": _holds(c),
+                        }
+                    )
+    return rows

@@ -112,6 +112,15 @@ def test_plan_command_end_to_end(tmp_path, capsys):
         arm = TwoR()
         assert_allclose(arm.inverse_dynamics(table[:, 1:3], table[:, 3:5], table[:, 5:7]), table[:, 7:9], atol=1e-6)
         assert_allclose(arm.fk(table[-1, 1:3]), [-0.5, 1.4], atol=1e-9)
+    # the report: its ranking and savings are the summary's figures, and the figure is a PNG
+    report = (out / "report.md").read_text()
+    costs = {p: e["cost"] for p, e in summary["postures"].items()}
+    cheaper, dearer = sorted(costs, key=costs.get)
+    assert f"Elbow {cheaper.split('_')[1]} costs less: {costs[cheaper]:.2f} against {costs[dearer]:.2f}" in report
+    for entry in summary["postures"].values():
+        quintic = entry["references"]["quintic"]
+        assert f"quintic {quintic:.2f} (optimum saves {100 * (quintic - entry['cost']) / quintic:.1f} %)" in report
+    assert (out / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     capsys.readouterr()
 
 
@@ -251,3 +260,25 @@ def test_map_command_writes_its_files_and_refuses_bad_options(tmp_path, capsys):
         err = capsys.readouterr().err
         assert code == 2 and message in err and "Traceback" not in err, (bad, err)
         assert not (tmp_path / "bad").exists()
+
+
+def test_postures_solved_in_parallel_are_the_ones_solved_here(arm):
+    """Both elbows in two local processes and in this process: the same plans and certificates, bit for bit."""
+    here = compare_postures(arm, (2.0, 0.0), (-0.5, 1.4), objective="effort", intervals=40, workers=1)
+    there = compare_postures(arm, (2.0, 0.0), (-0.5, 1.4), objective="effort", intervals=40, workers=2)
+    for elbow in ("up", "down"):
+        assert_allclose(there[elbow].plan.tau, here[elbow].plan.tau, rtol=0, atol=0)
+        assert there[elbow].certificate == here[elbow].certificate
+        assert there[elbow].references == here[elbow].references
+
+
+def test_a_grid_too_coarse_for_the_dynamics_is_refined_until_it_certifies(arm, move):
+    """Ten intervals of one Runge-Kutta step each miss the dynamics between the nodes (the re-simulation fails the
+    1e-6 rad bound); certified_plan doubles the substeps, warm-started, until it holds."""
+    from twor_sym.plan.certify import RESIMULATION_TOLERANCE, certified_plan
+
+    q0, qf = move
+    coarse = certify(plan_motion(arm, q0, qf, objective="effort", intervals=10, substeps=1))
+    assert coarse.resimulation_error > RESIMULATION_TOLERANCE and coarse.failures()
+    plan, cert = certified_plan(arm, q0, qf, objective="effort", intervals=10, substeps=1)
+    assert plan.substeps > 1 and cert.resimulation_error <= RESIMULATION_TOLERANCE and not cert.failures()

@@ -334,6 +334,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         objective=args.objective,
         end_velocity=args.end_velocity,
         elbows=elbows,
+        workers=args.workers,
         **options,
     )
     files: dict[str, bytes] = {}
@@ -354,7 +355,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             header + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in rows) + "\n"
         ).encode()
     from twor_sym._io import write_directory
+    from twor_sym.plan.report import plan_figure, plan_report
 
+    files["plan.png"] = plan_figure(results, arm)
+    files["report.md"] = plan_report(summary, results, sorted([*files, "report.md"])).encode()
     write_directory(files, args.out)
     ranked = sorted(results.values(), key=lambda r: r.plan.cost)
     text = "; ".join(f"elbow {r.elbow}: {r.plan.cost:.1f}" for r in ranked)
@@ -477,6 +481,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--end-velocity", choices=("paper", "rest"), default="rest", help="boundary states: at rest, or the paper's"
     )
     plan.add_argument("--intervals", type=_samples, default=100, help="intervals of the transcription (default 100)")
+    plan.add_argument(
+        "--workers", type=_samples, help="local processes for the postures (default: the machine's cores)"
+    )
     plan.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
     _add_arm_options(plan, other_models=False)
     plan.set_defaults(func=_cmd_plan)

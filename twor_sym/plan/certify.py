@@ -20,9 +20,15 @@ import numpy as np
 
 from twor_sym.integrate import simulate
 from twor_sym.plan.objectives import integrand
-from twor_sym.plan.transcription import Plan
+from twor_sym.plan.transcription import Plan, plan_motion
 
 FINE_STEP = 1e-3  # s
+# The bounds a certificate must meet (the planning issue's): the re-simulated states within 1e-6 rad of the
+# planned ones, the fine-grid cost within 0.5 % of the solver's, and the energy identities within the difference
+# of the two quadratures (the 1 ms trapezoidal rule against the Runge-Kutta stages: 1e-6 to 1e-5 relative).
+RESIMULATION_TOLERANCE = 1e-6
+COST_GAP_TOLERANCE = 5e-3
+ENERGY_TOLERANCE = 1e-4
 
 
 @dataclass(frozen=True)
@@ -43,9 +49,25 @@ class Certificate:
         """|fine - solver| / max(|solver|, 1e-12)."""
         return abs(self.cost_fine - self.cost_solver) / max(abs(self.cost_solver), 1e-12)
 
+    def failures(self) -> list[str]:
+        """The checks this certificate fails (empty when it holds), each with its figure."""
+        out = []
+        if self.resimulation_error > RESIMULATION_TOLERANCE:
+            out.append(f"re-simulation {self.resimulation_error:.2g} > {RESIMULATION_TOLERANCE:g}")
+        if self.cost_gap > COST_GAP_TOLERANCE:
+            out.append(f"fine-grid cost differs by {self.cost_gap:.2%}")
+        scale = max(abs(self.energy_change), abs(self.net_work), 1e-12)
+        if self.positive_work < max(self.energy_change, 0.0) - ENERGY_TOLERANCE * scale:
+            out.append(f"positive work {self.positive_work:.6g} below the energy rise {self.energy_change:.6g}")
+        if abs(self.net_work - self.energy_change) > ENERGY_TOLERANCE * scale:
+            out.append(f"net work {self.net_work:.6g} is not the energy change {self.energy_change:.6g}")
+        if not self.within_limits:
+            out.append("outside the limits")
+        return out
+
     def to_json(self) -> dict[str, Any]:
-        """The figures, and the gap."""
-        return {**vars(self), "cost_gap": self.cost_gap}
+        """The figures, the gap, and the checks that fail."""
+        return {**vars(self), "cost_gap": self.cost_gap, "failures": self.failures()}
 
 
 def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
@@ -113,6 +135,27 @@ def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
     if dq_max is not None:
         ok &= bool((np.abs(dqs) <= np.asarray(dq_max) * (1 + 1e-4)).all())
     return Certificate(worst, plan.cost, cost_fine, positive, absolute, net, energy, ok)
+
+
+# How far certified_plan refines the Runge-Kutta grid: substeps double up to this many per interval.
+MAX_SUBSTEPS = 32
+
+
+def certified_plan(arm: Any, q0: Any, qf: Any, **options: Any) -> tuple[Plan, Certificate]:
+    """``plan_motion(arm, q0, qf, **options)`` and its certificate, the grid refined until the dynamics hold.
+
+    When the re-simulation misses the planned states by more than ``RESIMULATION_TOLERANCE`` (the Runge-Kutta
+    steps too coarse for the motion), the plan is solved again with twice the substeps per interval, warm-started
+    from the last one, up to ``MAX_SUBSTEPS``; the last plan and its certificate are returned, whether or not it
+    then holds (``Certificate.failures`` says).
+    """
+    plan = plan_motion(arm, q0, qf, **options)
+    cert = certify(plan, options.get("tau_max"), options.get("dq_max"))
+    while cert.resimulation_error > RESIMULATION_TOLERANCE and plan.substeps * 2 <= MAX_SUBSTEPS:
+        options = {**options, "substeps": plan.substeps * 2, "initial": plan}
+        plan = plan_motion(arm, q0, qf, **options)
+        cert = certify(plan, options.get("tau_max"), options.get("dq_max"))
+    return plan, cert
 
 
 def _rate(objective: str, tau: np.ndarray, dq: np.ndarray, plan: Plan) -> np.ndarray:

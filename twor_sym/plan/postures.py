@@ -8,15 +8,17 @@ of the same problem (when it has the same boundary states), so the optimum can b
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from twor_sym.motion import JointPolynomials, paper_trajectory, quintic_rest_to_rest
-from twor_sym.plan.certify import FINE_STEP, Certificate, certify
+from twor_sym.plan.certify import FINE_STEP, Certificate, certified_plan
 from twor_sym.plan.objectives import exact_cost
-from twor_sym.plan.transcription import Plan, plan_motion
+from twor_sym.plan.transcription import Plan
 from twor_sym.twor import TwoR
 
 ELBOWS = ("up", "down")
@@ -30,6 +32,7 @@ class PostureResult:
     plan: Plan
     certificate: Certificate
     references: dict[str, float]
+    reference_motions: dict[str, JointPolynomials] = field(default_factory=dict)  # for the report's figure
 
     def to_json(self) -> dict[str, Any]:
         """``summary.json``'s entry of this posture."""
@@ -65,32 +68,62 @@ def compare_postures(
     objective: str = "positive-work",
     end_velocity: str = "rest",
     elbows: tuple[str, ...] = ELBOWS,
+    workers: int | None = None,
     **options: Any,
 ) -> dict[str, PostureResult]:
     """The optimal move from ``start`` to ``target`` (m) for each elbow, certified, with its references.
 
     ``end_velocity="paper"`` (the paper's own case only: its start and target) ends each posture with the state
     of the paper's polynomial for it at 1 s, starting from its state at 0 s; ``"rest"`` starts and ends at rest.
-    ``options`` go to ``plan_motion`` (``tau_max``, ``dq_max``, ``intervals``, ...).
+    The postures are solved in parallel, one local process each (``workers``: at most that many; default the
+    machine's cores; 1 solves them in this process). ``options`` go to ``plan_motion`` (``tau_max``, ``dq_max``,
+    ``intervals``, ...).
     """
     if end_velocity not in ("rest", "paper"):
         raise ValueError(f"end_velocity must be 'rest' or 'paper', got {end_velocity!r}")
-    out = {}
     for elbow in elbows:
         if elbow not in ELBOWS:
             raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
-        references: dict[str, float] = {}
-        if end_velocity == "paper":
-            poly = paper_trajectory("section_5_1", f"elbow_{elbow}")
-            (q0, qf), (dq0, dqf), _ = poly.evaluate(np.array([0.0, poly.duration]))
-            plan = plan_motion(arm, q0, qf, dq0=dq0, dqf=dqf, duration=duration, objective=objective, **options)
-            if duration is None or abs(duration - poly.duration) < 1e-12:
-                references["paper_polynomial"] = reference_cost(arm, poly, objective, plan.eta, plan.motor)
-        else:
-            q0, qf = arm.ik(start, elbow), arm.ik(target, elbow)
-            plan = plan_motion(arm, q0, qf, duration=duration, objective=objective, **options)
-            quintic = quintic_rest_to_rest(q0, qf, plan.duration, f"quintic, elbow {elbow}")
-            references["quintic"] = reference_cost(arm, quintic, objective, plan.eta, plan.motor)
-        certificate = certify(plan, options.get("tau_max"), options.get("dq_max"))
-        out[elbow] = PostureResult(elbow, plan, certificate, references)
-    return out
+    if end_velocity == "rest":  # an unreachable point is refused here, before any process starts
+        for elbow in elbows:
+            arm.ik(start, elbow), arm.ik(target, elbow)
+    count = min(len(elbows), workers if workers is not None else (os.cpu_count() or 1))
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    jobs = [(arm, start, target, elbow, duration, objective, end_velocity, options) for elbow in elbows]
+    if count == 1:
+        return {job[3]: _posture(*job) for job in jobs}
+    with ProcessPoolExecutor(max_workers=count) as pool:
+        futures = [pool.submit(_posture, *job) for job in jobs]
+        return {job[3]: f.result() for job, f in zip(jobs, futures)}
+
+
+def _posture(
+    arm: TwoR,
+    start: Any,
+    target: Any,
+    elbow: str,
+    duration: float | None,
+    objective: str,
+    end_velocity: str,
+    options: dict[str, Any],
+) -> PostureResult:
+    """One elbow of ``compare_postures``: its plan, certificate and references."""
+    references: dict[str, float] = {}
+    motions: dict[str, JointPolynomials] = {}
+    if end_velocity == "paper":
+        poly = paper_trajectory("section_5_1", f"elbow_{elbow}")
+        (q0, qf), (dq0, dqf), _ = poly.evaluate(np.array([0.0, poly.duration]))
+        plan, certificate = certified_plan(
+            arm, q0, qf, dq0=dq0, dqf=dqf, duration=duration, objective=objective, **options
+        )
+        if duration is None or abs(duration - poly.duration) < 1e-12:
+            references["paper_polynomial"] = reference_cost(arm, poly, objective, plan.eta, plan.motor)
+            motions["paper_polynomial"] = poly
+    else:
+        q0, qf = arm.ik(start, elbow), arm.ik(target, elbow)
+        plan, certificate = certified_plan(arm, q0, qf, duration=duration, objective=objective, **options)
+        quintic = quintic_rest_to_rest(q0, qf, plan.duration, f"quintic, elbow {elbow}")
+        references["quintic"] = reference_cost(arm, quintic, objective, plan.eta, plan.motor)
+        motions["quintic"] = quintic
+    return PostureResult(elbow, plan, certificate, references, motions)

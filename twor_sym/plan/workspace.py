@@ -26,15 +26,11 @@ import numpy as np
 
 from twor_sym.errors import ConvergenceError, UnreachableTargetError
 from twor_sym.motion import quintic_rest_to_rest
-from twor_sym.plan.certify import Certificate, certify
+from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certified_plan
 from twor_sym.plan.postures import ELBOWS, reference_cost
-from twor_sym.plan.transcription import Plan, plan_motion
+from twor_sym.plan.transcription import Plan
 from twor_sym.twor import TwoR
 
-# The certificate's bounds (the planning issue's): re-simulation, fine-grid cost, and the optimum against the
-# quintic, a feasible point (relative).
-RESIMULATION_TOLERANCE = 1e-6  # rad
-COST_GAP_TOLERANCE = 5e-3
 HOME = (2.0, 0.0)  # the paper's home position, m
 
 
@@ -106,15 +102,10 @@ def target_grid(arm: TwoR, points: int) -> np.ndarray:
 
 
 def _certified(plan: Plan, cert: Certificate, quintic: float) -> str:
-    """``"ok"``, or which of the certificate's checks failed."""
-    if cert.resimulation_error > RESIMULATION_TOLERANCE:
-        return f"uncertified: re-simulation {cert.resimulation_error:.2g} rad"
-    if cert.cost_gap > COST_GAP_TOLERANCE:
-        return f"uncertified: fine-grid cost differs by {cert.cost_gap:.2%}"
-    if cert.positive_work < max(cert.energy_change, 0.0) - 1e-9:
-        return "uncertified: positive work below the energy rise"
-    if not cert.within_limits:
-        return "uncertified: outside the limits"
+    """``"ok"``, or which of the certificate's checks failed (and the optimum against the quintic)."""
+    failures = cert.failures()
+    if failures:
+        return "uncertified: " + "; ".join(failures)
     if math.isfinite(quintic) and plan.cost > quintic * (1 + COST_GAP_TOLERANCE) + 1e-9:
         return "uncertified: costlier than the quintic (a local optimum)"
     return "ok"
@@ -142,10 +133,10 @@ def _move(
     if not optimal:
         return quintic, math.nan, "ok", None
     try:
-        plan = plan_motion(arm, q0, qf, duration=duration, objective=objective, initial=previous, **options)
+        plan, cert = certified_plan(arm, q0, qf, duration=duration, objective=objective, initial=previous, **options)
     except ConvergenceError as exc:
         return quintic, math.nan, f"failed: {exc}", None
-    state = _certified(plan, certify(plan, options.get("tau_max"), options.get("dq_max")), quintic)
+    state = _certified(plan, cert, quintic)
     return quintic, plan.cost if state == "ok" else math.nan, state, plan
 
 
