@@ -25,7 +25,8 @@ from twor_sym.plan.transcription import Plan, plan_motion
 FINE_STEP = 1e-3  # s
 # The bounds a certificate must meet (the planning issue's): the re-simulated states within 1e-6 rad of the
 # planned ones, the fine-grid cost within 0.5 % of the solver's, and the energy identities within the difference
-# of the two quadratures (the 1 ms trapezoidal rule against the Runge-Kutta stages: 1e-6 to 1e-5 relative).
+# of the two quadratures (the 1 ms trapezoidal rule against the Runge-Kutta stages: up to about 1e-5 of the absolute
+# work).
 RESIMULATION_TOLERANCE = 1e-6
 COST_GAP_TOLERANCE = 5e-3
 ENERGY_TOLERANCE = 1e-4
@@ -56,7 +57,9 @@ class Certificate:
             out.append(f"re-simulation {self.resimulation_error:.2g} > {RESIMULATION_TOLERANCE:g}")
         if self.cost_gap > COST_GAP_TOLERANCE:
             out.append(f"fine-grid cost differs by {self.cost_gap:.2%}")
-        scale = max(abs(self.energy_change), abs(self.net_work), 1e-12)
+        # the quadrature's error scales with the integrand's magnitude, the absolute work, not with dE (which can
+        # be near zero for a move that drives and brakes hard)
+        scale = max(self.absolute_work, abs(self.energy_change), 1e-12)
         if self.positive_work < max(self.energy_change, 0.0) - ENERGY_TOLERANCE * scale:
             out.append(f"positive work {self.positive_work:.6g} below the energy rise {self.energy_change:.6g}")
         if abs(self.net_work - self.energy_change) > ENERGY_TOLERANCE * scale:

@@ -38,7 +38,9 @@ from twor_sym.errors import ConvergenceError
 from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, exact_cost, parts
 
 MAX_INTERVALS = 2000
-REGULARISATION = 1e-8  # J per N^2 m^2 s: the tie-break of bus and regen (about 1e-6 of the 2-R's costs)
+# J per N^2 m^2 s: the tie-break of bus and regen. At 1e-8 IPOPT's iterations on bus ranged from 108 to 618 for
+# starts that differed by rounding; at 1e-7 they are 60-90, and the optimum moves by about 3e-5 of its cost.
+REGULARISATION = 1e-7
 
 
 @dataclass(frozen=True)
@@ -288,7 +290,12 @@ def _problem(
     opti.subject_to(big_x[:, 1:] == x_next)
     opti.subject_to(big_x[:, 0] == start_p)
     opti.subject_to(big_x[:, -1] == end_p)
-    total = ca.sum2(smooth_costs)
+    if objective == "effort":
+        # the torque is held over each interval, so every Runge-Kutta stage integrates the same tau.tau: the
+        # quadrature is exactly (T / intervals) sum |u|^2, without the derivatives of the steps
+        total = (big_t / intervals) * ca.sumsqr(big_u)
+    else:
+        total = ca.sum2(smooth_costs)
     slack = None
     if a_pos:
         # the positive part, exactly: a slack per stage, slack >= g and slack >= 0 (equal to max(g, 0) at the
