@@ -282,3 +282,18 @@ def test_a_grid_too_coarse_for_the_dynamics_is_refined_until_it_certifies(arm, m
     assert coarse.resimulation_error > RESIMULATION_TOLERANCE and coarse.failures()
     plan, cert = certified_plan(arm, q0, qf, objective="effort", intervals=10, substeps=1)
     assert plan.substeps > 1 and cert.resimulation_error <= RESIMULATION_TOLERANCE and not cert.failures()
+
+
+def test_a_near_zero_energy_cost_is_compared_on_the_moves_scale():
+    """A downhill move costs no positive work: 1.25e-9 J from the solver and 4.5e-11 J on the fine grid agree on
+    the scale of its 200 J of absolute work; the same relative gap on a least-effort cost does not."""
+    from twor_sym.plan.certify import Certificate
+
+    figures = {"resimulation_error": 1e-9, "cost_solver": 1.25e-9, "cost_fine": 4.5e-11, "positive_work": 4.5e-11}
+    energies = {"absolute_work": 200.0, "net_work": -200.0, "energy_change": -200.0, "within_limits": True}
+    assert Certificate(**figures, **energies, objective="positive-work").failures() == []
+    (failure,) = Certificate(**figures, **energies, objective="effort").failures()
+    assert "differs from the solver's" in failure
+    # and a real gap of an energy cost still fails
+    wrong = {**figures, "cost_solver": 100.0, "cost_fine": 101.0}
+    assert Certificate(**wrong, **energies, objective="positive-work").failures()

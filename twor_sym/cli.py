@@ -373,11 +373,9 @@ def _cmd_map(args: argparse.Namespace) -> int:
     from twor_sym.plan import OBJECTIVES
     from twor_sym.plan.workspace import map_figure, posture_map
 
-    if args.objective not in OBJECTIVES or args.objective == "time":
+    if args.objective not in OBJECTIVES or args.objective in ("time", "electrical"):
         allowed = ", ".join(o for o in OBJECTIVES if o not in ("time", "electrical"))
         raise ValueError(f"--objective {args.objective!r} is not one the map compares; allowed: {allowed}")
-    if args.objective == "electrical":
-        raise ValueError("--objective electrical needs motor constants, which the map does not take")
     arm = _paper_arm(args)
     duration = positive_number("--duration", 1.0 if args.duration is None else args.duration, 1e4)
     if args.workers is not None and args.workers < 1:

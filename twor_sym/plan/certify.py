@@ -30,6 +30,7 @@ FINE_STEP = 1e-3  # s
 RESIMULATION_TOLERANCE = 1e-6
 COST_GAP_TOLERANCE = 5e-3
 ENERGY_TOLERANCE = 1e-4
+ENERGY_OBJECTIVES = ("positive-work", "absolute-work", "regen", "bus", "electrical")  # costs in J
 
 
 @dataclass(frozen=True)
@@ -44,22 +45,39 @@ class Certificate:
     net_work: float  # int tau . dq dt
     energy_change: float  # dK + dV
     within_limits: bool
+    objective: str = ""  # the plan's; its cost is in J for the energy objectives
 
     @property
     def cost_gap(self) -> float:
         """|fine - solver| / max(|solver|, 1e-12)."""
         return abs(self.cost_fine - self.cost_solver) / max(abs(self.cost_solver), 1e-12)
 
+    @property
+    def _energy_scale(self) -> float:
+        # the quadrature's error scales with the integrand's magnitude, the absolute work, not with dE (which can
+        # be near zero for a move that drives and brakes hard)
+        return max(self.absolute_work, abs(self.energy_change), 1e-12)
+
+    @property
+    def cost_differs(self) -> bool:
+        """The fine grid's cost is more than ``COST_GAP_TOLERANCE`` from the solver's (relative).
+
+        An energy objective's cost near zero (a move downhill costs no positive work) is compared on the scale of
+        the move's absolute work instead: 1e-9 J against 4e-11 J is agreement, not a 96 % gap.
+        """
+        if self.cost_gap <= COST_GAP_TOLERANCE:
+            return False
+        energy = self.objective in ENERGY_OBJECTIVES
+        return not (energy and abs(self.cost_fine - self.cost_solver) <= ENERGY_TOLERANCE * self._energy_scale)
+
     def failures(self) -> list[str]:
         """The checks this certificate fails (empty when it holds), each with its figure."""
         out = []
         if self.resimulation_error > RESIMULATION_TOLERANCE:
             out.append(f"re-simulation {self.resimulation_error:.2g} > {RESIMULATION_TOLERANCE:g}")
-        if self.cost_gap > COST_GAP_TOLERANCE:
-            out.append(f"fine-grid cost differs by {self.cost_gap:.2%}")
-        # the quadrature's error scales with the integrand's magnitude, the absolute work, not with dE (which can
-        # be near zero for a move that drives and brakes hard)
-        scale = max(self.absolute_work, abs(self.energy_change), 1e-12)
+        if self.cost_differs:
+            out.append(f"fine-grid cost {self.cost_fine:.6g} differs from the solver's {self.cost_solver:.6g}")
+        scale = self._energy_scale
         if self.positive_work < max(self.energy_change, 0.0) - ENERGY_TOLERANCE * scale:
             out.append(f"positive work {self.positive_work:.6g} below the energy rise {self.energy_change:.6g}")
         if abs(self.net_work - self.energy_change) > ENERGY_TOLERANCE * scale:
@@ -137,7 +155,7 @@ def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
         ok &= bool((np.abs(plan.tau) <= np.asarray(tau_max) * (1 + 1e-6)).all())
     if dq_max is not None:
         ok &= bool((np.abs(dqs) <= np.asarray(dq_max) * (1 + 1e-4)).all())
-    return Certificate(worst, plan.cost, cost_fine, positive, absolute, net, energy, ok)
+    return Certificate(worst, plan.cost, cost_fine, positive, absolute, net, energy, ok, plan.objective)
 
 
 # How far certified_plan refines the Runge-Kutta grid: substeps double up to this many per interval.
@@ -147,14 +165,15 @@ MAX_SUBSTEPS = 32
 def certified_plan(arm: Any, q0: Any, qf: Any, **options: Any) -> tuple[Plan, Certificate]:
     """``plan_motion(arm, q0, qf, **options)`` and its certificate, the grid refined until the dynamics hold.
 
-    When the re-simulation misses the planned states by more than ``RESIMULATION_TOLERANCE`` (the Runge-Kutta
-    steps too coarse for the motion), the plan is solved again with twice the substeps per interval, warm-started
-    from the last one, up to ``MAX_SUBSTEPS``; the last plan and its certificate are returned, whether or not it
-    then holds (``Certificate.failures`` says).
+    When the re-simulation misses the planned states by more than ``RESIMULATION_TOLERANCE``, or the fine grid's
+    cost differs from the solver's by more than ``COST_GAP_TOLERANCE`` (the Runge-Kutta steps too coarse for the
+    motion, or the solver using the power between their stages), the plan is solved again with twice the
+    substeps per interval, warm-started from the last one, up to ``MAX_SUBSTEPS``; the last plan and its
+    certificate are returned, whether or not it then holds (``Certificate.failures`` says).
     """
     plan = plan_motion(arm, q0, qf, **options)
     cert = certify(plan, options.get("tau_max"), options.get("dq_max"))
-    while cert.resimulation_error > RESIMULATION_TOLERANCE and plan.substeps * 2 <= MAX_SUBSTEPS:
+    while (cert.resimulation_error > RESIMULATION_TOLERANCE or cert.cost_differs) and plan.substeps * 2 <= MAX_SUBSTEPS:
         options = {**options, "substeps": plan.substeps * 2, "initial": plan}
         plan = plan_motion(arm, q0, qf, **options)
         cert = certify(plan, options.get("tau_max"), options.get("dq_max"))

@@ -86,7 +86,8 @@ def compare_postures(
             raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
     if end_velocity == "rest":  # an unreachable point is refused here, before any process starts
         for elbow in elbows:
-            arm.ik(start, elbow), arm.ik(target, elbow)
+            arm.ik(start, elbow)
+            arm.ik(target, elbow)
     count = min(len(elbows), workers if workers is not None else (os.cpu_count() or 1))
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
         raise ValueError(f"workers must be a positive integer, got {workers!r}")

@@ -3,8 +3,8 @@
 For every target of the grid, both elbows are moved from the start (the inverse kinematics at both ends) in the
 same duration, and costed twice with the same exact integrand on the same 1 ms grid: the quintic rest-to-rest
 move (``reference_cost``) and, unless ``optimal=False``, the optimal move (``plan_motion``), certified
-(``certify``: re-simulated open loop, re-evaluated on the fine grid, positive work against the energy rise) and
-checked against the quintic, which is a feasible point of the same problem.
+(``certified_plan``: re-simulated open loop, the grid refined until it holds, re-evaluated on the fine grid,
+positive work against the energy rise) and checked against the quintic, a feasible point of the same problem.
 
 The solves run in parallel through an existing engine: local processes (``concurrent.futures``) by default, or
 a Dask distributed cluster when ``scheduler`` gives its address. A task is one row of the grid, solved left to
@@ -27,6 +27,7 @@ import numpy as np
 from twor_sym.errors import ConvergenceError, UnreachableTargetError
 from twor_sym.motion import quintic_rest_to_rest
 from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certified_plan
+from twor_sym.plan.objectives import OBJECTIVES
 from twor_sym.plan.postures import ELBOWS, reference_cost
 from twor_sym.plan.transcription import Plan
 from twor_sym.twor import TwoR
@@ -185,6 +186,9 @@ def posture_map(
     go to ``plan_motion`` (``intervals``, ``tau_max``, ...).
     """
     begun = time.perf_counter()
+    if objective not in OBJECTIVES or objective in ("time", "electrical"):
+        allowed = ", ".join(o for o in OBJECTIVES if o not in ("time", "electrical"))
+        raise ValueError(f"the map compares the postures by {allowed}; got {objective!r}")
     start_xy = (float(start[0]), float(start[1]))
     try:
         arm.ik(np.array(start_xy), "up")
