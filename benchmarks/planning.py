@@ -8,8 +8,9 @@ The issue's case: rest to rest from (1.2, 0.6) to (-0.5, 1.4), T = 1 s, 100 inte
 * Positive work (exact positive parts, a slack per Runge-Kutta stage) from the least-effort motion; free final
   time for positive work; IPOPT's iterations and the seconds of the solve, the least-effort start excluded.
 
-Each solve is certified (``twor_sym.plan.certify``) before it is timed again, so a fast wrong answer cannot
-pass as a figure.
+Every reported solve is certified (``twor_sym.plan.certify``; the row says when its certificate fails), so a
+fast wrong answer cannot pass as a figure. ``paper_case`` solves the paper's move in all its variants by
+``compare_postures`` (which refines a plan's grid until its certificate holds).
 """
 
 from __future__ import annotations
