@@ -285,8 +285,8 @@ def euler_moment(prog: Program, inertia: sp.Matrix, omega: sp.Matrix, domega: sp
     the angular velocity: ``XX ax + XY (ay - wx wz) + XZ (az + wx wy) + (ZZ - YY) wy wz + YZ (wy^2 - wz^2)``
     for x. The kinematic factors are entries of Khalil's ``U`` (or differences of its diagonal), which the
     program already holds; a parameter that is a symbol multiplies the sum of its terms once, and numbers of
-    equal magnitude are factored out (``factor_coefficients``). Five multiplications per component instead of
-    eight for a general ``J``.
+    equal magnitude are factored out (``factor_coefficients``). Six multiplications per component for a
+    symbolic ``J`` (five when ``ZZ - YY`` is a number), instead of eight by the matrix products and the cross.
     """
     products = _products(prog, omega)
     w, a = sp.Matrix(_W), sp.Matrix(_A)
