@@ -27,11 +27,6 @@ def _median(values: list[float]) -> float:
     return float(np.median(values))
 
 
-def _holds(cert: Any) -> bool:
-    """The issue's certificate (``Certificate.failures``: re-simulation, fine-grid cost, energy, limits)."""
-    return not cert.failures()
-
-
 def run(quick: bool = False) -> dict[str, Any]:
     """The planner's figures on the 2-R (see the module docstring)."""
     from twor_sym import TwoR
@@ -52,7 +47,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         start = time.perf_counter()
         again = plan_motion(arm, q0, qf, objective="effort", initial=neighbour)
         warm.append(time.perf_counter() - start)
-    if not _holds(certify(again)):
+    if not not certify(again).failures():
         raise AssertionError("the warm-started least-effort plan fails its certificate")
     out: dict[str, Any] = {
         "effort": {
@@ -77,7 +72,7 @@ def run(quick: bool = False) -> dict[str, Any]:
             "duration_s": plan.duration,
             "resimulation_error_rad": cert.resimulation_error,
             "cost_gap": cert.cost_gap,
-            "certified": _holds(cert),
+            "certified": not cert.failures(),
         }
     out["paper_case"] = paper_case()
     return out
@@ -115,7 +110,7 @@ def paper_case() -> list[dict[str, Any]]:
                             "energy_rise_J": c.energy_change,
                             "resimulation_error_rad": c.resimulation_error,
                             "iterations": r.plan.iterations,
-                            "certified": _holds(c),
+                            "certified": not c.failures(),
                         }
                     )
     return rows

@@ -337,7 +337,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         workers=args.workers,
         **options,
     )
-    files: dict[str, bytes] = {}
     summary = {
         "start": list(start),
         "target": list(args.target),
@@ -345,20 +344,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         "end_velocity": args.end_velocity,
         "postures": {f"elbow_{e}": r.to_json() for e, r in results.items()},
     }
-    files["summary.json"] = (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode()
-    for e, r in results.items():
-        t = np.linspace(0.0, r.plan.duration, int(round(r.plan.duration / 1e-3)) + 1)
-        q, dq, ddq, tau = r.plan(t)
-        header = "t," + ",".join(f"{k}{j}" for k in ("q", "dq", "ddq", "tau") for j in (1, 2))
-        rows = np.column_stack([t, q, dq, ddq, tau])
-        files[f"plan_elbow_{e}.csv"] = (
-            header + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in rows) + "\n"
-        ).encode()
     from twor_sym._io import write_directory
-    from twor_sym.plan.report import plan_figure, plan_report
+    from twor_sym.plan.report import plan_files
 
-    files["plan.png"] = plan_figure(results, arm)
-    files["report.md"] = plan_report(summary, results, sorted([*files, "report.md"])).encode()
+    files = plan_files(summary, results, arm)
     write_directory(files, args.out)
     ranked = sorted(results.values(), key=lambda r: r.plan.cost)
     text = "; ".join(f"elbow {r.elbow}: {r.plan.cost:.1f}" for r in ranked)
@@ -370,12 +359,9 @@ def _cmd_map(args: argparse.Namespace) -> int:
     """``twor-sym map``: which elbow costs less over a grid of targets, quintic and optimal; map.json/csv/png."""
     import time
 
-    from twor_sym.plan import OBJECTIVES
-    from twor_sym.plan.workspace import map_figure, posture_map
+    from twor_sym.plan.report import map_files
+    from twor_sym.plan.workspace import posture_map
 
-    if args.objective not in OBJECTIVES or args.objective in ("time", "electrical"):
-        allowed = ", ".join(o for o in OBJECTIVES if o not in ("time", "electrical"))
-        raise ValueError(f"--objective {args.objective!r} is not one the map compares; allowed: {allowed}")
     arm = _paper_arm(args)
     duration = positive_number("--duration", 1.0 if args.duration is None else args.duration, 1e4)
     if args.workers is not None and args.workers < 1:
@@ -390,7 +376,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
         options["tau_max"] = tuple(args.tau_max)
     result = posture_map(
         arm,
-        start=tuple(args.start) if args.start else (2.0, 0.0),
+        **({"start": tuple(args.start)} if args.start else {}),
         points=args.points,
         duration=duration,
         objective=args.objective,
@@ -401,13 +387,9 @@ def _cmd_map(args: argparse.Namespace) -> int:
         **options,
     )
     summary = result.summary()
-    files = {
-        "map.json": (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode(),
-        "map.csv": result.csv().encode(),
-        "map.png": map_figure(result),
-    }
     from twor_sym._io import write_directory
 
+    files = map_files(result)
     write_directory(files, args.out)
     kind = "quintic" if args.quintic_only else "optimal"
     print(

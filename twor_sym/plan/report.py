@@ -1,4 +1,4 @@
-"""The report of ``twor-sym plan``: a figure of both postures and ``report.md``.
+"""The reports of ``twor-sym plan`` (a figure of both postures and ``report.md``) and ``twor-sym map``.
 
 The figure sets each optimal motion against its reference motions; the report gives the ranked table, the
 certificates, and whether the references rank the postures as the optima do.
@@ -6,12 +6,14 @@ certificates, and whether the references rank the postures as the optima do.
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
 
 from twor_sym.plan.certify import FINE_STEP
 from twor_sym.plan.postures import PostureResult
+from twor_sym.plan.workspace import PostureMap
 
 
 def plan_figure(results: dict[str, PostureResult], arm: Any) -> bytes:
@@ -62,3 +64,56 @@ def plan_report(summary: dict[str, Any], results: dict[str, PostureResult], file
         .get_template("plan.md.jinja")
         .render(s=summary, ranked=ranked, reference_ranking=reference_ranking, files=files)
     )
+
+
+def plan_files(summary: dict[str, Any], results: dict[str, PostureResult], arm: Any) -> dict[str, bytes]:
+    """The files of ``twor-sym plan``: ``summary.json``, ``plan_elbow_<e>.csv`` (every 1 ms), the figure, the report."""
+    files = {"summary.json": (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode()}
+    for e, r in results.items():
+        t = np.linspace(0.0, r.plan.duration, int(round(r.plan.duration / FINE_STEP)) + 1)
+        q, dq, ddq, tau = r.plan(t)
+        header = "t," + ",".join(f"{k}{j}" for k in ("q", "dq", "ddq", "tau") for j in (1, 2))
+        rows = np.column_stack([t, q, dq, ddq, tau])
+        files[f"plan_elbow_{e}.csv"] = (
+            header + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in rows) + "\n"
+        ).encode()
+    files["plan.png"] = plan_figure(results, arm)
+    files["report.md"] = plan_report(summary, results, sorted([*files, "report.md"])).encode()
+    return files
+
+
+def map_files(result: PostureMap) -> dict[str, bytes]:
+    """The files of ``twor-sym map``: ``map.json`` (the summary), ``map.csv`` and ``map.png``."""
+    return {
+        "map.json": (json.dumps(result.summary(), indent=2, allow_nan=False) + "\n").encode(),
+        "map.csv": result.csv().encode(),
+        "map.png": map_figure(result),
+    }
+
+
+def map_figure(result: PostureMap) -> bytes:
+    """The map as a PNG: for the quintic and the optimal moves, the ratio of the elbows' costs (log scale)."""
+    from twor_sym._plotting import png, pyplot
+
+    plt = pyplot("map", "paper")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharey=True)
+    x, y = result.targets[:, 0], result.targets[:, 1]
+    panels = (("quintic", "quintic rest-to-rest move"), ("optimal", f"optimal move ({result.objective})"))
+    for ax, (kind, title) in zip(axes, panels):
+        costs = result.quintic if kind == "quintic" else result.optimal
+        with np.errstate(invalid="ignore", divide="ignore"):
+            s = np.log10(costs[:, 0] / costs[:, 1])  # symmetric: elbow up twice as costly is +0.3, half is -0.3
+        known = np.isfinite(s)
+        limit = max(float(np.abs(s[known]).max()) if known.any() else 1.0, 1e-3)
+        ax.scatter(x[~known], y[~known], c="0.85", s=18, marker="s", label="not costed")
+        sc = ax.scatter(x[known], y[known], c=s[known], cmap="RdBu", vmin=-limit, vmax=limit, s=30, marker="s")
+        ax.plot(*result.start, marker="*", color="k", markersize=12, label="start")
+        ax.set_title(title)
+        ax.set_xlabel("x (m)")
+        ax.set_aspect("equal")
+        fig.colorbar(sc, ax=ax, label="log10(cost up / cost down): > 0 where elbow down is cheaper")
+    axes[0].set_ylabel("y (m)")
+    axes[0].legend(loc="lower left", fontsize=8)
+    fig.suptitle(f"Which elbow costs less from {result.start}, {result.duration:g} s moves")
+    fig.tight_layout()
+    return png(fig)

@@ -26,13 +26,12 @@ import numpy as np
 
 from twor_sym.errors import ConvergenceError, UnreachableTargetError
 from twor_sym.motion import quintic_rest_to_rest
+from twor_sym.paper.data import HOME
 from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certified_plan
 from twor_sym.plan.objectives import OBJECTIVES
 from twor_sym.plan.postures import ELBOWS, reference_cost
 from twor_sym.plan.transcription import Plan
 from twor_sym.twor import TwoR
-
-HOME = (2.0, 0.0)  # the paper's home position, m
 
 
 @dataclass(frozen=True)
@@ -188,7 +187,7 @@ def posture_map(
     begun = time.perf_counter()
     if objective not in OBJECTIVES or objective in ("time", "electrical"):
         allowed = ", ".join(o for o in OBJECTIVES if o not in ("time", "electrical"))
-        raise ValueError(f"the map compares the postures by {allowed}; got {objective!r}")
+        raise ValueError(f"objective {objective!r} is not one the map compares; allowed: {allowed}")
     start_xy = (float(start[0]), float(start[1]))
     try:
         arm.ik(np.array(start_xy), "up")
@@ -248,31 +247,3 @@ def posture_map(
         time.perf_counter() - begun,
         engine,
     )
-
-
-def map_figure(result: PostureMap) -> bytes:
-    """The map as a PNG: for the quintic and the optimal moves, the ratio of the elbows' costs (log scale)."""
-    from twor_sym._plotting import png, pyplot
-
-    plt = pyplot("map", "paper")
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharey=True)
-    x, y = result.targets[:, 0], result.targets[:, 1]
-    panels = (("quintic", "quintic rest-to-rest move"), ("optimal", f"optimal move ({result.objective})"))
-    for ax, (kind, title) in zip(axes, panels):
-        costs = result.quintic if kind == "quintic" else result.optimal
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = np.log10(costs[:, 0] / costs[:, 1])  # symmetric: elbow up twice as costly is +0.3, half is -0.3
-        known = np.isfinite(s)
-        limit = max(float(np.abs(s[known]).max()) if known.any() else 1.0, 1e-3)
-        ax.scatter(x[~known], y[~known], c="0.85", s=18, marker="s", label="not costed")
-        sc = ax.scatter(x[known], y[known], c=s[known], cmap="RdBu", vmin=-limit, vmax=limit, s=30, marker="s")
-        ax.plot(*result.start, marker="*", color="k", markersize=12, label="start")
-        ax.set_title(title)
-        ax.set_xlabel("x (m)")
-        ax.set_aspect("equal")
-        fig.colorbar(sc, ax=ax, label="log10(cost up / cost down): > 0 where elbow down is cheaper")
-    axes[0].set_ylabel("y (m)")
-    axes[0].legend(loc="lower left", fontsize=8)
-    fig.suptitle(f"Which elbow costs less from {result.start}, {result.duration:g} s moves")
-    fig.tight_layout()
-    return png(fig)
