@@ -1,6 +1,8 @@
 import os
 import shutil
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -55,6 +57,52 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(20261214)
 
 
+@contextmanager
+def numpy_path() -> Iterator[None]:
+    """Every shipped model on the NumPy path, as on a machine where the compiled extensions are not built.
+
+    The extensions' imports fail (``None`` in ``sys.modules`` makes ``import`` raise ``ImportError``, as a missing
+    ``.so`` does), so every arm made inside takes the path such a machine takes: the validated NumPy functions,
+    and ``NotImplemented`` from the stand-in wherever the runtime asks the extension first (``simulate``'s inner
+    loop among them). The warning that says so once per model is silenced here.
+    """
+    from twor_sym import backends, models
+
+    with pytest.MonkeyPatch.context() as mp:
+        for name in models.SHIPPED:
+            mp.setitem(sys.modules, f"twor_sym._fast_{name}", None)
+        mp.setattr(backends, "_FAST_WARNED", set(models.SHIPPED))
+        backends.GeneratedModel.shipped.__func__.cache_clear()
+        try:
+            if TwoR().compiled or models.puma560().compiled:
+                raise AssertionError("the NumPy path could not be forced: an arm still has its compiled extension")
+            yield
+        finally:
+            backends.GeneratedModel.shipped.__func__.cache_clear()
+
+
+@pytest.fixture(scope="module", params=["compiled", "numpy"])
+def runtime_path(request: pytest.FixtureRequest) -> Iterator[str]:
+    """Run the test on the compiled path and again on the NumPy path (every arm made inside it).
+
+    Each runtime-level test module asks for it (``pytestmark = pytest.mark.usefixtures("runtime_path")``, or
+    through ``paper_arm``), so that code reached only when the extension declines or is absent is tested too.
+    """
+    if request.param == "compiled":
+        if not TwoR().compiled:
+            message = "the compiled extension of twor is not built: run `make setup` (make test does it)"
+            if os.environ.get("CI", "").lower() == "true":
+                pytest.fail(f"{message} (CI=true: the compiled path must be tested)")
+            pytest.skip(message)
+        yield "compiled"
+    else:
+        with numpy_path():
+            yield "numpy"
+
+
 @pytest.fixture
-def paper_arm() -> TwoR:
-    return TwoR()
+def paper_arm(runtime_path: str) -> TwoR:
+    """The paper's arm, on each path in turn."""
+    arm = TwoR()
+    assert arm.compiled == (runtime_path == "compiled")
+    return arm

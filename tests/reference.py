@@ -65,6 +65,32 @@ def paper_torques(l1, l2, m1, m2, g, q, dq, ddq, cos=np.cos, sin=np.sin):
     return np.array([tau1, tau2], dtype=object if cos is not np.cos else float)
 
 
+def planar_2r_torques(l1, m1, m2, lc1, lc2, i1, i2, g, q, dq, ddq):
+    """Joint torques of a planar 2-R (centres of mass on the links, inertias about them), the textbook closed
+    form (Spong, *Robot Modeling and Control*, sec. 6.4) written out here; gravity g along -y, any array shapes."""
+    (t1, t2), (d1, d2), (a1, a2) = q, dq, ddq
+    c2, s2 = np.cos(t2), np.sin(t2)
+    m11 = m1 * lc1**2 + i1 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * c2) + i2
+    m12 = m2 * (lc2**2 + l1 * lc2 * c2) + i2
+    m22 = m2 * lc2**2 + i2
+    h = m2 * l1 * lc2 * s2
+    g1 = (m1 * lc1 + m2 * l1) * g * np.cos(t1) + m2 * lc2 * g * np.cos(t1 + t2)
+    g2 = m2 * lc2 * g * np.cos(t1 + t2)
+    return np.array([m11 * a1 + m12 * a2 - h * (2 * d1 * d2 + d2**2) + g1, m12 * a1 + m22 * a2 + h * d1**2 + g2])
+
+
+def planar_2r_energies(l1, m1, m2, lc1, lc2, i1, i2, g, q, dq):
+    """``(K, V)`` of a planar 2-R, gravity g along -y, V = 0 at y = 0; the centres' velocities by hand."""
+    (t1, t2), (d1, d2) = q, dq
+    x1, y1 = lc1 * np.cos(t1), lc1 * np.sin(t1)
+    ex, ey = l1 * np.cos(t1), l1 * np.sin(t1)
+    x2, y2 = ex + lc2 * np.cos(t1 + t2), ey + lc2 * np.sin(t1 + t2)
+    vx1, vy1 = -y1 * d1, x1 * d1
+    vx2, vy2 = -ey * d1 - (y2 - ey) * (d1 + d2), ex * d1 + (x2 - ex) * (d1 + d2)
+    kinetic = m1 / 2 * (vx1**2 + vy1**2) + i1 / 2 * d1**2 + m2 / 2 * (vx2**2 + vy2**2) + i2 / 2 * (d1 + d2) ** 2
+    return kinetic, g * (m1 * y1 + m2 * y2)
+
+
 def pinocchio_planar_model(lengths, masses, lcs, inertias, g):
     """A Pinocchio model of the planar n-R arm: revolute-z joints, joint i+1 at l_i along link i's x axis."""
     import pinocchio as pin

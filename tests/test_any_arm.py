@@ -122,7 +122,7 @@ def test_every_method_agrees_between_the_compiled_and_numpy_paths():
 
 
 @pytest.mark.parametrize("name", ("puma560", "panda"))
-def test_numerical_ik_reaches_poses_within_the_limits(name):
+def test_numerical_ik_reaches_poses_within_the_limits(name, runtime_path):
     arm = models.by_name(name)
     rng = np.random.default_rng(9)
     lo, hi = np.array(arm.joint_limits).T
@@ -134,7 +134,7 @@ def test_numerical_ik_reaches_poses_within_the_limits(name):
         assert_allclose(arm.pose(q), target, atol=1e-9)
 
 
-def test_numerical_ik_position_only_and_unreachable_targets():
+def test_numerical_ik_position_only_and_unreachable_targets(runtime_path):
     arm = models.stanford()
     q_true = np.array([0.3, -0.4, 0.8, 0.2, 0.5, -0.1])
     p = arm.fk(q_true)

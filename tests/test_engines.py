@@ -10,6 +10,8 @@ from numpy.testing import assert_allclose
 from twor_sym import TwoR, export_mjcf, export_urdf, verify
 from twor_sym.cli import main
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo is a test dependency")
 

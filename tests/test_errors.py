@@ -12,6 +12,8 @@ from twor_sym import (
     simulate,
 )
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 
 def test_unreachable_target_names_distance_and_annulus(paper_arm):
     with pytest.raises(

@@ -25,6 +25,8 @@ from twor_sym.identify import (
 from twor_sym.identify.estimate import pseudo_inertia
 from twor_sym.identify.run import observations
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 pytest.importorskip("scipy", reason="the identify extra: pip install 'twor-sym[identify]'")
 pytest.importorskip("cvxpy", reason="the identify extra: pip install 'twor-sym[identify]'")
 

@@ -6,6 +6,8 @@ from numpy.testing import assert_allclose
 
 from twor_sym import TwoR, UnreachableTargetError
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 
 @pytest.mark.parametrize("elbow", ["up", "down"])
 def test_home_position_on_the_reach_boundary_solves_exactly(paper_arm, elbow):
@@ -64,3 +66,39 @@ def test_angles_stay_in_the_half_open_range_at_a_negative_zero(paper_arm):
             assert np.all(q[:, 0] == np.pi), (elbow, p, q)
             assert np.all((q > -np.pi) & (q <= np.pi))
     assert paper_arm.model.numpy.ik_elbow_up(np.array([-2.0, -0.0]), paper_arm.params)[0] == np.pi
+
+
+@pytest.mark.parametrize("relative", [1e-9, 1e-6])
+@pytest.mark.parametrize("boundary", ["outer", "inner"])
+def test_ik_just_inside_and_just_outside_each_fold(boundary, relative):
+    """Where the two elbows fold into one (the outer and the inner reach circle), at a relative distance ``relative``.
+
+    Just inside, both elbows reach the target (single call and batch alike), mirror each other (q2 up = -q2 down,
+    elbow up with q2 <= 0) and tend to the folded posture; just outside, every elbow and every form of the call
+    raises and the mask says unreachable.
+    """
+    arm = TwoR(l1=1.0, l2=0.6)
+    radius = 1.6 if boundary == "outer" else 0.4
+    inward = -1.0 if boundary == "outer" else 1.0
+    heading = np.linspace(-np.pi, np.pi, 7, endpoint=False) + 0.1
+    inside = radius * (1 + inward * relative) * np.stack([np.cos(heading), np.sin(heading)], axis=-1)
+    up, down = arm.ik(inside, "up"), arm.ik(inside, "down")
+    for elbow, q in (("up", up), ("down", down)):
+        assert_allclose(arm.fk(q), inside, atol=1e-12 * radius)
+        singles = np.array([arm.ik(p, elbow) for p in inside])
+        assert_allclose(arm.fk(singles), inside, atol=1e-12 * radius)
+        # near the fold q2 = acos(c2) magnifies an ulp of c2 by 1 / sin(q2) ~ 1 / sqrt(gap): single calls and
+        # the vectorised batch may round c2 apart, so they agree to that conditioning, not to the ulp
+        assert_allclose(singles, q, rtol=0, atol=1e-14 / np.sqrt(relative))
+    assert_allclose(up[:, 1], -down[:, 1], atol=1e-15)
+    assert (up[:, 1] <= 0).all()
+    folded = 0.0 if boundary == "outer" else np.pi
+    assert np.abs(np.abs(down[:, 1]) - folded).max() <= 10 * np.sqrt(relative)  # q2 moves as sqrt of the gap
+    outside = inside * (1 - inward * 2 * relative) / (1 + inward * relative)
+    for elbow in ("up", "down"):
+        with pytest.raises(UnreachableTargetError, match="7 of 7 targets"):
+            arm.ik(outside, elbow)
+        with pytest.raises(UnreachableTargetError):
+            arm.ik(outside[3], elbow)
+        _, ok = arm.ik_with_mask(outside, elbow)
+        assert not ok.any()

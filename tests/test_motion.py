@@ -6,6 +6,8 @@ from numpy.testing import assert_allclose
 
 from twor_sym.motion import JointPolynomials, paper_trajectory, quintic_rest_to_rest
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 
 @pytest.mark.parametrize("study", ["section_5_1", "appendix"])
 @pytest.mark.parametrize("posture", ["elbow_up", "elbow_down"])

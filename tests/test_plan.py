@@ -5,16 +5,19 @@ import json
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from reference import planar_2r_energies
 
-from twor_sym import ConvergenceError, TwoR
+from twor_sym import ConvergenceError, TwoR, models
 from twor_sym.cli import main
 from twor_sym.motion import quintic_rest_to_rest
 from twor_sym.plan import certify, plan_motion
 from twor_sym.plan.postures import compare_postures, reference_cost
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 
 @pytest.fixture(scope="module")
-def arm():
+def arm(runtime_path):
     return TwoR()
 
 
@@ -112,6 +115,17 @@ def test_plan_command_end_to_end(tmp_path, capsys):
         arm = TwoR()
         assert_allclose(arm.inverse_dynamics(table[:, 1:3], table[:, 3:5], table[:, 5:7]), table[:, 7:9], atol=1e-6)
         assert_allclose(arm.fk(table[-1, 1:3]), [-0.5, 1.4], atol=1e-9)
+        # the reported energies, recomputed from the written table (the held torques jump between two of its
+        # samples, so the trapezoids of a 1 ms table are good to a few parts in a thousand) and the work from
+        # the change of the point-mass energies written in the tests
+        power = table[:, 7:9] * table[:, 3:5]
+        assert_allclose(entry["positive_work"], np.trapezoid(np.maximum(power, 0).sum(axis=1), table[:, 0]), rtol=5e-3)
+        assert_allclose(entry["absolute_work"], np.trapezoid(np.abs(power).sum(axis=1), table[:, 0]), rtol=5e-3)
+        paper_model = (1.0, 16.92, 16.92, 1.0, 1.0, 0.0, 0.0, 9.81)  # the paper's point masses at the link ends
+        k, v = planar_2r_energies(*paper_model, table[[0, -1], 1:3].T, table[[0, -1], 3:5].T)
+        net = 2 * entry["positive_work"] - entry["absolute_work"]
+        assert_allclose(net, k[1] - k[0] + v[1] - v[0], rtol=5e-3)
+        assert entry["duration"] == pytest.approx(table[-1, 0], abs=1e-12)
     # the report: its ranking and savings are the summary's figures, and the figure is a PNG
     report = (out / "report.md").read_text()
     costs = {p: e["cost"] for p, e in summary["postures"].items()}
@@ -297,3 +311,21 @@ def test_a_near_zero_energy_cost_is_compared_on_the_moves_scale():
     # and a real gap of an energy cost still fails
     wrong = {**figures, "cost_solver": 100.0, "cost_fine": 101.0}
     assert Certificate(**wrong, **energies, objective="positive-work").failures()
+
+
+@pytest.mark.parametrize("side", ["lower", "upper"])
+def test_a_move_from_just_inside_a_joint_limit_solves_and_from_just_outside_is_refused(side):
+    """The PUMA 560's joint 2 at 1e-9 (relative) inside and outside each of its limits."""
+    arm = models.puma560()
+    lo, hi = arm.joint_limits[1]
+    edge, inward = (lo, 1.0) if side == "lower" else (hi, -1.0)
+    q0 = np.array([0.0, edge - inward * 1e-9 * abs(edge), 0.0, 0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match=r"q0\[1\] = .* is outside joint 2's limits"):
+        plan_motion(arm, q0, q0 + [0, inward * 0.05, 0, 0, 0, 0], objective="effort", intervals=4, substeps=2)
+    q0[1] = edge + inward * 1e-9 * abs(edge)
+    qf = q0 + [0, inward * 0.05, 0, 0, 0, 0]
+    plan = plan_motion(arm, q0, qf, objective="effort", duration=0.5, intervals=4, substeps=2)
+    assert plan.status == "Solve_Succeeded"
+    assert (plan.q[:, 1] >= lo).all() and (plan.q[:, 1] <= hi).all()
+    with pytest.raises(ValueError, match=r"qf\[1\] = .* is outside joint 2's limits"):
+        plan_motion(arm, qf, q0 - [0, inward * 2e-9 * abs(edge), 0, 0, 0, 0], objective="effort", intervals=4)

@@ -2,11 +2,14 @@
 
 import casadi as ca
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from twor_sym import TwoR, casadi_function
+
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
 
 SETTINGS = settings(derandomize=True, max_examples=150, deadline=None)
 

@@ -8,6 +8,8 @@ from reference import newton_euler_planar, paper_torques, pinocchio_planar_model
 
 from twor_sym import TwoR
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
 
 

@@ -1,9 +1,12 @@
 """Simulation: energy is conserved with no torque, and the integrators agree."""
 
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 
 from twor_sym import TwoR, simulate
+
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
 
 
 def test_free_fall_from_rest_conserves_energy_for_10_s(paper_arm):

@@ -8,16 +8,23 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from PIL import Image
-from reference import paper_torques
+from reference import paper_torques, planar_2r_energies, planar_2r_torques
 
 from twor_sym.cli import main
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 M, G, L = 16.92, 9.81, 1.0
+# the paper's joint polynomials (Section 5.1), degrees, ascending powers of t: (posture, theta1, theta2)
+PAPER_POLYNOMIALS = (
+    ("elbow_down", [0, 0, 10, 10, 10], [0, 0, 0, 10, 50]),
+    ("elbow_up", [0, 0, 10, 20, 60], [0, 0, 0, -10, -50]),
+)
 
 
 @pytest.fixture(scope="module")
-def out(tmp_path_factory):
-    directory = tmp_path_factory.mktemp("paper")
+def out(tmp_path_factory, runtime_path):
+    directory = tmp_path_factory.mktemp(f"paper-{runtime_path}")
     assert main(["paper", "--out", str(directory)]) == 0
     return directory
 
@@ -49,13 +56,63 @@ def test_summary_has_every_field(summary):
 
 def test_end_torques_equal_the_papers_equations_at_t_1(summary):
     """Equations (28)-(29) at t = 1 s with hand-differentiated trajectories: an independent reference."""
-    for posture, c1, c2 in (
-        ("elbow_down", [0, 0, 10, 10, 10], [0, 0, 0, 10, 50]),
-        ("elbow_up", [0, 0, 10, 20, 60], [0, 0, 0, -10, -50]),
-    ):
+    for posture, c1, c2 in PAPER_POLYNOMIALS:
         (q1, d1, a1), (q2, d2, a2) = _hand_derivatives(1.0, c1), _hand_derivatives(1.0, c2)
         ref = paper_torques(L, L, M, M, G, [q1, q2], [d1, d2], [a1, a2])
         assert_allclose(summary[posture]["tau_end"], ref, rtol=1e-12)
+
+
+def _polynomial(t, coeffs):
+    """q, dq, ddq of a polynomial with ascending coefficients (rad), differentiated by hand."""
+    c = np.asarray(coeffs)
+    k = np.arange(len(c))
+    q = sum(ck * t**j for j, ck in zip(k, c))
+    dq = sum(j * ck * t ** (j - 1) for j, ck in zip(k, c) if j >= 1)
+    ddq = sum(j * (j - 1) * ck * t ** (j - 2) for j, ck in zip(k, c) if j >= 2)
+    return q, dq, ddq
+
+
+@pytest.mark.parametrize("study", ["section_5_1", "appendix", "quintic_rest_to_rest", "solidworks_link"])
+def test_every_reported_figure_is_recomputed_from_closed_forms(summary, study):
+    """Each figure of each posture of each study, against the closed-form 2-R torques and energies written in
+    ``reference.py`` on a grid 20 times finer than the study's.
+
+    A figure that drops a term (the absolute value of the energy consumed, a sign of the work) fails on its own,
+    not only when the two postures are compared. The motions are the summary's polynomials; those of Section
+    5.1 are the paper's, checked against them here.
+    """
+    s = summary if study == "section_5_1" else summary["extensions"][study]
+    m = s["model"]
+    model = (m["l1"], m["m1"], m["m2"], m["lc1"], m["lc2"], m["I1"], m["I2"], m["g"])
+    assert m["l1"] == m["l2"] == L  # the closed form's second link ends where its length says
+    t = np.linspace(0.0, s["trajectory"]["elbow_up"]["duration_s"], 20_001)
+    # the integrals are the study's trapezoids on its 1 ms grid: their error is bounded by the change it reports
+    # when the step is doubled (the error of the trapezoidal rule is a third of that change)
+    quad = max(s["sampling"]["relative_change_at_double_step"], 1e-6)
+    for posture, c1, c2 in PAPER_POLYNOMIALS:
+        coeffs = s["trajectory"][posture]["coeffs_rad"]
+        if study in ("section_5_1", "solidworks_link"):
+            assert_allclose(coeffs[0], np.radians(c1), rtol=1e-15)
+            assert_allclose(coeffs[1], np.radians(c2), rtol=1e-15)
+        (q1, d1, a1), (q2, d2, a2) = _polynomial(t, coeffs[0]), _polynomial(t, coeffs[1])
+        tau = planar_2r_torques(*model, (q1, q2), (d1, d2), (a1, a2))
+        power = tau * np.array([d1, d2])
+        kinetic, potential = planar_2r_energies(*model, (q1, q2), (d1, d2))
+        r = s[posture]
+        assert_allclose(r["work"], np.trapezoid(power.sum(axis=0), t), rtol=quad)
+        assert_allclose(r["energy_consumed"], np.trapezoid(np.abs(power).sum(axis=0), t), rtol=quad)
+        assert_allclose(r["tau_max_abs"], np.abs(tau).max(axis=1), rtol=quad)
+        assert_allclose(r["tau_end"], tau[:, -1], rtol=1e-10, atol=1e-9)
+        assert_allclose(r["kinetic_energy_end"], kinetic[-1], rtol=1e-10, atol=1e-9)
+        assert_allclose(r["potential_energy_change"], potential[-1] - potential[0], rtol=1e-10, atol=1e-9)
+        # the identities that tie them: the work is the change of mechanical energy; braking costs as driving
+        assert_allclose(r["work"], kinetic[-1] - kinetic[0] + potential[-1] - potential[0], rtol=quad)
+        braking = np.trapezoid(np.maximum(-power, 0.0).sum(axis=0), t)
+        assert_allclose(r["energy_consumed"], r["work"] + 2 * braking, rtol=quad)
+    up, down = s["elbow_up"], s["elbow_down"]
+    assert_allclose(s["delta_kinetic"], up["kinetic_energy_end"] - down["kinetic_energy_end"], rtol=1e-12)
+    cheaper = "elbow_down" if down["energy_consumed"] < up["energy_consumed"] else "elbow_up"
+    assert s["lower_energy_posture"] == cheaper
 
 
 def test_paper_headline_numbers_within_its_rounding(summary):

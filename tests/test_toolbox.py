@@ -12,6 +12,8 @@ from numpy.testing import assert_allclose
 
 from twor_sym import models
 
+pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
+
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     import roboticstoolbox as rtb

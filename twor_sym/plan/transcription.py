@@ -41,6 +41,10 @@ MAX_INTERVALS = 2000
 # J per N^2 m^2 s: the tie-break of bus and regen. At 1e-8 IPOPT's iterations on bus ranged from 108 to 618 for
 # starts that differed by rounding; at 1e-7 they are 60-90, and the optimum moves by about 3e-5 of its cost.
 REGULARISATION = 1e-7
+# IPOPT relaxes every bound of the problem by its bound_relax_factor (1e-8) times the bound's magnitude (at least
+# one), so a plan could end 1e-8 beyond a joint limit; the limits are imposed tightened by twice that, which keeps
+# the relaxed bound inside the arm's own.
+LIMIT_MARGIN = 2e-8
 
 
 @dataclass(frozen=True)
@@ -125,6 +129,13 @@ def _as_state(name: str, value: Any, n: int) -> np.ndarray:
     if v.shape != (n,) or not np.isfinite(v).all():
         raise ValueError(f"{name} must be {n} finite numbers, got {np.asarray(value).tolist()!r}")
     return v
+
+
+def _within_joint_limits(name: str, q: np.ndarray, limits: Any) -> None:
+    """Refuse a boundary configuration outside the arm's joint limits (no motion could start or end there)."""
+    for i, (value, (lo, hi)) in enumerate(zip(q, limits)):
+        if not lo <= value <= hi:
+            raise ValueError(f"{name}[{i}] = {value!r} is outside joint {i + 1}'s limits [{lo!r}, {hi!r}]")
 
 
 def _limit(name: str, value: Any, n: int) -> np.ndarray | None:
@@ -251,6 +262,9 @@ def _problem(
 
     n = arm.n
     lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
+    with np.errstate(invalid="ignore"):  # an unlimited joint keeps its infinite bounds
+        lo = np.where(np.isfinite(lo), lo + LIMIT_MARGIN * np.maximum(1.0, np.abs(lo)), lo)
+        hi = np.where(np.isfinite(hi), hi - LIMIT_MARGIN * np.maximum(1.0, np.abs(hi)), hi)
     motor_arrays = None if motor is None else (np.array(motor[0]), np.array(motor[1]))
     fd = arm.casadi_forward_dynamics()
     x = ca.SX.sym("x", 2 * n)
@@ -361,6 +375,8 @@ def _solve(
 ) -> Plan:
     n = arm.n
     q0, qf = _as_state("q0", q0, n), _as_state("qf", qf, n)
+    _within_joint_limits("q0", q0, arm.joint_limits)
+    _within_joint_limits("qf", qf, arm.joint_limits)
     dq0 = np.zeros(n) if dq0 is None else _as_state("dq0", dq0, n)
     dqf = np.zeros(n) if dqf is None else _as_state("dqf", dqf, n)
     if int(intervals) != intervals or not 2 <= intervals <= MAX_INTERVALS:
