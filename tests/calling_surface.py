@@ -3,10 +3,11 @@
 Run as a child process by ``test_calling_surface.py`` (so that a crash fails the test instead of killing the
 run); prints one JSON line with the counts. For each method it tries arrays of every dtype, byte order,
 alignment, memory order and stride, every dimension count from 0 to 64, broadcasting combinations, NaN and
-infinity in each input of batches longer than one processing block, and positional, keyword, too few and too
-many arguments; and that each result is a fresh array the caller owns (it can be resized). Each case must
-give, on both paths, the reference result (the NumPy path on a clean float64
-copy of the same numbers, to 1e-12) or the same error (type and message), which must be a ``TypeError`` or a
+infinity in each input of batches longer than one processing block (alone, and with every input of the same
+batch shape, as the compiled path takes them: a short batch and one past the first block), and positional,
+keyword, too few and too many arguments; and that each result is a fresh array the caller owns (it can be
+resized). Each case must give, on both paths, the reference result (the NumPy path on a clean float64 copy of
+the same numbers, to 1e-12) or the same error (type and message), which must be a ``TypeError`` or a
 ``ValueError`` subclass.
 """
 
@@ -118,6 +119,14 @@ def run() -> dict[str, Any]:
                     ref_args = list(others)
                     ref_args[k] = clean
                     cases.append((f"{inputs[k]} {label}", tuple(args), {}, None if clean is None else ref_args))
+            # a bad value in each input in turn, every input of the same batch shape (the compiled path's own
+            # case): a short batch, and one longer than a block with the bad value past the first block
+            for rows, at in ((3, 1), (BLOCK + 500, BLOCK + 100)):
+                for bad in (np.nan, np.inf):
+                    for k in range(len(inputs)):
+                        batch = [rng.uniform(-1.0, 1.0, (rows, n)) for _ in inputs]
+                        batch[k][at, n - 1] = bad
+                        cases.append((f"{inputs[k]} {bad} at row {at} of {rows}, same shapes", tuple(batch), {}, None))
             cases.append(("keywords", (), dict(zip(inputs, others)), list(others)))
             cases.append(("too few", tuple(others[:-1]), {}, None))
             cases.append(("too many", (*others, others[0]), {}, None))
