@@ -31,7 +31,10 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         print(f"{args.out} is up to date ({len(files)} files, {elapsed:.2f} s)")
         return 0
-    print(f"wrote {len(files)} files to {args.out} in {elapsed:.2f} s")
+    if diff:
+        print(f"wrote {len(files)} files to {args.out} in {elapsed:.2f} s")
+    else:
+        print(f"{args.out} is up to date ({len(files)} files, {elapsed:.2f} s): nothing written")
     return 0
 
 

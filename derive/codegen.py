@@ -343,13 +343,16 @@ def diff_trees(expected: Path, actual: Path) -> str:
 
 
 def compare_or_update_directory(files: Mapping[str, str], dest: Path, update: bool) -> str:
-    """Update ``dest`` to ``files`` (``update=True``), or return the diff that updating would make."""
-    if update:
-        write_tree(files, dest)
-        return ""
+    """The diff from ``dest`` to ``files`` (empty when byte-identical); with ``update=True`` ``dest`` is updated.
+
+    An update that would change no byte writes nothing, so the files keep their modification times and ``make``
+    does not rebuild the extensions compiled from them; one that changes anything replaces ``dest`` whole.
+    """
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp) / "fresh"
         _materialise(files, fresh)
-        if not dest.exists():
-            return f"{dest} does not exist; run make derive\n"
-        return diff_trees(fresh, dest)
+        diff = diff_trees(fresh, dest) if dest.exists() else f"{dest} does not exist; run make derive\n"
+        if update and diff:
+            formatted = {str(p.relative_to(fresh)): p.read_bytes() for p in fresh.rglob("*") if p.is_file()}
+            write_directory(formatted, dest)
+    return diff

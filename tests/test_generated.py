@@ -40,6 +40,20 @@ def test_staleness_check_reports_a_diff(tmp_path, fresh_files):
     assert "-def fk_edited(" in diff and "+def fk(" in diff
 
 
+def test_an_update_that_changes_no_byte_writes_nothing(tmp_path, fresh_files):
+    """A second ``make derive`` leaves every file as it was, modification time included, so that ``make`` does not
+    rebuild the extensions compiled from them; a stale tree is replaced whole."""
+    out = tmp_path / "generated"
+    codegen.write_tree(fresh_files, out)
+    stamps = {p.name: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
+    assert codegen.compare_or_update_directory(fresh_files, out, update=True) == ""
+    assert {p.name: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()} == stamps
+    target = out / "twor_numpy.py"
+    target.write_text(target.read_text().replace("def fk(", "def fk_edited("))
+    assert "+def fk(" in codegen.compare_or_update_directory(fresh_files, out, update=True)
+    assert codegen.compare_or_update_directory(fresh_files, out, update=False) == ""
+
+
 def test_interrupted_write_leaves_directory_as_it_was(tmp_path, fresh_files, monkeypatch):
     out = tmp_path / "generated"
     codegen.write_tree(fresh_files, out)
