@@ -42,8 +42,8 @@ MAX_INTERVALS = 2000
 # starts that differed by rounding; at 1e-7 they are 60-90, and the optimum moves by about 3e-5 of its cost.
 REGULARISATION = 1e-7
 # IPOPT relaxes every bound of the problem by its bound_relax_factor (1e-8) times the bound's magnitude (at least
-# one), so a plan could end 1e-8 beyond a joint limit; the limits are imposed tightened by twice that, which keeps
-# the relaxed bound inside the arm's own.
+# one), so a planned state could lie 1e-8 beyond a joint limit (seen: the PUMA 560's joint 2 held at its lower
+# limit); the limits are imposed tightened by twice that, which keeps the relaxed bound inside the arm's own.
 LIMIT_MARGIN = 2e-8
 
 
@@ -135,7 +135,9 @@ def _within_joint_limits(name: str, q: np.ndarray, limits: Any) -> None:
     """Refuse a boundary configuration outside the arm's joint limits (no motion could start or end there)."""
     for i, (value, (lo, hi)) in enumerate(zip(q, limits)):
         if not lo <= value <= hi:
-            raise ValueError(f"{name}[{i}] = {value!r} is outside joint {i + 1}'s limits [{lo!r}, {hi!r}]")
+            raise ValueError(
+                f"{name}[{i}] = {value!r} is outside joint {i + 1}'s limits [{lo!r}, {hi!r}] (rad, or m if prismatic)"
+            )
 
 
 def _limit(name: str, value: Any, n: int) -> np.ndarray | None:
