@@ -319,11 +319,19 @@ def write_tree(files: Mapping[str, str], dest: Path, finish: Callable[[Path], No
     write_directory({k: v.encode("utf-8") for k, v in files.items()}, dest, format_then_finish)
 
 
-def diff_trees(expected: Path, actual: Path) -> str:
-    """Unified diff from ``actual`` (on disk) to ``expected`` (freshly rendered); empty when byte-identical."""
+def diff_trees(expected: Path, actual: Path, built: frozenset[str] = frozenset()) -> str:
+    """Unified diff from ``actual`` (on disk) to ``expected`` (freshly rendered); empty when byte-identical.
+
+    ``built`` names files of ``actual`` that are built from the generated ones, not generated (a compiled
+    extension); they take no part in the comparison, nor does ``__pycache__``.
+    """
     names = sorted(
         {str(p.relative_to(expected)) for p in expected.rglob("*") if p.is_file()}
-        | {str(p.relative_to(actual)) for p in actual.rglob("*") if p.is_file() and "__pycache__" not in p.parts}
+        | {
+            str(p.relative_to(actual))
+            for p in actual.rglob("*")
+            if p.is_file() and "__pycache__" not in p.parts and str(p.relative_to(actual)) not in built
+        }
     )
     chunks: list[str] = []
     for name in names:
@@ -342,16 +350,19 @@ def diff_trees(expected: Path, actual: Path) -> str:
     return "".join(chunks)
 
 
-def compare_or_update_directory(files: Mapping[str, str], dest: Path, update: bool) -> str:
+def compare_or_update_directory(
+    files: Mapping[str, str], dest: Path, update: bool, built: frozenset[str] = frozenset()
+) -> str:
     """The diff from ``dest`` to ``files`` (empty when byte-identical); with ``update=True`` ``dest`` is updated.
 
     An update that would change no byte writes nothing, so the files keep their modification times and ``make``
     does not rebuild the extensions compiled from them; one that changes anything replaces ``dest`` whole.
+    ``built``: files of ``dest`` left out of the comparison (see ``diff_trees``).
     """
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp) / "fresh"
         _materialise(files, fresh)
-        diff = diff_trees(fresh, dest) if dest.exists() else f"{dest} does not exist; run make derive\n"
+        diff = diff_trees(fresh, dest, built) if dest.exists() else f"{dest} does not exist; run make derive\n"
         if update and diff:
             formatted = {str(p.relative_to(fresh)): p.read_bytes() for p in fresh.rglob("*") if p.is_file()}
             write_directory(formatted, dest)

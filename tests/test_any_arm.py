@@ -17,6 +17,7 @@ from derive.model import planar_2r, planar_3r, planar_nr
 from twor_sym import ConvergenceError, InvalidModelError, load, models, verify
 from twor_sym.arm import METHODS
 from twor_sym.cli import main
+from twor_sym.errors import InputShapeError, NonFiniteInputError
 from twor_sym.export import export_mjcf
 
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
@@ -140,8 +141,86 @@ def test_numerical_ik_position_only_and_unreachable_targets(runtime_path):
     p = arm.fk(q_true)
     q = arm.ik_numerical(p)
     assert_allclose(arm.fk(q), p, atol=1e-9)
-    with pytest.raises(ConvergenceError, match="did not converge .* smallest error"):
+    with pytest.raises(
+        ConvergenceError,
+        match=r"^inverse kinematics did not converge for target \[10\.0, 0\.0, 0\.0\]: the smallest error reached "
+        r"from 2 starts is [0-9.e+-]+ \(tolerance 1e-10\) at q = \[.*\]; the target may be out of reach",
+    ):
         arm.ik_numerical([10.0, 0.0, 0.0], seeds=2)
+
+
+@pytest.mark.parametrize(
+    ("name", "target", "kwargs", "error", "message"),
+    [
+        (
+            "stanford",
+            [0.1, 0.2],
+            {},
+            InputShapeError,
+            r"^target must be a position of shape \(3,\) or a pose of shape "
+            r"\(4, 4\), got \(2,\)$",
+        ),
+        ("threer", np.eye(4), {}, InputShapeError, r"^target must be a position of shape \(2,\), got \(4, 4\)$"),
+        ("threer", "1, 2", {}, InputShapeError, r"^target must be a position of shape \(2,\), got str$"),
+        ("stanford", np.eye(3), {}, InputShapeError, r"got \(3, 3\)$"),
+        ("threer", [np.nan, 0.5], {}, NonFiniteInputError, r"^target contains NaN"),
+        ("threer", [1.0, 0.5], {"seeds": 0}, ValueError, r"^seeds = 0 must be an integer from 1 to 10000$"),
+        ("threer", [1.0, 0.5], {"seeds": 10_001}, ValueError, r"^seeds = 10001 must be an integer from 1 to 10000$"),
+        ("threer", [1.0, 0.5], {"seeds": True}, ValueError, r"^seeds = True must be an integer"),
+        ("threer", [1.0, 0.5], {"seeds": 2.0}, ValueError, r"^seeds = 2.0 must be an integer"),
+        ("threer", [1.0, 0.5], {"max_iter": 0}, ValueError, r"^max_iter = 0 must be an integer from 1 to 10000$"),
+        ("threer", [1.0, 0.5], {"max_iter": 10_001}, ValueError, r"^max_iter = 10001 must be an integer from 1 to"),
+        ("threer", [1.0, 0.5], {"tol": 1e-16}, ValueError, r"^tol = 1e-16 must be a number from 1e-15 to 1$"),
+        ("threer", [1.0, 0.5], {"tol": 1.5}, ValueError, r"^tol = 1.5 must be a number from 1e-15 to 1$"),
+        ("threer", [1.0, 0.5], {"tol": "1e-9"}, ValueError, r"^tol = '1e-9' must be a number"),
+    ],
+)
+def test_numerical_ik_names_each_bad_argument_and_its_range(name, target, kwargs, error, message):
+    with pytest.raises(error, match=message):
+        models.by_name(name).ik_numerical(target, **kwargs)
+
+
+def test_numerical_ik_accepts_each_bound_of_its_arguments(runtime_path):
+    """The ends of the ranges the errors name are allowed: 1 and 10000 seeds or iterations, tol 1e-15 and 1."""
+    arm = models.threer()
+    q_true = np.array([0.4, -0.3, 0.6])
+    target = arm.fk(q_true)
+    for kwargs in ({"seeds": 1, "q0": q_true}, {"seeds": 10_000, "q0": q_true}, {"max_iter": 10_000}):
+        assert_allclose(arm.fk(arm.ik_numerical(target, **kwargs)), target, atol=1e-10)
+    assert_allclose(arm.fk(arm.ik_numerical(target, tol=1e-15, q0=q_true)), target, atol=1e-15)
+    loose = arm.ik_numerical(target, tol=1.0, max_iter=1)  # any start within 1 m: the start itself
+    assert np.abs(arm.fk(loose) - target).max() <= 1.0
+    with pytest.raises(ConvergenceError, match="from 1 starts"):
+        arm.ik_numerical(target, seeds=1, max_iter=1)
+
+
+def _rodrigues(w):
+    """The rotation matrix of the rotation vector ``w`` (axis times angle), by Rodrigues' formula."""
+    angle = float(np.linalg.norm(w))
+    if angle == 0.0:
+        return np.eye(3)
+    x, y, z = np.asarray(w) / angle
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * k @ k
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-12, 1e-8, 0.3, 2.0, np.pi - 1e-4, np.pi - 1e-7, np.pi])
+def test_the_orientation_error_is_the_rotation_vector_from_the_pose_to_the_goal(angle):
+    """``_rotation_error(goal, current)`` = axis x angle of ``goal current^T`` (Rodrigues), through the half turn."""
+    from twor_sym.arm import _rotation_error
+
+    rng = np.random.default_rng(17)
+    for _ in range(6):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        current = _rodrigues(rng.normal(size=3))
+        goal = _rodrigues(axis * angle) @ current
+        w = _rotation_error(goal, current)
+        assert_allclose(_rodrigues(w) @ current, goal, atol=1e-12)
+        if angle < np.pi:  # a unique rotation vector of norm below pi: the sign of the axis is determined
+            assert_allclose(w, axis * angle, atol=1e-9)
+        else:
+            assert_allclose(np.abs(w @ axis), np.pi, rtol=1e-12)
 
 
 def _inline(program, outputs):
@@ -269,6 +348,18 @@ def test_derive_command_end_to_end(tmp_path, capsys):
     for check in verify.pinocchio_checks(arm, samples=30, seed=11):
         assert check.passed, check
     texts = {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")}
+    times = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
+    # derived again unchanged: nothing is written and nothing compiled, the extension included
+    for extra in ([], ["--no-compile"]):
+        assert main(["derive", str(description), "--out", str(out), *extra]) == 0
+        assert "is up to date (compiled); nothing written" in capsys.readouterr().err
+        assert {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()} == times
+    assert main(["derive", str(description), "--out", str(out), "--check"]) == 0  # the extension is not compared
+    changed = tmp_path / "changed.toml"
+    changed.write_text(USER_ARM.replace("mass = 0.5\n", "mass = 0.75\n"))
+    assert main(["derive", str(changed), "--out", str(out), "--no-compile"]) == 0  # a change replaces DIR whole
+    assert "not compiled (--no-compile)" in capsys.readouterr().err
+    assert not list(out.glob("_fast_mine*"))
     assert main(["derive", str(description), "--out", str(out), "--no-compile"]) == 0
     again = {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")}
     assert again == texts

@@ -81,3 +81,90 @@ def test_simulation_arguments(paper_arm):
         simulate(paper_arm, [0, 0], duration=-1.0)
     with pytest.raises(NonFiniteInputError, match=r"torque\(t, q, dq\) contains NaN"):
         simulate(paper_arm, [0, 0], torque=lambda t, q, dq: [np.nan, 0.0], duration=0.1)
+
+
+def test_an_unknown_parameter_is_named_with_the_arms_parameters():
+    from twor_sym import models
+    from twor_sym.arm import SerialArm
+
+    with pytest.raises(TypeError, match=r"^twor has no parameter 'l3'; allowed: l1, l2, m1, m2, lc1, lc2, I1, I2, g$"):
+        SerialArm(TwoR().model, l3=1.0)
+    with pytest.raises(
+        TypeError, match=r"^puma560 has no parameter 'a2'; allowed: none: every number of this arm is fixed$"
+    ):
+        SerialArm(models.puma560().model, a2=0.4)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"l1": "1"}, r"^parameter l1 must be a real number, got str$"),
+        ({"m2": True}, r"^parameter m2 must be a real number, got bool$"),
+        (
+            {"l1": 1e-10},
+            r"^parameter l1 = 1e-10 is outside the supported magnitudes 1e-09 <= l1 <= 1e\+09 \(SI units\)$",
+        ),
+        ({"m1": 2e9}, r"^parameter m1 = 2000000000.0 is outside the supported magnitudes"),
+    ],
+)
+def test_parameters_outside_their_types_and_magnitudes(kwargs, message):
+    error = TypeError if "real number" in message else InvalidModelError
+    with pytest.raises(error, match=message):
+        TwoR(**kwargs)
+
+
+def test_parameters_at_the_ends_of_the_supported_magnitudes_are_accepted():
+    lo, hi = 1e-9, 1e9
+    for value in (lo, hi):
+        assert TwoR(l1=value, l2=value).params[0] == value
+
+
+def test_the_mass_matrix_check_names_the_posture_and_the_remedy():
+    with pytest.raises(
+        InvalidModelError,
+        match=r"^twor: the mass matrix M\(q\) is not positive definite \(smallest eigenvalue [-0-9.e+]+ at q = "
+        r"\[[-0-9., ]+\]\); every joint must move some mass or inertia: give the links beyond each joint a mass "
+        r"off its axis or an inertia about it$",
+    ):
+        TwoR(lc2=0.0, I2=0.0)
+
+
+def test_the_reach_boundary_itself_is_reachable(paper_arm):
+    """Exactly on the outer circle (|p| = l1 + l2) and the inner one (|p| = |l1 - l2|): reachable, folded."""
+    arm = TwoR(l1=1.0, l2=0.5)
+    on = np.array([[1.5, 0.0], [0.0, -1.5], [0.5, 0.0], [0.0, 0.5]])
+    assert arm.reachable(on).all()
+    for p in on:
+        q = arm.ik(p, "down")
+        np.testing.assert_allclose(arm.fk(q), p, atol=1e-12)
+    assert not arm.reachable(np.array([[1.5 + 1e-9, 0.0], [0.5 - 1e-9, 0.0]])).any()
+
+
+def test_batch_and_dtype_limits_of_every_input():
+    from twor_sym._validate import MAX_BATCH_DIMS
+
+    arm = TwoR()
+    deep = np.zeros((1,) * MAX_BATCH_DIMS + (2,))
+    assert arm.fk(deep).shape == deep.shape  # the most leading axes allowed
+    with pytest.raises(
+        InputShapeError,
+        match=rf"^q has {MAX_BATCH_DIMS + 2} dimensions; at most {MAX_BATCH_DIMS} leading \(batch\) dimensions plus "
+        r"the last axis are supported$",
+    ):
+        arm.fk(np.zeros((1,) * (MAX_BATCH_DIMS + 1) + (2,)))
+    with pytest.raises(TypeError, match=r"^q must hold real numbers \(int or float\), got dtype <U1 from list$"):
+        arm.fk(["a", "b"])
+    assert arm.fk(np.array([0, 1], dtype=np.int8)).dtype == np.float64  # integers are numbers
+
+
+def test_durations_and_tolerances_name_their_bounds():
+    from twor_sym._validate import positive_number
+
+    assert positive_number("T", 10.0, 10.0) == 10.0  # the upper bound is allowed
+    with pytest.raises(ValueError, match=r"^T = 10.000001 must be a finite number > 0 and at most 10$"):
+        positive_number("T", 10.000001, 10.0)
+    with pytest.raises(ValueError, match=r"^T = 0 must be a finite number > 0$"):
+        positive_number("T", 0)
+    with pytest.raises(TypeError, match=r"^T must be a number, got bool$"):
+        positive_number("T", True)
+    assert positive_number("T", np.float32(0.5)) == 0.5

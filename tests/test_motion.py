@@ -45,8 +45,40 @@ def test_quintic_is_rest_to_rest():
     assert_allclose(ddq, 0, atol=1e-12)
 
 
+def test_quintic_of_any_arm_is_rest_to_rest_and_minimum_jerk():
+    """Six joints (the PUMA 560's), checked against the closed form s^3 (10 - 15 s + 6 s^2) written out here."""
+    q0, q1 = np.array([0.1, -0.2, 0.3, 0.0, 1.0, -1.5]), np.array([1.0, 0.5, -0.4, 2.0, 0.0, 0.25])
+    traj = quintic_rest_to_rest(q0, q1, 0.8)
+    assert traj.n == 6
+    t = np.linspace(0.0, 0.8, 9)
+    q, dq, ddq = traj.evaluate(t)
+    s = (t / 0.8)[:, None]
+    assert_allclose(q, q0 + (q1 - q0) * (10 * s**3 - 15 * s**4 + 6 * s**5), atol=1e-14)
+    assert_allclose(dq, (q1 - q0) * (30 * s**2 - 60 * s**3 + 30 * s**4) / 0.8, atol=1e-12)
+    assert_allclose(ddq, (q1 - q0) * (60 * s - 180 * s**2 + 120 * s**3) / 0.8**2, atol=1e-11)
+    assert_allclose(dq[[0, -1]], 0, atol=1e-13)
+    assert_allclose(ddq[[0, -1]], 0, atol=1e-11)
+    one = quintic_rest_to_rest([0.0], [1.0], 1.0).evaluate(np.array([0.5]))[0]
+    assert one.shape == (1, 1) and one[0, 0] == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="two vectors of the same length"):
+        quintic_rest_to_rest([0.0, 1.0], [1.0, 0.0, 2.0], 1.0)
+    with pytest.raises(ValueError, match="two vectors of the same length"):
+        quintic_rest_to_rest([[0.0, 1.0]], [[1.0, 0.0]], 1.0)
+
+
 def test_bad_coefficients():
-    with pytest.raises(ValueError, match=r"coeffs must have shape \(2, K\)"):
-        JointPolynomials(np.zeros((3, 2)), 1.0)
+    with pytest.raises(ValueError, match=r"coeffs must have shape \(n, K\)"):
+        JointPolynomials(np.zeros((0, 2)), 1.0)
+    with pytest.raises(ValueError, match=r"coeffs must have shape \(n, K\)"):
+        JointPolynomials(np.zeros(3), 1.0)
+    assert JointPolynomials(np.zeros((3, 2)), 1.0).evaluate(np.array([0.0, 1.0]))[0].shape == (2, 3)
     with pytest.raises(ValueError, match="duration = -1.0 must be a finite number > 0"):
         JointPolynomials(np.zeros((2, 2)), -1.0)
+
+
+def test_the_paper_study_refuses_a_trajectory_for_another_arm():
+    from twor_sym import TwoR
+    from twor_sym.paper.study import run_posture
+
+    with pytest.raises(ValueError, match="moves 3 joints; the paper's arm has 2"):
+        run_posture(TwoR(), "elbow_up", quintic_rest_to_rest([0, 0, 0], [1, 1, 1], 1.0), 1e-3)

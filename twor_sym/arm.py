@@ -412,17 +412,24 @@ class SerialArm:
 
 
 def _rotation_error(goal: np.ndarray, current: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis times angle, rad, base frame) taking ``current`` to ``goal``."""
+    """The rotation vector (axis times angle, rad, base frame) taking ``current`` to ``goal``.
+
+    The angle is ``atan2(sin, cos)`` of the relative rotation (well conditioned at every angle, where ``arccos``
+    of the trace loses half the digits near a half turn). Within 1e-6 rad of a half turn the axis comes from the
+    symmetric part of the rotation, and its sign from the antisymmetric part.
+    """
     r = goal @ current.T
-    cos = np.clip((np.trace(r) - 1) / 2, -1.0, 1.0)
-    angle = float(np.arccos(cos))
-    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    if angle < 1e-9:
-        return axis / 2
-    if np.pi - angle < 1e-6:  # near a half turn: the axis from the symmetric part
-        w, v = np.linalg.eigh((r + r.T) / 2)
-        return angle * v[:, -1]
-    return angle * axis / (2 * np.sin(angle))
+    twice_sin_axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    sin = float(np.linalg.norm(twice_sin_axis)) / 2
+    cos = (float(np.trace(r)) - 1) / 2
+    angle = float(np.arctan2(sin, cos))
+    if cos < 0 and sin < 1e-6:  # near a half turn
+        _, vectors = np.linalg.eigh((r + r.T) / 2)
+        axis = vectors[:, -1]
+        return angle * (-axis if axis @ twice_sin_axis < 0 else axis)
+    if sin < 1e-12:  # no rotation to the digits held: sin(angle) = angle
+        return twice_sin_axis / 2
+    return angle * twice_sin_axis / (2 * sin)
 
 
 def _source_of(model: GeneratedModel) -> tuple[str, str]:

@@ -16,9 +16,9 @@ from twor_sym._validate import as_array
 
 @dataclass(frozen=True)
 class JointPolynomials:
-    """``q_j(t) = sum_k coeffs[j, k] t^k`` (rad) for ``0 <= t <= duration`` (s).
+    """``q_j(t) = sum_k coeffs[j, k] t^k`` (rad, or m for a prismatic joint) for ``0 <= t <= duration`` (s).
 
-    coeffs : ndarray, shape (2, K), ascending powers of t, rad / s^k
+    coeffs : ndarray, shape (n, K), one row per joint (n >= 1), ascending powers of t, rad / s^k (m / s^k)
     """
 
     coeffs: np.ndarray
@@ -27,8 +27,8 @@ class JointPolynomials:
 
     def __post_init__(self) -> None:
         c = as_array("coeffs", self.coeffs, None)
-        if c.ndim != 2 or c.shape[0] != 2 or c.shape[1] < 1:
-            raise ValueError(f"coeffs must have shape (2, K) with K >= 1 (one row per joint), got {c.shape}")
+        if c.ndim != 2 or c.shape[0] < 1 or c.shape[1] < 1:
+            raise ValueError(f"coeffs must have shape (n, K) with n, K >= 1 (one row per joint), got {c.shape}")
         if not np.isfinite(self.duration) or self.duration <= 0:
             raise ValueError(f"duration = {self.duration} must be a finite number > 0 s")
         object.__setattr__(self, "coeffs", c)
@@ -38,17 +38,23 @@ class JointPolynomials:
         """From coefficients in degrees (deg / s^k), as the paper prints them."""
         return cls(np.radians(as_array("coeffs_deg", coeffs_deg, None)), float(duration), label)
 
+    @property
+    def n(self) -> int:
+        """The number of joints."""
+        return int(self.coeffs.shape[0])
+
     def evaluate(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(q, dq, ddq)`` at the times ``t`` (shape (N,)), each shape (N, 2), in rad, rad/s, rad/s^2."""
+        """``(q, dq, ddq)`` at the times ``t`` (shape (N,)), each shape (N, n), in rad, rad/s, rad/s^2."""
         times = as_array("t", t, None)
         powers = np.arange(self.coeffs.shape[1])
         c = self.coeffs
+        n = self.n
         q = np.polynomial.polynomial.polyval(times, c.T).T
-        dc = (c * powers)[:, 1:] if c.shape[1] > 1 else np.zeros((2, 1))
+        dc = (c * powers)[:, 1:] if c.shape[1] > 1 else np.zeros((n, 1))
         dq = np.polynomial.polynomial.polyval(times, dc.T).T
-        ddc = (dc * np.arange(dc.shape[1]))[:, 1:] if dc.shape[1] > 1 else np.zeros((2, 1))
+        ddc = (dc * np.arange(dc.shape[1]))[:, 1:] if dc.shape[1] > 1 else np.zeros((n, 1))
         ddq = np.polynomial.polynomial.polyval(times, ddc.T).T
-        shape = (*times.shape, 2)
+        shape = (*times.shape, n)
         return np.broadcast_to(q, shape).copy(), np.broadcast_to(dq, shape).copy(), np.broadcast_to(ddq, shape).copy()
 
     def describe(self) -> list[str]:
@@ -65,11 +71,17 @@ class JointPolynomials:
 
 
 def quintic_rest_to_rest(q_start: Any, q_end: Any, duration: float, label: str = "") -> JointPolynomials:
-    """The minimum-jerk quintic from ``q_start`` to ``q_end`` (rad) in ``duration`` s, at rest at both ends.
+    """The minimum-jerk quintic from ``q_start`` to ``q_end`` (rad, or m) in ``duration`` s, at rest at both ends.
 
-    ``q(t) = q0 + (q1 - q0) (10 s^3 - 15 s^4 + 6 s^5)`` with ``s = t / duration``.
+    ``q(t) = q0 + (q1 - q0) (10 s^3 - 15 s^4 + 6 s^5)`` with ``s = t / duration``; any number of joints, the
+    same in both.
     """
-    q0, q1 = as_array("q_start", q_start, 2), as_array("q_end", q_end, 2)
+    q0, q1 = as_array("q_start", q_start, None), as_array("q_end", q_end, None)
+    if q0.ndim != 1 or q0.size < 1 or q1.shape != q0.shape:
+        raise ValueError(
+            f"q_start and q_end must be two vectors of the same length, one value per joint; got shapes {q0.shape} "
+            f"and {q1.shape}"
+        )
     if not np.isfinite(duration) or duration <= 0:
         raise ValueError(f"duration = {duration} must be a finite number > 0 s")
     d = q1 - q0

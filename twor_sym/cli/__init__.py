@@ -54,20 +54,20 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 def _cmd_derive(args: argparse.Namespace) -> int:
     try:
-        from derive.codegen import render_model, write_tree
+        from derive.codegen import compare_or_update_directory, render_model, write_tree
         from derive.description import load_description
     except ImportError as exc:
         raise ImportError(
             f"twor-sym derive needs the derive extra (SymPy, Jinja2, ruff): pip install 'twor-sym[derive]' ({exc})"
         ) from None
-    from twor_sym._compile import build_extension
+    from twor_sym._compile import build_extension, compiler, extension_path
 
     arm = load_description(args.description)
     files = render_model(arm)
+    extension = extension_path(args.out, arm.name)
+    # the compiled extension is built from the generated C, not generated: it takes no part in the comparison
+    diff = compare_or_update_directory(files, args.out, update=False, built=frozenset({extension.name}))
     if args.check:
-        from derive.codegen import compare_or_update_directory
-
-        diff = compare_or_update_directory(files, args.out, update=False)
         if diff:
             sys.stdout.write(diff)
             print(
@@ -77,6 +77,13 @@ def _cmd_derive(args: argparse.Namespace) -> int:
             return 1
         print(f"{args.out} is up to date with {args.description}", file=sys.stderr)
         return 0
+    if not diff:
+        # Nothing would change: write nothing (the files keep their times) and compile nothing, unless the
+        # extension is missing and can be built.
+        if extension.exists() or args.no_compile or compiler() is None:
+            state = "compiled" if extension.exists() else "not compiled: the arm runs on its NumPy path"
+            print(f"{arm.name}: {args.out} is up to date ({state}); nothing written", file=sys.stderr)
+            return 0
     built: list[str] = []
 
     def compile_into(directory: Path) -> None:

@@ -102,6 +102,8 @@ class Comparison:
 
 def run_posture(arm: TwoR, posture: str, trajectory: JointPolynomials, step: float) -> PostureRun:
     """Sample ``trajectory`` every ``step`` s and evaluate kinematics, energies and inverse dynamics."""
+    if trajectory.n != arm.n:
+        raise ValueError(f"the {posture} trajectory moves {trajectory.n} joints; the paper's arm has {arm.n}")
     count = int(round(trajectory.duration / step))
     t = np.linspace(0.0, trajectory.duration, count + 1)
     q, dq, ddq = trajectory.evaluate(t)
