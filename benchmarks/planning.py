@@ -7,6 +7,7 @@ The issue's case: rest to rest from (1.2, 0.6) to (-0.5, 1.4), T = 1 s, 100 inte
   primal and dual values given.
 * Positive work (exact positive parts, a slack per Runge-Kutta stage) from the least-effort motion; free final
   time for positive work; IPOPT's iterations and the seconds of the solve, the least-effort start excluded.
+* The PUMA 560 (``puma_case``): least effort and least positive work of one move, against its quintic.
 
 Every reported solve is certified (``twor_sym.plan.certify``; the row says when its certificate fails), so a
 fast wrong answer cannot pass as a figure. ``paper_case`` solves the paper's move in all its variants by
@@ -47,7 +48,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         start = time.perf_counter()
         again = plan_motion(arm, q0, qf, objective="effort", initial=neighbour)
         warm.append(time.perf_counter() - start)
-    if not not certify(again).failures():
+    if certify(again).failures():
         raise AssertionError("the warm-started least-effort plan fails its certificate")
     out: dict[str, Any] = {
         "effort": {
@@ -75,7 +76,51 @@ def run(quick: bool = False) -> dict[str, Any]:
             "certified": not cert.failures(),
         }
     out["paper_case"] = paper_case()
+    out["puma560"] = puma_case(quick)
     return out
+
+
+# The PUMA 560's move: every joint turns, inside its limits, rest to rest in 1 s (rad).
+PUMA_START = (0.0, -0.3, 0.2, 0.0, 0.4, 0.0)
+PUMA_GOAL = (0.8, -0.6, 0.6, 0.5, -0.4, 0.7)
+PUMA_INTERVALS = 20
+
+
+def puma_case(quick: bool = False) -> list[dict[str, Any]]:
+    """The PUMA 560 (the any-arm issue's model): least effort, then least positive work from it, certified.
+
+    Rest to rest from ``PUMA_START`` to ``PUMA_GOAL`` in 1 s, ``PUMA_INTERVALS`` intervals of 4 Runge-Kutta steps,
+    each plan certified as the 2-R's are and costed against the quintic move between the same states (the same
+    exact integrand on the same 1 ms grid). One solve of each (they take tens of seconds).
+    """
+    from twor_sym import models
+    from twor_sym.motion import quintic_rest_to_rest
+    from twor_sym.plan import certify, plan_motion
+    from twor_sym.plan.postures import reference_cost
+
+    arm = models.puma560()
+    q0, qf = np.array(PUMA_START), np.array(PUMA_GOAL)
+    quintic = quintic_rest_to_rest(q0, qf, 1.0, "quintic")
+    rows, previous = [], None
+    for objective in ("effort",) if quick else ("effort", "positive-work"):
+        start = time.perf_counter()
+        plan = plan_motion(arm, q0, qf, objective=objective, intervals=PUMA_INTERVALS, initial=previous)
+        seconds = time.perf_counter() - start
+        cert = certify(plan)
+        rows.append(
+            {
+                "objective": objective,
+                "seconds": seconds,
+                "iterations": plan.iterations,
+                "cost": plan.cost,
+                "quintic_cost": reference_cost(arm, quintic, objective),
+                "resimulation_error_rad": cert.resimulation_error,
+                "cost_gap": cert.cost_gap,
+                "failures": cert.failures(),
+            }
+        )
+        previous = plan
+    return rows
 
 
 def paper_case() -> list[dict[str, Any]]:

@@ -117,3 +117,37 @@ def test_compiled_results_are_fresh_arrays(rng):
     a[0] = 123.0
     b = arm.fk(q)
     assert b[0] != 123.0 and a is not b
+
+
+class _NoFallback:
+    """Stands in for a model's NumPy module: any use of it fails the test (the compiled path declined)."""
+
+    def __getattr__(self, name):
+        raise AssertionError(f"the compiled path declined and {name} fell back to NumPy")
+
+
+def test_valid_inputs_are_computed_compiled_without_a_numpy_fallback(monkeypatch):
+    """A declining kernel is hidden by the fallback's equal answer; this test sees it. Inputs the validated path
+    must convert first (lists, integers, broadcast shapes) are still computed by the extension."""
+    from twor_sym import models
+
+    arm, puma = TwoR(), models.puma560()
+    for model in (arm.model, puma.model):
+        assert model.compiled
+        monkeypatch.setattr(model, "numpy", _NoFallback())
+    p = np.array([[1.0, 0.5], [0.3, 1.2], [2.0, 0.0]])
+    assert arm.reachable(p).all() and arm.reachable([0.5, 0.5])
+    q = arm.ik(p, "down")
+    assert arm.ik([1, 1], "up").shape == (2,)
+    q_mask, ok = arm.ik_with_mask(p, "up")  # (a batch with an unreachable target is the NumPy path's, by design)
+    assert ok.all() and np.isfinite(q_mask).all()
+    for call in (
+        lambda: arm.fk(q),
+        lambda: arm.fk([[0, 1], [1, 0]]),  # integers in a list
+        lambda: arm.inverse_dynamics(q, [0.1, 0.2], np.zeros((1, 2))),  # shapes that broadcast
+        lambda: arm.forward_dynamics(q[0], q, q),
+        lambda: arm.mass_matrix(q.tolist()),
+        lambda: puma.inverse_dynamics(np.zeros((4, 6)), np.ones(6), np.zeros((1, 6))),
+        lambda: puma.mass_matrix([0, 0.1, 0.2, 0.3, 0.4, 0.5]),
+    ):
+        assert np.isfinite(call()).all()
