@@ -120,10 +120,13 @@ def test_compiled_results_are_fresh_arrays(rng):
 
 
 class _NoFallback:
-    """Stands in for a model's NumPy module: any use of it fails the test (the compiled path declined)."""
+    """A model's NumPy module whose every function fails the test when called (the compiled path declined)."""
 
     def __getattr__(self, name):
-        raise AssertionError(f"the compiled path declined and {name} fell back to NumPy")
+        def refuse(*args, **kwargs):
+            raise AssertionError(f"the compiled path declined and {name} fell back to NumPy")
+
+        return refuse
 
 
 def test_valid_inputs_are_computed_compiled_without_a_numpy_fallback(monkeypatch):
@@ -149,5 +152,7 @@ def test_valid_inputs_are_computed_compiled_without_a_numpy_fallback(monkeypatch
         lambda: arm.mass_matrix(q.tolist()),
         lambda: puma.inverse_dynamics(np.zeros((4, 6)), np.ones(6), np.zeros((1, 6))),
         lambda: puma.mass_matrix([0, 0.1, 0.2, 0.3, 0.4, 0.5]),
+        lambda: arm.simulate([0.3, 0.2], None, 0.1, dt=0.05).q,  # the integrators' inner loop
+        lambda: puma.simulate(np.zeros(6), None, 0.05, dt=0.05, method="rk4").q,
     ):
         assert np.isfinite(call()).all()

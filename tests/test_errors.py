@@ -168,3 +168,12 @@ def test_durations_and_tolerances_name_their_bounds():
     with pytest.raises(TypeError, match=r"^T must be a number, got bool$"):
         positive_number("T", True)
     assert positive_number("T", np.float32(0.5)) == 0.5
+
+
+def test_reach_and_numerical_ik_name_their_inputs(paper_arm):
+    from twor_sym import models
+
+    with pytest.raises(InputShapeError, match=r"^p must have shape \(\.\.\., 2\) with last axis 2, got shape \(3,\)$"):
+        paper_arm.reachable([1.0, 2.0, 3.0])
+    with pytest.raises(InputShapeError, match=r"^q0 must have shape \(\.\.\., 3\) with last axis 3, got shape \(2,\)$"):
+        models.threer().ik_numerical([1.0, 0.5], q0=[0.1, 0.2])

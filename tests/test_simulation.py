@@ -108,8 +108,10 @@ def test_a_law_of_time_and_state_against_scipy_solve_ivp():
         count = len(traj.t) - 1
         if method == "rk4":  # four stages per step, and the law once more at each sample
             assert traj.steps == count and len(calls) == 1 + 5 * count
-        else:  # six new stages per step tried (the seventh starts the next one); at least one step per sample
-            assert count <= traj.steps <= (len(calls) - 1) // 6
+        else:  # six new stages per step tried (the seventh starts the next one), and on this smooth motion fewer
+            # steps rejected than accepted; at least one step per sample
+            tried = (len(calls) - 1) / 6
+            assert count <= traj.steps <= tried and traj.steps > tried / 2
         assert min(calls) == 0.0 and max(calls) == pytest.approx(1.5, abs=1e-12)
 
 
