@@ -177,3 +177,18 @@ def test_reach_and_numerical_ik_name_their_inputs(paper_arm):
         paper_arm.reachable([1.0, 2.0, 3.0])
     with pytest.raises(InputShapeError, match=r"^q0 must have shape \(\.\.\., 3\) with last axis 3, got shape \(2,\)$"):
         models.threer().ik_numerical([1.0, 0.5], q0=[0.1, 0.2])
+
+
+def test_the_parameters_are_read_only_and_a_single_state_gives_a_scalar(paper_arm):
+    """Writing into ``params`` would change the arm behind its checks; one state's energy is a NumPy scalar."""
+    from twor_sym import models
+
+    for arm in (paper_arm, models.threer()):
+        before = arm.params.copy()
+        with pytest.raises(ValueError, match="read-only"):
+            arm.params[0] = 2.0
+        np.testing.assert_array_equal(arm.params, before)
+    energy = paper_arm.kinetic_energy([0.1, 0.2], [0.3, 0.4])
+    assert type(energy) is np.float64  # not a 0-d array, on either path
+    batch = paper_arm.kinetic_energy([[0.1, 0.2]], [[0.3, 0.4]])
+    assert isinstance(batch, np.ndarray) and batch.shape == (1,)
