@@ -351,13 +351,18 @@ def diff_trees(expected: Path, actual: Path, built: frozenset[str] = frozenset()
 
 
 def compare_or_update_directory(
-    files: Mapping[str, str], dest: Path, update: bool, built: frozenset[str] = frozenset()
+    files: Mapping[str, str],
+    dest: Path,
+    update: bool,
+    built: frozenset[str] = frozenset(),
+    finish: Callable[[Path], None] | None = None,
 ) -> str:
     """The diff from ``dest`` to ``files`` (empty when byte-identical); with ``update=True`` ``dest`` is updated.
 
     An update that would change no byte writes nothing, so the files keep their modification times and ``make``
-    does not rebuild the extensions compiled from them; one that changes anything replaces ``dest`` whole.
-    ``built``: files of ``dest`` left out of the comparison (see ``diff_trees``).
+    does not rebuild the extensions compiled from them; one that changes anything replaces ``dest`` whole (the
+    formatted files compared, then ``finish`` on the new tree, as in ``write_tree``). ``built``: files of ``dest``
+    left out of the comparison (see ``diff_trees``).
     """
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp) / "fresh"
@@ -365,5 +370,5 @@ def compare_or_update_directory(
         diff = diff_trees(fresh, dest, built) if dest.exists() else f"{dest} does not exist; run make derive\n"
         if update and diff:
             formatted = {str(p.relative_to(fresh)): p.read_bytes() for p in fresh.rglob("*") if p.is_file()}
-            write_directory(formatted, dest)
+            write_directory(formatted, dest, finish)
     return diff

@@ -66,8 +66,9 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     files = render_model(arm)
     extension = extension_path(args.out, arm.name)
     # the compiled extension is built from the generated C, not generated: it takes no part in the comparison
-    diff = compare_or_update_directory(files, args.out, update=False, built=frozenset({extension.name}))
+    built = frozenset({extension.name})
     if args.check:
+        diff = compare_or_update_directory(files, args.out, update=False, built=built)
         if diff:
             sys.stdout.write(diff)
             print(
@@ -77,24 +78,26 @@ def _cmd_derive(args: argparse.Namespace) -> int:
             return 1
         print(f"{args.out} is up to date with {args.description}", file=sys.stderr)
         return 0
-    if not diff:
-        # Nothing would change: write nothing (the files keep their times) and compile nothing, unless the
-        # extension is missing and can be built.
+    compiled: list[str] = []
+
+    def compile_into(directory: Path) -> None:
+        if args.no_compile:
+            compiled.append("not compiled (--no-compile): the arm runs on its NumPy path")
+            return
+        path, log = build_extension(directory, arm.name)
+        compiled.append(
+            f"compiled {path.name}" if path is not None else f"not compiled: {log.strip().splitlines()[-1]}"
+        )
+
+    # A changed arm replaces DIR whole, compiled; an unchanged one is left as it is (its files keep their times),
+    # unless its extension is missing and can be built.
+    if not compare_or_update_directory(files, args.out, update=True, built=built, finish=compile_into):
         if extension.exists() or args.no_compile or compiler() is None:
             state = "compiled" if extension.exists() else "not compiled: the arm runs on its NumPy path"
             print(f"{arm.name}: {args.out} is up to date ({state}); nothing written", file=sys.stderr)
             return 0
-    built: list[str] = []
-
-    def compile_into(directory: Path) -> None:
-        if args.no_compile:
-            built.append("not compiled (--no-compile): the arm runs on its NumPy path")
-            return
-        path, log = build_extension(directory, arm.name)
-        built.append(f"compiled {path.name}" if path is not None else f"not compiled: {log.strip().splitlines()[-1]}")
-
-    write_tree(files, args.out, finish=compile_into)
-    print(f"{arm.name}: wrote {len(files)} files to {args.out}; {built[0]}", file=sys.stderr)
+        write_tree(files, args.out, finish=compile_into)
+    print(f"{arm.name}: wrote {len(files)} files to {args.out}; {compiled[0]}", file=sys.stderr)
     print(f"load it with: twor_sym.load({str(args.out)!r})", file=sys.stderr)
     return 0
 
