@@ -9,7 +9,7 @@ EXT    := $(VENV)/.extensions-stamp
 OUT    ?= paper-out
 
 .DEFAULT_GOAL := help
-.PHONY: help setup tex derive check-generated test lint paper verify identify bench wheel clean
+.PHONY: help setup tex derive check-generated test lint mutate paper verify identify bench wheel clean
 
 ## ---- setup ---------------------------------------------------------------------------------------------
 
@@ -59,6 +59,9 @@ lint: $(STAMP) ## Lint and type-check (ruff, mypy).
 	$(PY) -m ruff check derive twor_sym tests benchmarks setup.py
 	$(PY) -m ruff format --check derive twor_sym tests benchmarks setup.py
 	$(PY) -m mypy
+
+mutate: $(EXT) ## Mutation testing (mutmut): a seeded sample of 180 mutants of derive/ and twor_sym/, under 30 min; not in CI.
+	$(PY) tests/mutation.py
 
 ## ---- the paper and the engines -------------------------------------------------------------------------
 

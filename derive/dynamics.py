@@ -130,3 +130,22 @@ def forward_dynamics(arm: ArmModel) -> sp.ImmutableMatrix:
 def mass_matrix_determinant(arm: ArmModel) -> sp.Expr:
     """``det M(q)``, simplified."""
     return simplify_trig(mass_matrix(arm).det(method="berkowitz"))
+
+
+def clear_caches() -> None:
+    """Forget every derived quantity, so that the next derivation starts afresh from the model.
+
+    A test that must exercise the derivation itself (and not a result cached by an earlier test in the same
+    process, such as the mutation tests' runs) clears these first, with ``newton_euler.clear_caches``.
+    """
+    for fn in (
+        kinetic_energies,
+        potential_energies,
+        euler_lagrange_torques,
+        mass_matrix,
+        coriolis_matrix,
+        gravity_vector,
+        forward_dynamics,
+        mass_matrix_determinant,
+    ):
+        fn.cache_clear()

@@ -364,6 +364,11 @@ def test_derive_command_end_to_end(tmp_path, capsys):
     again = {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")}
     assert again == texts
     assert main(["derive", str(description), "--out", str(out), "--check"]) == 0
+    # unchanged, but without its extension: the same tree is written again with the extension compiled into it
+    capsys.readouterr()
+    assert main(["derive", str(description), "--out", str(out)]) == 0
+    assert "compiled _fast_mine" in capsys.readouterr().err and list(out.glob("_fast_mine*"))
+    assert {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")} == texts
     (out / "mine_numpy.py").write_text((out / "mine_numpy.py").read_text().replace("def fk(", "def fk_edited("))
     assert main(["derive", str(description), "--out", str(out), "--check"]) == 1
     assert "is stale" in capsys.readouterr().err
@@ -402,6 +407,7 @@ def test_models_that_cannot_move_are_refused(tmp_path, capsys):
         (("d = 0.3", "d = 1e300"), "outside the supported magnitudes"),
         (("d = 0.3", "dd = 0.3"), "joint[1].dd: unknown key; allowed"),
         (("mass = 2.0", "mass = -2.0"), "joint[1].mass: -2.0 must be >= 0"),
+        (("xx = 0.02, yy = 0.02", "xx = -0.02, yy = 0.02"), "joint[1].inertia.xx: -0.02 must be >= 0 (kg m^2)"),
         (('symbol = "m2"', 'symbol = "q1"'), "symbol 'q1' is not allowed"),
         (('symbol = "m2"', 'symbol = "__import__"'), "symbol '__import__' is not allowed"),
         (("xx = 0.02, yy = 0.02, zz = 0.01", "xx = 0.02, yy = 0.02, zz = 0.05"), "triangle inequality"),
@@ -426,6 +432,15 @@ def test_malformed_descriptions_name_the_file_and_key(tmp_path, change, message)
     assert str(err.value).startswith(f"{path}: ") and message in str(err.value), str(err.value)
 
 
+def test_the_lagrangian_method_is_refused_beyond_four_joints(tmp_path):
+    path = tmp_path / "arm.toml"
+    path.write_text('name = "four"\nmethod = "lagrange"\n' + "[[joint]]\nmass = 1.0\na = 0.3\n" * 4)
+    assert load_description(path).method == "lagrange"
+    path.write_text('name = "five"\nmethod = "lagrange"\n' + "[[joint]]\nmass = 1.0\na = 0.3\n" * 5)
+    with pytest.raises(DescriptionError, match='method: "lagrange" grows exponentially .* allowed up to 4 joints'):
+        load_description(path)
+
+
 def test_too_many_joints_and_the_command_line_error(tmp_path, capsys):
     path = tmp_path / "big.toml"
     path.write_text('name = "big"\n' + "[[joint]]\nmass = 1.0\n" * 8)
@@ -445,6 +460,20 @@ def test_shipped_descriptions_match_the_toolbox_tables():
     assert [float(r.d) for r in arm.dh] == [0.67183, 0.0, 0.15005, 0.4318, 0.0, 0.0]
     assert [r.alpha for r in arm.dh] == [sp.pi / 2, 0, -sp.pi / 2, sp.pi / 2, -sp.pi / 2, 0]
     assert [float(link.mass) for link in arm.links] == [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]
+
+
+def test_operation_counts_of_a_small_program_are_counted_by_hand():
+    """The counting conventions on a program small enough to count by hand: a product of k factors is k - 1
+    multiplications, a factor -1 none, x**2 one, a sum of k terms k - 1 additions, a division and a sine "other"."""
+    from derive.program import arithmetic_count, operation_count
+
+    a, b, c, d, e, t1, t2, t3 = sp.symbols("a b c d e t1 t2 t3")
+    program = [(t1, a * b * c), (t2, t1**2 - d), (t3, sp.sin(t2) / e)]
+    outputs = [t3 + 2 * a, -t1]
+    # t1: 2 mul; t2: 1 mul (the square) + 1 add; t3: 1 mul, a sine, a division; t3 + 2a: 1 mul + 1 add; -t1: none
+    assert arithmetic_count(program, outputs) == (5, 2, 2)
+    # SymPy's count_ops over every assignment and output: 2 + 2 + 2 (a division, a sine) + 2 + 1 (a negation)
+    assert operation_count(program, outputs) == 9
 
 
 def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():

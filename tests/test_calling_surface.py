@@ -147,3 +147,15 @@ def test_compiled_methods_are_ordinary_methods():
     with multiprocessing.get_context("spawn").Pool(2) as pool:
         out = pool.map(_fk_of, [(arm, [0.0, 0.0]), (arm, [0.3, 0.4])])
     np.testing.assert_allclose(out, arm.fk([[0.0, 0.0], [0.3, 0.4]]))
+
+
+def test_the_paper_arms_options_build_the_arm_the_constructor_builds():
+    """`--l1 1.5 --m2 3` on the paper, plan and map commands: the options given, the paper's values for the rest."""
+    import argparse
+
+    from twor_sym import TwoR
+    from twor_sym.cli.options import paper_arm
+
+    assert paper_arm(argparse.Namespace(l1=1.5, m2=3.0, lc1=None)) == TwoR(l1=1.5, m2=3.0)
+    assert paper_arm(argparse.Namespace(l1=1.5, m2=3.0, lc1=None)) != TwoR(l1=1.5)
+    assert paper_arm(argparse.Namespace()) == TwoR()

@@ -156,3 +156,20 @@ def test_valid_inputs_are_computed_compiled_without_a_numpy_fallback(monkeypatch
         lambda: puma.simulate(np.zeros(6), None, 0.05, dt=0.05, method="rk4").q,
     ):
         assert np.isfinite(call()).all()
+
+
+def test_the_compiler_is_cc_from_the_environment_then_pythons_own(monkeypatch):
+    """``$CC`` (split as a shell would) wins; without it, the compiler Python was built with; a missing one: None."""
+    import shlex
+    import shutil
+    import sysconfig
+
+    from twor_sym._compile import compiler
+
+    monkeypatch.setenv("CC", "true --some-flag 'two words'")
+    assert compiler() == ["true", "--some-flag", "two words"]
+    monkeypatch.setenv("CC", "no-such-compiler-here")
+    assert compiler() is None
+    monkeypatch.delenv("CC")
+    own = shlex.split(sysconfig.get_config_var("CC") or "cc")
+    assert compiler() == (own if shutil.which(own[0]) else None)

@@ -96,3 +96,69 @@ def test_verify_command_prints_its_table(capsys, tmp_path):
     assert "| inverse dynamics (rnea) | Pinocchio |" in out and "| mass matrix (mj_fullM) | MuJoCo |" in out
     assert "16 of 16 checks passed." in out
     assert (tmp_path / "v.md").read_text().strip() == out.strip()
+    # the fall starts where it says, and the paper's four motions are named
+    assert "| passive simulation, 2 s from rest at q = (0, 0) | MuJoCo |" in out
+    for motion in (
+        "Section 5.1 trajectory, elbow up",
+        "Section 5.1 trajectory, elbow down",
+        "Appendix trajectory, elbow up",
+    ):
+        assert f"| torques along the paper's {motion} | MuJoCo |" in out, motion
+
+
+def test_the_passive_fall_starts_from_the_posture_given():
+    """From q0 = (0.3, 0.2) the fall differs from the one from rest: both engines start where the check says."""
+    arm = TwoR()
+    check = verify.simulation_check(arm, duration=0.3, q0=[0.3, 0.2])
+    assert check.name == "passive simulation, 0.3 s from rest at q = (0.3, 0.2)" and check.passed
+    fall = verify._mujoco_passive(arm, np.array([0.3, 0.2]), 0.3, 5e-4, 0.01)
+    rest = verify._mujoco_passive(arm, np.zeros(2), 0.3, 5e-4, 0.01)
+    assert_allclose(fall[0], [0.3, 0.2], atol=1e-12) and np.abs(fall - rest).max() > 0.1
+
+
+def test_the_exported_quaternions_are_scipys_for_rotations_of_every_kind():
+    """MJCF takes orientations as quaternions (w, x, y, z); ``_quat`` against SciPy's conversion (sign-free: q and -q
+    are one rotation; ours has w >= 0), on random rotations and near and at half turns about each axis and diagonal,
+    to rounding: a component taken as the square root of a cancellation would lose half its digits there."""
+    from scipy.spatial.transform import Rotation
+
+    from twor_sym.export import _quat
+
+    rng = np.random.default_rng(7)
+    rotations = list(Rotation.random(200, random_state=rng).as_matrix())
+    for axis in ([1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [0, 1, -1], [1, -1, 1]):
+        for angle in (np.pi, np.pi - 1e-3, -np.pi / 2, 2.5):
+            rotations.append(Rotation.from_rotvec(angle * np.array(axis) / np.linalg.norm(axis)).as_matrix())
+    for rot in rotations:
+        x, y, z, w = Rotation.from_matrix(rot).as_quat()
+        ours = np.array(_quat(rot))
+        reference = np.array([w, x, y, z])
+        assert ours[0] >= 0 and min(np.abs(ours - reference).max(), np.abs(ours + reference).max()) < 1e-14, rot
+
+
+def test_the_verify_table_names_the_arm_its_parameters_and_every_check():
+    checks = [
+        verify.Check("mass matrix (crba)", "Pinocchio", 1.5e-15, 1e-10, "m"),
+        verify.Check("x", "MuJoCo", 2.0, 1.0),
+    ]
+    text = verify.format_table(TwoR(m1=2.5), checks)
+    assert text.startswith(
+        "twor-sym verify: twor, l1 = 1, l2 = 1, m1 = 2.5, m2 = 16.92, lc1 = 1, lc2 = 1, I1 = 0, I2 = 0, g = 9.81\n"
+    )
+    assert (
+        "| mass matrix (crba) | Pinocchio | 1.50e-15 | 1.0e-10 | pass |" in text and "| x | MuJoCo | 2.00e+00 |" in text
+    )
+    assert "1 of 2 checks passed." in text and text.endswith("in rad.") and not text.startswith("\n")
+
+
+def test_the_package_exports_load_lazily_and_an_unknown_name_is_an_attribute_error():
+    import importlib
+
+    import twor_sym
+
+    for name in ("simulate", "export_mjcf", "load", "TwoR", "ConvergenceError"):
+        module = importlib.import_module(twor_sym._EXPORTS[name])
+        assert twor_sym.__getattr__(name) is getattr(module, name)
+    assert twor_sym.__getattr__("models") is importlib.import_module("twor_sym.models")
+    with pytest.raises(AttributeError, match="module 'twor_sym' has no attribute 'no_such_name'"):
+        twor_sym.no_such_name  # noqa: B018

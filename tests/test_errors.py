@@ -192,3 +192,25 @@ def test_the_parameters_are_read_only_and_a_single_state_gives_a_scalar(paper_ar
     assert type(energy) is np.float64  # not a 0-d array, on either path
     batch = paper_arm.kinetic_energy([[0.1, 0.2]], [[0.3, 0.4]])
     assert isinstance(batch, np.ndarray) and batch.shape == (1,)
+
+
+def test_the_repr_names_the_class_and_every_parameter_in_order():
+    assert repr(TwoR(m1=2.0)) == "TwoR(l1=1.0, l2=1.0, m1=2.0, m2=16.92, lc1=1.0, lc2=1.0, I1=0.0, I2=0.0, g=9.81)"
+
+
+def test_a_file_is_written_through_a_temporary_in_its_own_folder(tmp_path, monkeypatch):
+    """Whole or not at all: the temporary file is renamed onto the target, which is atomic only within one file
+    system, so the temporary lives beside the target, never in the system's temporary folder."""
+    import os
+
+    from twor_sym import _io
+
+    renames = []
+    real = os.replace
+    monkeypatch.setattr(os, "replace", lambda src, dst: (renames.append((src, dst)), real(src, dst)))
+    target = tmp_path / "sub" / "out.json"
+    _io.write_atomic(target, b"{}\n")
+    assert target.read_bytes() == b"{}\n" and target.stat().st_mode & 0o777 == 0o644
+    [(src, dst)] = renames
+    assert os.path.dirname(src) == str(tmp_path / "sub") and os.path.basename(src).startswith(".out.json.")
+    assert list((tmp_path / "sub").iterdir()) == [target]

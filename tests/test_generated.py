@@ -10,8 +10,8 @@ import pytest
 from numpy.testing import assert_allclose
 from reference import newton_euler_planar
 
-from derive import codegen
-from derive.model import planar_3r, shipped_models
+from derive import codegen, dynamics, newton_euler, regressor
+from derive.model import planar_2r, planar_3r, shipped_models
 
 GENERATED = codegen.REPO / "generated"
 
@@ -21,49 +21,77 @@ def fresh_files():
     return codegen.render_package(shipped_models())
 
 
+@pytest.fixture(scope="module")
+def small_tree():
+    """A whole generated tree of the 2-R alone (a second to render), for the tests of writing and comparing."""
+    return codegen.render_package([planar_2r()])
+
+
 def test_generated_is_up_to_date(fresh_files):
     diff = codegen.compare_or_update_directory(fresh_files, GENERATED, update=False)
     assert diff == "", f"generated/ is stale: run make derive\n{diff}"
+
+
+@pytest.mark.parametrize("name", [arm.name for arm in shipped_models()])
+def test_each_models_files_are_the_committed_ones(tmp_path, name):
+    """Model by model (a mismatch names the model; the 2-R's check takes a second, the Panda's ten), built and
+    derived inside the test from empty caches, so that a change anywhere in the derivation shows here."""
+    dynamics.clear_caches()
+    newton_euler.clear_caches()
+    regressor.clear_caches()
+    arm = next(arm for arm in shipped_models() if arm.name == name)
+    files = codegen.render_model(arm)
+    codegen.write_tree(files, tmp_path / "fresh")
+    for name in sorted(files):
+        fresh, committed = (tmp_path / "fresh" / name).read_bytes(), (GENERATED / name).read_bytes()
+        assert fresh == committed, f"generated/{name} is stale: run make derive"
 
 
 def test_rendering_is_deterministic(fresh_files):
     assert codegen.render_package(shipped_models()) == fresh_files
 
 
-def test_staleness_check_reports_a_diff(tmp_path, fresh_files):
+def test_staleness_check_reports_a_diff(tmp_path, small_tree):
     out = tmp_path / "generated"
-    codegen.write_tree(fresh_files, out)
-    assert codegen.compare_or_update_directory(fresh_files, out, update=False) == ""
+    codegen.write_tree(small_tree, out)
+    assert codegen.compare_or_update_directory(small_tree, out, update=False) == ""
     target = out / "twor_numpy.py"
     target.write_text(target.read_text().replace("def fk(", "def fk_edited("))
-    diff = codegen.compare_or_update_directory(fresh_files, out, update=False)
+    diff = codegen.compare_or_update_directory(small_tree, out, update=False)
     assert "-def fk_edited(" in diff and "+def fk(" in diff
+    assert "--- generated/twor_numpy.py\n+++ fresh/twor_numpy.py\n" in diff
+    # a file that should not be there (a binary one, not UTF-8) and a file that is missing: both in the diff
+    (out / "stray.bin").write_bytes(b"\xff\xfe\x00 not text\n")
+    (out / "twor.h").unlink()
+    diff = codegen.compare_or_update_directory(small_tree, out, update=False)
+    assert "--- generated/stray.bin\n+++ /dev/null\n" in diff and "-\ufffd\ufffd\x00 not text" in diff
+    assert "--- /dev/null\n+++ fresh/twor.h\n" in diff
 
 
-def test_an_update_that_changes_no_byte_writes_nothing(tmp_path, fresh_files):
+def test_an_update_that_changes_no_byte_writes_nothing(tmp_path, small_tree):
     """A second ``make derive`` leaves every file as it was, modification time included, so that ``make`` does not
     rebuild the extensions compiled from them; a stale tree is replaced whole."""
     out = tmp_path / "generated"
-    codegen.write_tree(fresh_files, out)
+    codegen.write_tree(small_tree, out)
     stamps = {p.name: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
-    assert codegen.compare_or_update_directory(fresh_files, out, update=True) == ""
+    assert codegen.compare_or_update_directory(small_tree, out, update=True) == ""
     assert {p.name: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()} == stamps
     target = out / "twor_numpy.py"
     target.write_text(target.read_text().replace("def fk(", "def fk_edited("))
-    assert "+def fk(" in codegen.compare_or_update_directory(fresh_files, out, update=True)
-    assert codegen.compare_or_update_directory(fresh_files, out, update=False) == ""
+    assert "+def fk(" in codegen.compare_or_update_directory(small_tree, out, update=True)
+    assert codegen.compare_or_update_directory(small_tree, out, update=False) == ""
 
 
-def test_interrupted_write_leaves_directory_as_it_was(tmp_path, fresh_files, monkeypatch):
+def test_interrupted_write_leaves_directory_as_it_was(tmp_path, small_tree, monkeypatch):
     out = tmp_path / "generated"
-    codegen.write_tree(fresh_files, out)
+    codegen.write_tree(small_tree, out)
     before = {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()}
 
     def interrupted(directory):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(codegen, "format_python", interrupted)
-    changed = {k: v + "\n# changed\n" for k, v in fresh_files.items()}
+    changed = {k: v + "\n# changed\n" for k, v in small_tree.items()}
     with pytest.raises(KeyboardInterrupt):
         codegen.write_tree(changed, out)
     after = {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()}

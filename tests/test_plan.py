@@ -90,7 +90,20 @@ def test_the_papers_case_positive_work(arm):
         ({"intervals": 1}, ValueError, "intervals"),
         ({"eta": 2.0}, ValueError, "eta"),
         ({"tau_max": -1.0}, ValueError, "tau_max"),
-        ({"objective": "effort", "tau_max": 1.0}, ConvergenceError, "IPOPT did not converge"),
+        (
+            {"objective": "effort", "tau_max": 1.0},
+            ConvergenceError,
+            r"IPOPT did not converge \(\w+\) for effort after \d+ ",
+        ),
+        # options IPOPT refuses: an unknown name (CasADi's or IPOPT's), a value out of range, a missing solver
+        ({"objective": "effort", "ipopt_options": {"foo": 1}}, ValueError, r"ipopt_options=.*Unknown option: foo"),
+        ({"objective": "effort", "ipopt_options": {"ipopt.nosuch": 3}}, ValueError, "No such IPOPT option: nosuch"),
+        ({"objective": "effort", "ipopt_options": {"ipopt.tol": -1.0}}, ValueError, "not accepted by IPOPT"),
+        (
+            {"objective": "effort", "ipopt_options": {"ipopt.linear_solver": "no-such"}},
+            ValueError,
+            "not accepted by IPOPT",
+        ),
     ],
 )
 def test_bad_problems_raise_clear_errors(arm, move, kwargs, error, message):
@@ -126,6 +139,16 @@ def test_plan_command_end_to_end(tmp_path, capsys):
         net = 2 * entry["positive_work"] - entry["absolute_work"]
         assert_allclose(net, k[1] - k[0] + v[1] - v[0], rtol=5e-3)
         assert entry["duration"] == pytest.approx(table[-1, 0], abs=1e-12)
+        # the certificate's figures as the issue names them, its gap recomputed from its two costs
+        cert = entry["certificate"]
+        assert set(cert) == {
+            "resimulation_error", "cost_solver", "cost_fine", "positive_work", "absolute_work", "net_work",
+            "energy_change", "within_limits", "objective", "cost_gap", "failures",
+        }  # fmt: skip
+        assert cert["cost_gap"] == pytest.approx(
+            abs(cert["cost_fine"] - cert["cost_solver"]) / abs(cert["cost_solver"])
+        )
+        assert cert["failures"] == [] and cert["within_limits"] is True and cert["objective"] == entry["objective"]
     # the report: its ranking and savings are the summary's figures, and the figure is a PNG
     report = (out / "report.md").read_text()
     costs = {p: e["cost"] for p, e in summary["postures"].items()}
@@ -134,6 +157,10 @@ def test_plan_command_end_to_end(tmp_path, capsys):
     for entry in summary["postures"].values():
         quintic = entry["references"]["quintic"]
         assert f"quintic {quintic:.2f} (optimum saves {100 * (quintic - entry['cost']) / quintic:.1f} %)" in report
+    # whether the quintics rank the postures as the optima do, from the summary's figures
+    quintic_cheaper = min(summary["postures"], key=lambda p: summary["postures"][p]["references"]["quintic"])
+    same = "the same way" if quintic_cheaper == cheaper else "the other way: optimisation reverses the ranking"
+    assert f"The quintic motions rank the postures {same}" in report
     assert (out / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     capsys.readouterr()
 
@@ -143,10 +170,12 @@ def test_plan_command_end_to_end(tmp_path, capsys):
     [
         (["--target", "5", "5"], "out of reach"),
         (["--target", "2", "0"], "is the start point"),
-        (["--target", "1", "1", "--duration", "1", "--free-time"], "not both"),
+        (["--target", "1", "1", "--duration", "1", "--free-time"], "give --duration T or --free-time, not both"),
         (["--target", "1", "1", "--objective", "fastest"], "allowed"),
         (["--target", "1", "1", "--end-velocity", "paper"], "the paper's own case"),
-        (["--target", "1", "1", "--duration", "-1"], "--duration"),
+        (["--target", "1", "1", "--duration", "-1"], "--duration = -1.0 must be a finite number > 0 and at most 100"),
+        (["--target", "1", "1", "--duration", "nan"], "--duration = nan must be"),
+        (["--target", "1", "1", "--tau-max", "100", "-1"], "--tau-max = -1.0 must be a finite number > 0"),
     ],
 )
 def test_plan_command_errors_are_one_line(tmp_path, capsys, args, message):
@@ -329,3 +358,25 @@ def test_a_move_from_just_inside_a_joint_limit_solves_and_from_just_outside_is_r
     assert (plan.q[:, 1] >= lo).all() and (plan.q[:, 1] <= hi).all()
     with pytest.raises(ValueError, match=r"qf\[1\] = .* is outside joint 2's limits"):
         plan_motion(arm, qf, q0 - [0, inward * 2e-9 * abs(edge), 0, 0, 0, 0], objective="effort", intervals=4)
+
+
+def test_a_linear_solver_this_build_lacks_is_named_not_reported_as_a_failed_solve(arm, move):
+    # CasADi's wheel ships IPOPT with MUMPS only; HSL's MA27 is a valid option value that IPOPT cannot load, which it
+    # reports as the status Invalid_Option before its first iteration (earlier this surfaced as a ConvergenceError
+    # "after -504317440 iterations", IPOPT's uninitialised counter)
+    q0, qf = move
+    try:
+        plan = plan_motion(arm, q0, qf, objective="effort", intervals=20, ipopt_options={"ipopt.linear_solver": "ma27"})
+    except ValueError as exc:
+        assert "status Invalid_Option" in str(exc) and "'ipopt.linear_solver': 'ma27'" in str(exc)
+    else:  # a machine with the HSL library: the option is fine and the solve succeeds
+        assert plan.status == "Solve_Succeeded"
+
+
+def test_plan_command_with_one_elbow_writes_that_posture_alone(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["plan", "--target", "1", "1", "--elbow", "up", "--objective", "effort", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["postures"]) == {"elbow_up"} and not (out / "plan_elbow_down.csv").exists()
+    assert (out / "plan_elbow_up.csv").exists() and (out / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    capsys.readouterr()

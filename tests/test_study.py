@@ -52,6 +52,13 @@ def test_summary_has_every_field(summary):
         assert key in summary
     assert summary["sampling"]["step_s"] == 1e-3
     assert summary["sampling"]["relative_change_at_double_step"] < 1e-4
+    # the trajectories as run: Section 5.1's quartics (degrees in the paper, radians here) over 1 s
+    for posture, c1, c2 in PAPER_POLYNOMIALS:
+        entry = summary["trajectory"][posture]
+        assert set(entry) == {"label", "duration_s", "coeffs_rad", "text"} and entry["duration_s"] == 1.0
+        assert_allclose(entry["coeffs_rad"], np.radians([c1, c2]), rtol=1e-15)
+    assert summary["model"] == {"l1": 1.0, "l2": 1.0, "m1": 16.92, "m2": 16.92, "lc1": 1.0, "lc2": 1.0, "I1": 0.0,
+                                "I2": 0.0, "g": 9.81}  # fmt: skip
 
 
 def test_end_torques_equal_the_papers_equations_at_t_1(summary):
@@ -156,6 +163,19 @@ def test_table_2_flags_the_papers_errors(out):
         assert_allclose(computed[(t, "elbow_up", "py_m")], computed[(t, "elbow_down", "py_m")], rtol=1e-12)
 
 
+def test_the_reports_table_prints_the_summarys_figures_to_two_decimals(out, summary):
+    """Each row of report.md's comparison is the summary's figure for elbow up and elbow down, rounded to 0.01."""
+    report = (out / "report.md").read_text()
+    for label, key in (
+        ("work, integral of tau . dq (J)", "work"),
+        ("kinetic energy at t end (J)", "kinetic_energy_end"),
+    ):
+        up, down = summary["elbow_up"][key], summary["elbow_down"][key]
+        assert f"| {label} | {up:.2f} | {down:.2f} |" in report, label
+    up, down = summary["elbow_up"]["tau_end"][0], summary["elbow_down"]["tau_end"][0]
+    assert f"| tau1 at t end (N m) | {up:.2f} | {down:.2f} |" in report
+
+
 def test_report_names_every_discrepancy(out):
     report = (out / "report.md").read_text()
     for name in ("table2.csv", "section_5_8.csv"):
@@ -181,6 +201,33 @@ def test_timeseries_behind_the_figures(out, summary):
     assert len(rows) == 1001
     tau = np.array([[float(r["tau1_Nm"]), float(r["tau2_Nm"])] for r in rows])
     assert_allclose(np.abs(tau).max(axis=0), summary["elbow_up"]["tau_max_abs"], rtol=1e-9)
+
+
+def test_each_timeseries_column_is_what_its_name_says(out):
+    """The columns, in SI units, against the 2-R's closed forms written here (the paper's arm: l = lc = 1 m,
+    m = 16.92 kg, point masses, g = 9.81 m/s^2): positions, centres of mass, energies, powers; to the 10 significant
+    digits the file holds."""
+    with (out / "timeseries_elbow_down.csv").open() as stream:
+        header = next(csv.reader(stream))
+    assert header == [
+        "t_s", "theta1_rad", "theta2_rad", "dtheta1_rad_s", "dtheta2_rad_s", "ddtheta1_rad_s2", "ddtheta2_rad_s2",
+        "px_m", "py_m", "com1_x_m", "com1_y_m", "com2_x_m", "com2_y_m", "kinetic_J", "potential_J", "tau1_Nm",
+        "tau2_Nm", "power1_W", "power2_W",
+    ]  # fmt: skip
+    c = {k: np.array([float(r[k]) for r in csv.DictReader((out / "timeseries_elbow_down.csv").open())]) for k in header}
+    m, g = 16.92, 9.81
+    a1, a12 = c["theta1_rad"], c["theta1_rad"] + c["theta2_rad"]
+    w1, w12 = c["dtheta1_rad_s"], c["dtheta1_rad_s"] + c["dtheta2_rad_s"]
+    assert_allclose(c["t_s"], np.linspace(0.0, 1.0, 1001), atol=1e-8)
+    assert_allclose(c["px_m"], np.cos(a1) + np.cos(a12), atol=1e-8)
+    assert_allclose(c["py_m"], np.sin(a1) + np.sin(a12), atol=1e-8)
+    assert_allclose(c["com1_x_m"], np.cos(a1), atol=1e-8) and assert_allclose(c["com1_y_m"], np.sin(a1), atol=1e-8)
+    assert_allclose(c["com2_x_m"], c["px_m"], atol=1e-8) and assert_allclose(c["com2_y_m"], c["py_m"], atol=1e-8)
+    kinetic = 0.5 * m * w1**2 + 0.5 * m * (w1**2 + w12**2 + 2 * w1 * w12 * np.cos(c["theta2_rad"]))
+    assert_allclose(c["kinetic_J"], kinetic, rtol=1e-8, atol=1e-7)
+    assert_allclose(c["potential_J"], m * g * np.sin(a1) + m * g * (np.sin(a1) + np.sin(a12)), rtol=1e-8, atol=1e-7)
+    assert_allclose(c["power1_W"], c["tau1_Nm"] * w1, rtol=1e-8, atol=1e-7)
+    assert_allclose(c["power2_W"], c["tau2_Nm"] * c["dtheta2_rad_s"], rtol=1e-8, atol=1e-7)
 
 
 def test_target_option_runs_a_quintic_study(tmp_path):
