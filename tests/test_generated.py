@@ -42,9 +42,9 @@ def test_each_models_files_are_the_committed_ones(tmp_path, name):
     arm = next(arm for arm in shipped_models() if arm.name == name)
     files = codegen.render_model(arm)
     codegen.write_tree(files, tmp_path / "fresh")
-    for name in sorted(files):
-        fresh, committed = (tmp_path / "fresh" / name).read_bytes(), (GENERATED / name).read_bytes()
-        assert fresh == committed, f"generated/{name} is stale: run make derive"
+    for rel in sorted(files):
+        fresh, committed = (tmp_path / "fresh" / rel).read_bytes(), (GENERATED / rel).read_bytes()
+        assert fresh == committed, f"generated/{rel} is stale ({name}): run make derive"
 
 
 def test_rendering_is_deterministic(fresh_files):

@@ -178,7 +178,8 @@ def plan_motion(
     ``dq_max`` (rad/s or m/s), one value or one per joint; the arm's joint limits always hold. ``eta`` in [0, 1]
     for ``regen`` and ``bus``; ``motor = (R, k)`` (ohm, N m/A at the joint; per joint) for ``electrical``.
     ``initial`` warm-starts from a neighbouring plan (primal and dual values). A failed solve raises
-    ``ConvergenceError`` with IPOPT's status and the best point's figures.
+    ``ConvergenceError`` with IPOPT's status and the best point's figures; ``ipopt_options`` that IPOPT refuses
+    (an unknown name, a value out of range, a linear solver this build lacks) raise ``ValueError`` naming them.
     """
     start = time.perf_counter()
     if objective not in OBJECTIVES:
