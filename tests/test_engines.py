@@ -113,7 +113,8 @@ def test_the_passive_fall_starts_from_the_posture_given():
     assert check.name == "passive simulation, 0.3 s from rest at q = (0.3, 0.2)" and check.passed
     fall = verify._mujoco_passive(arm, np.array([0.3, 0.2]), 0.3, 5e-4, 0.01)
     rest = verify._mujoco_passive(arm, np.zeros(2), 0.3, 5e-4, 0.01)
-    assert_allclose(fall[0], [0.3, 0.2], atol=1e-12) and np.abs(fall - rest).max() > 0.1
+    assert_allclose(fall[0], [0.3, 0.2], atol=1e-12)
+    assert np.abs(fall - rest).max() > 0.1
 
 
 def test_the_exported_quaternions_are_scipys_for_rotations_of_every_kind():

@@ -41,7 +41,8 @@ def test_least_effort_move_is_certified(arm, move):
     q, dq, ddq, tau = plan(plan.t)
     assert_allclose(q, plan.q, atol=1e-12)
     assert_allclose(dq, plan.dq, atol=1e-9)
-    assert_allclose(q[-1], qf, atol=1e-9) and np.abs(dq[-1]).max() < 1e-9
+    assert_allclose(q[-1], qf, atol=1e-9)
+    assert np.abs(dq[-1]).max() < 1e-9
     assert_allclose(arm.inverse_dynamics(q, dq, ddq), tau, rtol=1e-9, atol=1e-7)
 
 

@@ -221,8 +221,10 @@ def test_each_timeseries_column_is_what_its_name_says(out):
     assert_allclose(c["t_s"], np.linspace(0.0, 1.0, 1001), atol=1e-8)
     assert_allclose(c["px_m"], np.cos(a1) + np.cos(a12), atol=1e-8)
     assert_allclose(c["py_m"], np.sin(a1) + np.sin(a12), atol=1e-8)
-    assert_allclose(c["com1_x_m"], np.cos(a1), atol=1e-8) and assert_allclose(c["com1_y_m"], np.sin(a1), atol=1e-8)
-    assert_allclose(c["com2_x_m"], c["px_m"], atol=1e-8) and assert_allclose(c["com2_y_m"], c["py_m"], atol=1e-8)
+    assert_allclose(c["com1_x_m"], np.cos(a1), atol=1e-8)
+    assert_allclose(c["com1_y_m"], np.sin(a1), atol=1e-8)
+    assert_allclose(c["com2_x_m"], c["px_m"], atol=1e-8)  # the paper's point mass at the end of link 2
+    assert_allclose(c["com2_y_m"], c["py_m"], atol=1e-8)
     kinetic = 0.5 * m * w1**2 + 0.5 * m * (w1**2 + w12**2 + 2 * w1 * w12 * np.cos(c["theta2_rad"]))
     assert_allclose(c["kinetic_J"], kinetic, rtol=1e-8, atol=1e-7)
     assert_allclose(c["potential_J"], m * g * np.sin(a1) + m * g * (np.sin(a1) + np.sin(a12)), rtol=1e-8, atol=1e-7)
