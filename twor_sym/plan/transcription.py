@@ -27,15 +27,14 @@ energy objectives start from the least-effort motion.
 from __future__ import annotations
 
 import functools
-import re
 import time
 from dataclasses import dataclass, field
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 
 from twor_sym._validate import positive_number
-from twor_sym.errors import ConvergenceError
+from twor_sym.plan.failures import raise_failed_solve
 from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, exact_cost, parts
 
 MAX_INTERVALS = 2000
@@ -358,32 +357,6 @@ def _problem(
     return _Problem(opti, big_x, big_u, big_t, slack, total, inner, steps, start_p, end_p, length, a_pos)
 
 
-def _raise_failed_solve(exc: RuntimeError, opti: Any, objective: str, total: Any, ipopt_options: Any) -> NoReturn:
-    """Raise the error of a solve that did not succeed.
-
-    ``ValueError`` when IPOPT refused its options, else ``ConvergenceError`` with IPOPT's status, its iterations
-    and the cost of the best point it reached.
-    """
-    try:
-        stats = opti.stats()
-    except RuntimeError:  # IPOPT never started: CasADi refused an option (unknown name or wrong type)
-        found = re.search(r"(Unknown|No such IPOPT|Invalid) options?[^\n]*", str(exc))
-        reason = found.group(0) if found else str(exc)
-        raise ValueError(f"ipopt_options={ipopt_options!r} is not accepted by IPOPT: {reason}") from None
-    status = stats.get("return_status")
-    if status == "Invalid_Option":
-        raise ValueError(
-            f"ipopt_options={ipopt_options!r} is not accepted by IPOPT (status Invalid_Option: a value out of its "
-            "range, or a linear solver this build does not have; IPOPT's list of options names the allowed values)"
-        ) from None
-    iterations = stats.get("iter_count")
-    done = f"after {iterations} iterations" if isinstance(iterations, int) and iterations >= 0 else "at its start"
-    best = float(opti.debug.value(total))
-    raise ConvergenceError(
-        f"IPOPT did not converge ({status}) for {objective} {done}; best point: cost {best:.6g}"
-    ) from None
-
-
 def _solve(
     arm: Any,
     q0: Any,
@@ -477,7 +450,7 @@ def _solve(
     try:
         sol = opti.solve()
     except RuntimeError as exc:
-        _raise_failed_solve(exc, opti, objective, total, ipopt_options)
+        raise_failed_solve(exc, opti, objective, total, ipopt_options)
     iterations = int(sol.stats()["iter_count"])
     stats = sol.stats()
     xv, uv = np.atleast_2d(sol.value(big_x)), np.atleast_2d(sol.value(big_u))
