@@ -14,7 +14,7 @@ selected test calls its function. Survivors judged equivalent (they compute what
 listed with the reason in ``tests/mutation_equivalent.toml`` and leave the denominator; every other survivor is
 printed with its diff. The figures go to ``build/mutation/summary.json``.
 
-    python tests/mutation.py [--sample N] [--seed S] [--jobs J]
+    python tests/mutation.py [--sample N] [--seed S] [--jobs J] [--report]
 """
 
 from __future__ import annotations
@@ -75,6 +75,20 @@ def _rank(seed: int, name: str) -> str:
     return hashlib.sha256(f"{seed}:{name}".encode()).hexdigest()
 
 
+def _changed_lines(name: str) -> tuple[list[str], list[str]]:
+    """The lines a mutant removes and the lines it adds (stripped), from ``mutmut show``."""
+    lines = _mutmut("show", name).stdout.splitlines()
+    removed = [line[1:].strip() for line in lines if line.startswith("-") and not line.startswith("---")]
+    added = [line[1:].strip() for line in lines if line.startswith("+") and not line.startswith("+++")]
+    return removed, added
+
+
+def _is_judged_change(name: str, judgement: dict[str, str]) -> bool:
+    """Whether mutant ``name`` is still the change its judgement describes (its number moves with its function)."""
+    removed, added = _changed_lines(name)
+    return judgement["replaces"] in removed and (judgement["by"] in added or (not judgement["by"] and not added))
+
+
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     """The 95 % Wilson score interval of a proportion ``k / n``."""
     if n == 0:
@@ -86,29 +100,48 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the sample and print its score; exit 1 if mutmut fails to run."""
+    """Run the sample and print its score; exit 1 if mutmut fails to run, 2 if it is not installed."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sample", type=int, default=180, help="mutants to run (default 180)")
     parser.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
     parser.add_argument("--jobs", type=int, default=2, help="parallel workers (default 2)")
+    parser.add_argument(
+        "--report",
+        action="store_true",
+        help="only report the last run's results again (after judging survivors in mutation_equivalent.toml)",
+    )
     args = parser.parse_args(argv)
     if args.sample < 1 or args.jobs < 1:
         parser.error("--sample and --jobs must be positive integers")
 
-    _copy_checkout()
-    # Generate every mutant and collect which tests reach which function (mutmut's stats). mutmut has no command
-    # that stops there; given a name that matches no mutant, `run` stops right after, saying so.
-    first = _mutmut("run", "--max-children", str(args.jobs), NO_MUTANT)
-    if "nothing matches" not in first.stdout + first.stderr or not (WORK / "mutants" / "mutmut-stats.json").exists():
-        print(first.stdout[-4000:], first.stderr[-4000:], sep="\n", file=sys.stderr)
-        return 1
+    if not Path(sys.executable).with_name("mutmut").exists():
+        print(
+            f"mutmut is not installed beside {sys.executable}: pip install -e '.[dev]' (make mutate does)",
+            file=sys.stderr,
+        )
+        return 2
+    if args.report:
+        if not (WORK / "mutants" / "mutmut-stats.json").exists():
+            parser.error(f"no run to report in {WORK}: run without --report first")
+    else:
+        _copy_checkout()
+        # Generate every mutant and collect which tests reach which function (mutmut's stats). mutmut has no
+        # command that stops there; given a name that matches no mutant, `run` stops right after, saying so.
+        first = _mutmut("run", "--max-children", str(args.jobs), NO_MUTANT)
+        if (
+            "nothing matches" not in first.stdout + first.stderr
+            or not (WORK / "mutants" / "mutmut-stats.json").exists()
+        ):
+            print(first.stdout[-4000:], first.stderr[-4000:], sep="\n", file=sys.stderr)
+            return 1
     names = sorted(_exit_codes())
     sample = sorted(sorted(names, key=lambda name: _rank(args.seed, name))[: args.sample])
-    print(f"{len(names)} mutants in derive/ and twor_sym/; running a sample of {len(sample)} (seed {args.seed})")
-    run = _mutmut("run", "--max-children", str(args.jobs), *sample)
-    if run.returncode != 0:
-        print(run.stdout[-4000:], run.stderr[-4000:], sep="\n", file=sys.stderr)
-        return 1
+    if not args.report:
+        print(f"{len(names)} mutants in derive/ and twor_sym/; running a sample of {len(sample)} (seed {args.seed})")
+        run = _mutmut("run", "--max-children", str(args.jobs), *sample)
+        if run.returncode != 0:
+            print(run.stdout[-4000:], run.stderr[-4000:], sep="\n", file=sys.stderr)
+            return 1
 
     codes = _exit_codes()
     equivalent = tomllib.loads(EQUIVALENT.read_text())["equivalent"] if EQUIVALENT.exists() else {}
@@ -116,8 +149,9 @@ def main(argv: list[str] | None = None) -> int:
     survived = [m for m in sample if codes[m] in SURVIVED]
     unreached = [m for m in sample if codes[m] in UNREACHED]
     other = [m for m in sample if m not in set(killed) | set(survived) | set(unreached)]
-    judged = [m for m in survived + unreached if m in equivalent]
-    open_survivors = [m for m in survived + unreached if m not in equivalent]
+    stale = [m for m in survived + unreached if m in equivalent and not _is_judged_change(m, equivalent[m])]
+    judged = [m for m in survived + unreached if m in equivalent and m not in stale]
+    open_survivors = [m for m in survived + unreached if m not in judged]
     denominator = len(sample) - len(judged)
     low, high = wilson(len(killed), denominator)
     summary = {
@@ -140,15 +174,18 @@ def main(argv: list[str] | None = None) -> int:
             for package in ("derive", "twor_sym")
         },
         "survivors": open_survivors,
+        "stale_judgements": stale,
     }
     (WORK / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     for m in open_survivors:
-        print(f"--- {'unreached' if m in unreached else 'survived'}: {m}")
+        judgement = " (its judgement in mutation_equivalent.toml is stale: another change now)" if m in stale else ""
+        print(f"--- {'unreached' if m in unreached else 'survived'}: {m}{judgement}")
         print(_mutmut("show", m).stdout.strip())
     print(
         f"killed {len(killed)} of {denominator} non-equivalent sampled mutants: {100 * summary['score']:.1f} % "
         f"(95 % interval {100 * low:.1f}-{100 * high:.1f} %); {len(survived)} survived, {len(unreached)} unreached "
-        f"by the selected tests, {len(judged)} of those judged equivalent; {len(other)} other ({WORK / 'summary.json'})"
+        f"by the selected tests, {len(judged)} of those judged equivalent ({len(stale)} stale judgements); "
+        f"{len(other)} other ({WORK / 'summary.json'})"
     )
     return 0
 

@@ -402,6 +402,11 @@ def test_models_that_cannot_move_are_refused(tmp_path, capsys):
     [
         (('name = "mine"', 'name = "Mine!"'), "name: 'Mine!' must be a lower-case identifier"),
         (('convention = "modified"', 'convention = "craig"'), "convention: 'craig'; allowed"),
+        (('convention = "modified"', 'convention = "modified"\nmethod = "kane"'), "method: 'kane'; allowed"),
+        (
+            ('convention = "modified"', 'convention = "modified"\ninertia_check = "none"'),
+            "inertia_check: 'none'; allowed: \"physical\"",
+        ),
         (("d = 0.3", "d = 'x'"), "joint[1].d: expected a number, got str"),
         (("d = 0.3", "d = nan"), "joint[1].d: nan is not finite"),
         (("d = 0.3", "d = 1e300"), "outside the supported magnitudes"),
@@ -464,7 +469,8 @@ def test_shipped_descriptions_match_the_toolbox_tables():
 
 def test_operation_counts_of_a_small_program_are_counted_by_hand():
     """The counting conventions on a program small enough to count by hand: a product of k factors is k - 1
-    multiplications, a factor -1 none, x**2 one, a sum of k terms k - 1 additions, a division and a sine "other"."""
+    multiplications, a factor -1 none, x**2 one (x**4 three), a sum of k terms k - 1 additions, a division, a sine and
+    a higher power "other"."""
     from derive.program import arithmetic_count, operation_count
 
     a, b, c, d, e, t1, t2, t3 = sp.symbols("a b c d e t1 t2 t3")
@@ -474,6 +480,8 @@ def test_operation_counts_of_a_small_program_are_counted_by_hand():
     assert arithmetic_count(program, outputs) == (5, 2, 2)
     # SymPy's count_ops over every assignment and output: 2 + 2 + 2 (a division, a sine) + 2 + 1 (a negation)
     assert operation_count(program, outputs) == 9
+    # a power up to the fourth is repeated multiplication (x**4: 3); a higher one, a root or an inverse is a call
+    assert arithmetic_count([(t1, a**4)], [b**5 + sp.sqrt(c) + 1 / d]) == (3, 2, 3)
 
 
 def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():

@@ -103,7 +103,27 @@ def _cli_cases(tmp: Path) -> list[tuple[list[str], int, str]]:
         (["derive", str(tmp / "missing.toml"), "--out", str(tmp / "d")], 2, "cannot read the description file"),
         (["derive", _json(tmp / "bad.toml", "name = 3"), "--out", str(tmp / "d")], 2, "name"),
         (["nonsense"], 2, "invalid choice"),
+        (["plan", "--target", "1", "1", "--end-velocity", "sideways", "--out", str(tmp / "q")], 2, "'paper', 'rest'"),
     ]
+
+
+def _options():
+    """Every (subcommand, option) of ``twor-sym``'s parser."""
+    import argparse
+
+    from twor_sym.cli import build_parser
+
+    [sub] = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return [(name, action) for name, parser in sub.choices.items() for action in parser._actions]
+
+
+def test_every_option_says_what_it_takes_in_its_help():
+    """``--help`` documents every option, and an option that takes a value shows what (its unit, ``N``, ``FILE``, its
+    choices), never argparse's stand-in of the option's name in capitals."""
+    for name, action in _options():
+        assert action.help, (name, action.option_strings)
+        if action.option_strings and action.nargs != 0:
+            assert action.metavar is not None or action.choices is not None, (name, action.option_strings)
 
 
 def test_the_command_line_answers_bad_invocations_in_one_line(tmp_path, capsys):

@@ -36,22 +36,28 @@ def test_exports_are_well_formed_xml_with_the_model_inertias():
     assert body.get("pos") == "0.8 0 0"
     # fullinertia xx yy zz xy xz yz: the planar link's Izz, with the 1e-10 floor MuJoCo needs
     assert float(body.find("inertial").get("fullinertia").split()[2]) == pytest.approx(0.02, abs=2e-10)
+    # the picture: each link a capsule from its joint to the next one (the tool frame for the last)
+    capsules = [(b.get("name"), g.get("fromto")) for b in mjcf.iter("body") for g in b.findall("geom")]
+    assert capsules == [("link1", "0 0 0 0.8 0 0"), ("link2", "0 0 0 0.6 0 0")]
 
 
 @pytest.mark.parametrize("arm", _arms(), ids=["paper", "random1", "random2"])
 def test_pinocchio_from_urdf_agrees(arm):
     for check in verify.pinocchio_checks(arm, samples=60, seed=1):
         assert check.passed, check
+        assert (check.engine, check.detail) == ("Pinocchio", "60 random states, seed 1")
 
 
 @pytest.mark.parametrize("arm", _arms(), ids=["paper", "random1", "random2"])
 def test_mujoco_from_mjcf_agrees(arm):
-    for check in [
-        *verify.mujoco_checks(arm, samples=60, seed=2),
-        verify.simulation_check(arm),
-        *verify.trajectory_checks(arm),
-    ]:
+    states = verify.mujoco_checks(arm, samples=60, seed=2)
+    paths = verify.trajectory_checks(arm)
+    for check in [*states, verify.simulation_check(arm), *paths]:
         assert check.passed, check
+        assert check.engine == "MuJoCo"
+    assert {c.detail for c in states} == {"60 random states, seed 2"}
+    # the paper's four trajectories, each sampled every millisecond over its second
+    assert len(paths) == 4 and {c.detail for c in paths} == {"1001 samples over 1 s"}
 
 
 def test_point_masses_load_in_both_engines_and_the_inertia_floor_is_negligible():

@@ -214,3 +214,23 @@ def test_a_file_is_written_through_a_temporary_in_its_own_folder(tmp_path, monke
     [(src, dst)] = renames
     assert os.path.dirname(src) == str(tmp_path / "sub") and os.path.basename(src).startswith(".out.json.")
     assert list((tmp_path / "sub").iterdir()) == [target]
+
+
+def test_a_write_that_fails_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch):
+    """An interrupted write (here the rename fails) raises the original error, keeps the file as it was and removes
+    its temporary."""
+    import os
+
+    from twor_sym import _io
+
+    target = tmp_path / "out.json"
+    target.write_bytes(b"old\n")
+
+    def refuse(src, dst):
+        raise PermissionError(f"cannot rename onto {dst}")
+
+    monkeypatch.setattr(os, "replace", refuse)
+    with pytest.raises(PermissionError, match="cannot rename onto"):
+        _io.write_atomic(target, b"new\n")
+    assert target.read_bytes() == b"old\n"
+    assert list(tmp_path.iterdir()) == [target]

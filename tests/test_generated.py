@@ -157,3 +157,27 @@ def test_planar_3r_generates_and_passes_the_identity_tests(tmp_path):
 
         rate = (energy(h) - energy(-h)) / (2 * h)
         assert_allclose(rate, tau @ dq, rtol=1e-6, atol=1e-6 * max(abs(tau @ dq), 1.0))
+
+
+def test_python_m_derive_writes_checks_and_names_a_stale_tree(tmp_path, monkeypatch, capsys):
+    """``make derive`` (``python -m derive``) and its ``--check``, on a tree of the 2-R alone: written, found up to
+    date, found stale after a hand edit (exit 1, the diff on stdout, what to run on stderr), and rewritten."""
+    from derive import __main__ as derive_main
+
+    monkeypatch.setattr(derive_main, "shipped_models", lambda: [planar_2r()])
+    out = tmp_path / "generated"
+    assert derive_main.main(["--out", str(out)]) == 0
+    assert capsys.readouterr().out.startswith(f"wrote {len(list(out.rglob('*.*')))} files to {out} in ")
+    assert derive_main.main(["--check", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.startswith(f"{out} is up to date (")
+    target = out / "twor_numpy.py"
+    target.write_text(target.read_text().replace("def fk(", "def fk_edited("))
+    assert derive_main.main(["--check", "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "-def fk_edited(" in captured.out and "+def fk(" in captured.out
+    assert captured.err == f"\n{out} is stale: run make derive\n"
+    assert derive_main.main(["--out", str(out)]) == 0
+    assert capsys.readouterr().out.startswith("wrote ")
+    assert "def fk(" in target.read_text()
+    assert derive_main.main(["--out", str(out)]) == 0
+    assert capsys.readouterr().out.endswith(": nothing written\n")

@@ -65,6 +65,46 @@ def test_excitation_of_the_2r_is_well_conditioned_and_within_its_limits():
     assert np.linalg.cond(w) == pytest.approx(result.condition, rel=1e-9)
 
 
+def test_the_excitation_starts_at_80_percent_of_its_tighter_limit():
+    """Each random start sits about the centre of the limits and reaches 80 % of the tighter of the position and
+    velocity limits on the grid (asymmetric limits, so that a start taken about zero would show)."""
+    from twor_sym.identify.excitation import _basis, _starting_point
+
+    fq, fdq, _ = _basis(np.linspace(0.0, 10.0, 404, endpoint=False), 10.0, 5)
+    centre, half = np.array([1.0, -0.5]), np.array([0.5, 2.0])
+    for vmax in (np.array([3.0, 3.0]), np.array([0.1, 3.0])):
+        x0 = _starting_point(np.random.default_rng(4), centre, half, vmax, fq, fdq)
+        assert_allclose(x0[:, 0], centre)
+        q, dq = fq @ x0.T, fdq @ x0.T
+        used = np.concatenate([np.abs(q - centre).max(axis=0) / half, np.abs(dq).max(axis=0) / vmax])
+        assert used.max() == pytest.approx(0.8, rel=1e-12)
+
+
+def test_the_excitation_keeps_the_best_feasible_iterate_when_the_solver_ends_outside(monkeypatch):
+    """SLSQP may end outside the limits: the best feasible point it visited (its callback) is what is returned,
+    certified; here a stand-in solver visits the real optimum, then ends at a point three times too large."""
+    import scipy.optimize
+
+    real = scipy.optimize.minimize
+    visited = []
+
+    def ends_outside(fun, x0, **kwargs):
+        callback = kwargs.pop("callback", None)
+        res = real(fun, x0, **kwargs)
+        visited.append(res.x.copy())
+        if callback is not None:
+            callback(res.x)
+        return scipy.optimize.OptimizeResult(x=3.0 * res.x, nit=res.nit, message="left the limits")
+
+    monkeypatch.setattr(scipy.optimize, "minimize", ends_outside)
+    arm = models.twor()
+    result = optimise_excitation(arm, seed=0, starts=1, max_iterations=20)
+    assert result.status == "left the limits"
+    [best] = visited
+    assert_allclose(result.trajectory.coefficients.ravel(), best, rtol=1e-12, atol=1e-12)
+    assert result.condition < result.initial_condition
+
+
 def test_excitation_refuses_bad_arguments():
     arm = models.twor()
     for kwargs, message in (
@@ -93,6 +133,8 @@ def test_least_squares_is_exact_without_noise_and_its_deviations_are_honest(rng)
     w = arm.base_regressor(q, dq, ddq).reshape(-1, len(names))
     exact = least_squares(w, tau.ravel(), names, n)
     assert_allclose(exact.values, arm.base_parameters(), rtol=1e-9, atol=1e-9)
+    assert (exact.method, exact.names) == ("ordinary least squares", names)
+    assert weighted_least_squares(w, tau.ravel(), names, n).method == "weighted least squares"
     sigma = np.array([2.0, 0.5])  # N m per joint
     runs, stds = [], []
     for _ in range(200):
@@ -133,6 +175,7 @@ def test_the_physically_consistent_estimate_holds_every_constraint(rng):
     noisy = tau + 0.01 * np.sqrt(np.mean(tau**2, axis=0)) * rng.standard_normal(tau.shape)
     wf = arm.regressor(q, dq, ddq).reshape(-1, 78)
     est = physically_consistent(wf, noisy.ravel(), arm.inertial_parameter_names, 6)
+    assert est.method == "physically consistent (LMI)"
     for link in est.values.reshape(6, 13):
         assert (link[10:] >= -1e-9).all()  # rotor inertia and friction nonnegative
         assert np.linalg.eigvalsh(pseudo_inertia(link))[0] >= -1e-7
@@ -243,6 +286,10 @@ def test_identify_command_end_to_end(tmp_path, capsys):
     )
     summary = json.loads((again / "summary.json").read_text())
     assert summary["base_parameters"] == 11 and summary["validation_total_relative_rms"] <= 0.02
+    # the validation file, not a holdout of the data: every sample of data.csv identifies
+    from twor_sym.identify import read_csv, with_derivatives
+
+    assert summary["samples"] == with_derivatives(read_csv(out / "data.csv", 2), 51).t.size
     assert {p.name for p in again.iterdir()} == {"summary.json", "estimates.csv", "torques.png", "report.md"}
     arm = models.twor()
     wls = np.array([summary["estimates"][k]["wls"] for k in arm.base_parameter_names])
@@ -269,6 +316,33 @@ def test_identify_command_errors_are_one_line(tmp_path, capsys, args, message):
     err = capsys.readouterr().err
     assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_synthetic_measurements_refuse_bad_arguments_by_name():
+    from twor_sym.identify.excitation import FourierTrajectory
+
+    arm = models.twor()
+    traj = FourierTrajectory.from_coefficients(10.0, np.zeros((2, 11)))
+    for kwargs, message in (
+        ({"duration": 0.0}, "duration = 0.0 must be a finite number > 0"),
+        ({"duration": 1.0, "rate": np.nan}, "rate = nan must be a finite number > 0"),
+        ({"duration": 0.01}, "gives 2 samples; allowed 10 to 5,000,000"),
+        ({"duration": 1.0, "torque_noise": -0.1}, "torque_noise must be a finite fraction >= 0"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            synthetic_measurements(arm, traj, **kwargs)
+
+
+def test_a_file_longer_than_the_row_limit_is_refused_by_name(tmp_path, monkeypatch):
+    from twor_sym.identify import data
+
+    monkeypatch.setattr(data, "MAX_ROWS", 10)
+    path = tmp_path / "long.csv"
+    path.write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{i},0,0,0,0\n" for i in range(11)))
+    with pytest.raises(ValueError, match=r"long\.csv: 11 rows; at most 10 are read"):
+        data.read_csv(path, 2)
+    path.write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{i},0,0,0,0\n" for i in range(10)))
+    assert data.read_csv(path, 2).t.size == 10
 
 
 def test_measurements_need_their_derivatives_for_the_observations():

@@ -381,3 +381,29 @@ def test_plan_command_with_one_elbow_writes_that_posture_alone(tmp_path, capsys)
     assert set(summary["postures"]) == {"elbow_up"} and not (out / "plan_elbow_down.csv").exists()
     assert (out / "plan_elbow_up.csv").exists() and (out / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     capsys.readouterr()
+
+
+def test_the_map_figure_colours_the_log_ratio_on_a_symmetric_scale(monkeypatch):
+    """Each panel scatters log10(cost up / cost down) at the costed targets, on a colour scale symmetric about 0 (the
+    largest magnitude on both sides, so equal colours mean equal ratios either way), the uncosted ones in grey."""
+    from twor_sym.plan import report
+    from twor_sym.plan.workspace import PostureMap
+
+    targets = np.array([[1.0, 0.5], [0.5, 1.0], [1.5, 0.2], [0.2, 1.5]])
+    quintic = np.array([[1.0, 4.0], [2.0, 1.0], [np.nan, 1.0], [3.0, 3.0]])  # log ratios -0.6, 0.3, -, 0
+    optimal = np.array([[10.0, 1.0], [1.0, 2.0], [1.0, 1.0], [np.nan, np.nan]])  # 1, -0.3, 0, -
+    result = PostureMap((2.0, 0.0), targets, "effort", 1.0, quintic, optimal, (("ok", "ok"),) * 4, 1.0, "local")
+    drawn = []
+    monkeypatch.setattr("twor_sym._plotting.png", lambda fig: drawn.append(fig) or b"")
+    report.map_figure(result)
+    [fig] = drawn
+    for ax, costs, limit in zip(fig.axes[:2], (quintic, optimal), (np.log10(4.0), 1.0)):
+        grey, coloured = ax.collections
+        known = np.isfinite(costs).all(axis=1)
+        assert_allclose(grey.get_offsets(), targets[~known])
+        assert_allclose(coloured.get_offsets(), targets[known])
+        assert_allclose(coloured.get_array(), np.log10(costs[known, 0] / costs[known, 1]), rtol=1e-12, atol=1e-15)
+        assert_allclose(coloured.get_clim(), (-limit, limit), rtol=1e-12)
+        assert ax.get_xlabel() == "x (m)"
+    assert fig.axes[0].get_ylabel() == "y (m)"
+    assert [ax.get_title() for ax in fig.axes[:2]] == ["quintic rest-to-rest move", "optimal move (effort)"]

@@ -10,6 +10,7 @@ from numpy.testing import assert_allclose
 from PIL import Image
 from reference import paper_torques, planar_2r_energies, planar_2r_torques
 
+from twor_sym import TwoR
 from twor_sym.cli import main
 
 pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
@@ -251,6 +252,10 @@ def test_trajectory_option_reads_json_in_degrees(tmp_path):
     assert main(["paper", "--out", str(tmp_path / "o"), "--trajectory", str(path), "--deg", "--no-animation"]) == 0
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert abs(s["delta_kinetic"] - 243.02) <= 0.005
+    # the user's study is the main one: its files carry no prefix, and no study of the paper is added
+    names = {p.name for p in (tmp_path / "o").iterdir()}
+    assert {"timeseries_elbow_up.csv", "timeseries_elbow_down.csv", "energies.png", "torques.png"} <= names
+    assert "extensions" not in s and "paper_section_5_8" not in s
 
 
 def test_bad_options_give_clear_errors(tmp_path, capsys):
@@ -276,6 +281,92 @@ def test_a_missing_extra_is_named(tmp_path):
     assert run.returncode == 2
     assert "pip install 'twor-sym[paper]'" in run.stderr and run.stderr.count("\n") == 1
     assert not (tmp_path / "o").exists()
+
+
+def test_each_figure_plots_the_series_its_axes_name(monkeypatch):
+    """The study's figures drawn from two runs (the figures caught before they become PNG): every line of every
+    panel is the series and the time axis its labels name, and the legend names the posture."""
+    from twor_sym.motion import paper_trajectory
+    from twor_sym.paper import figures as drawing
+    from twor_sym.paper.study import run_posture
+
+    arm = TwoR()
+    runs = {p: run_posture(arm, p, paper_trajectory("section_5_1", p), 0.01) for p in ("elbow_up", "elbow_down")}
+    drawn = []
+    monkeypatch.setattr(drawing, "png", lambda fig: drawn.append(fig) or b"")
+    files = drawing.figures(runs, "a title")
+    figs = dict(zip(files, drawn))
+    label = {"elbow_up": "elbow up", "elbow_down": "elbow down"}
+
+    def lines(ax):
+        return [(line.get_xdata(), line.get_ydata(), line.get_label()) for line in ax.get_lines()]
+
+    def check(ax, expected, xlabel="time t (s)"):
+        got = lines(ax)
+        assert len(got) == len(expected) and ax.get_xlabel() == xlabel
+        for (x, y, name), (ex, ey, ename) in zip(got, expected):
+            assert_allclose(x, ex, rtol=0, atol=0)
+            assert_allclose(y, ey, rtol=0, atol=0)
+            assert ename is None or name == ename
+
+    for j, ax in enumerate(figs["joint_angles.png"].axes[:2]):
+        assert ax.get_ylabel() == f"joint angle θ{j + 1} (rad)"
+        check(ax, [(r.t, r.q[:, j], label[p]) for p, r in runs.items()])
+    check(
+        figs["end_effector_path.png"].axes[0],
+        [(r.p[:, 0], r.p[:, 1], f"{label[p]} end effector") for p, r in runs.items()],
+        xlabel="x (m)",
+    )
+    com_axes = figs["centres_of_mass.png"].axes
+    for row, p in enumerate(("elbow_up", "elbow_down")):
+        for link in (0, 1):
+            for k in (0, 1):
+                ax = com_axes[4 * row + 2 * k + link]
+                assert ax.get_title() == f"link {link + 1} ({'xy'[k]}), {label[p]}"
+                check(ax, [(runs[p].t, runs[p].com[:, link, k], None)], xlabel="time t (s)" if row else "")
+    kinetic, potential = figs["energies.png"].axes[:2]
+    check(kinetic, [(r.t, r.kinetic, label[p]) for p, r in runs.items()])
+    check(potential, [(r.t, r.potential, label[p]) for p, r in runs.items()])
+    assert (kinetic.get_ylabel(), potential.get_ylabel()) == ("kinetic energy K (J)", "potential energy V (J)")
+    for j, ax in enumerate(figs["torques.png"].axes[:2]):
+        assert ax.get_ylabel() == f"joint torque τ{j + 1} (N m)"
+        check(ax, [(r.t, r.tau[:, j], label[p]) for p, r in runs.items()])
+
+
+def test_a_study_with_a_result_that_is_not_finite_writes_nothing():
+    """summary.json is strict JSON: a NaN anywhere in the study's results stops the report before any file."""
+    from types import SimpleNamespace
+
+    from twor_sym.paper.report import render_files
+
+    study = SimpleNamespace(sections=[], section_5_8=None, table_2=None, summary=lambda: {"delta_kinetic": np.nan})
+    with pytest.raises(
+        FloatingPointError, match="^the study produced a result that is not finite; nothing was written$"
+    ):
+        render_files(study, animation=False)
+
+
+def test_every_figure_names_its_command_and_extra_when_matplotlib_is_missing(monkeypatch):
+    """The figures of identify, plan and map (drawn in this process), each with matplotlib missing: an ImportError
+    naming the command and the extra that installs it, before any argument is looked at."""
+    import sys
+
+    from twor_sym.identify.run import _figure
+    from twor_sym.plan.report import map_figure, plan_figure
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    draws = {
+        ("identify", "identify"): lambda: _figure({}, 2),
+        ("plan", "paper"): lambda: plan_figure({}, None),
+        ("map", "paper"): lambda: map_figure(None),
+    }
+    for (command, extra), draw in draws.items():
+        with pytest.raises(ImportError) as info:
+            draw()
+        assert str(info.value) == (
+            f"twor-sym {command} draws its figures with matplotlib (matplotlib is missing): "
+            f"pip install 'twor-sym[{extra}]'"
+        )
 
 
 def test_source_folder_shadowing_the_installed_package_says_what_to_do():

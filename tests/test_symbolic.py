@@ -97,3 +97,17 @@ def test_3r_derives_and_identities_hold_with_no_code_change():
     arm = planar_3r()
     assert arm.n == 3
     _identities(arm, _zero_at_random_points)
+
+
+def test_the_printers_write_small_inverse_powers_as_divisions():
+    """x**-k (k = 2..4) is a division by a power in NumPy and CasADi, and by a product in C; the base is
+    parenthesised when it is a sum (1/(a + b)**3 is not 1/a + b**3)."""
+    from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
+
+    a, b = sp.symbols("a b", real=True)
+    for printer in (NumpyPrinter(), CasadiPrinter()):
+        assert printer.doprint(a**-2) == "1/a**2"
+        assert printer.doprint((a + b) ** -3) == "1/(a + b)**3"
+    assert CPrinter().doprint((a + b) ** -3) == "1.0/((a + b)*(a + b)*(a + b))"
+    assert CPrinter().doprint(a**4) == "(a*a*a*a)"
+    assert CasadiPrinter().doprint(sp.sqrt(a + b)) == "ca.sqrt(a + b)"

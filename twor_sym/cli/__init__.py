@@ -293,9 +293,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     verify = sub.add_parser("verify", help="check the model against Pinocchio and MuJoCo and print a table")
     verify.add_argument(
-        "--samples", type=bounded_count, default=100, help="random states per check, 1 to 100000 (default 100)"
+        "--samples",
+        type=bounded_count,
+        default=100,
+        metavar="N",
+        help="random states per check, 1 to 100000 (default 100)",
     )
-    verify.add_argument("--seed", type=int, default=0, help="seed of the random states (default 0)")
+    verify.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the random states (default 0)")
     verify.add_argument("-o", "--output", metavar="FILE", help="also write the table to FILE (Markdown)")
     add_arm_options(verify)
     verify.set_defaults(func=_cmd_verify)
@@ -304,15 +308,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     ident = sub.add_parser("identify", help="estimate an arm's inertial parameters from measured motion")
     ident.add_argument("data", nargs="?", type=Path, help="measurements, CSV: t,q1..qn,tau1..taun (see the README)")
-    ident.add_argument("--arm", default="twor", help=f"a shipped arm ({', '.join(SHIPPED)}) or a generated DIR")
+    ident.add_argument(
+        "--arm", default="twor", metavar="ARM", help=f"a shipped arm ({', '.join(SHIPPED)}) or a generated DIR"
+    )
     ident.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
     ident.add_argument("--validate", type=Path, metavar="FILE", help="validation measurements (default: last 30 %%)")
-    ident.add_argument("--window", type=int, default=51, help="samples of the q differentiator (odd; default 51)")
+    ident.add_argument(
+        "--window", type=int, default=51, metavar="N", help="samples of the q differentiator (odd; default 51)"
+    )
     ident.add_argument("--no-consistent", action="store_true", help="skip the physically consistent estimate")
     ident.add_argument(
         "--synthetic", action="store_true", help="the synthetic benchmark: simulate, measure, estimate, validate"
     )
-    ident.add_argument("--seed", type=int, default=0, help="seed of the synthetic benchmark (default 0)")
+    ident.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the synthetic benchmark (default 0)")
     ident.set_defaults(func=_cmd_identify)
     return parser
 

@@ -18,10 +18,13 @@ def add_parsers(sub: Any) -> None:
     plan = sub.add_parser("plan", help="the optimal move of each posture of the paper's 2-R, certified")
     plan.add_argument("--target", type=float, nargs=2, required=True, metavar=("X", "Y"), help="target point, m")
     plan.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"), help="start point, m (default: home 2 0)")
-    plan.add_argument("--duration", type=float, help="duration of the move, s (default 1)")
+    plan.add_argument("--duration", type=float, metavar="S", help="duration of the move, s (default 1)")
     plan.add_argument("--free-time", action="store_true", help="let the duration be optimised too (at most 10 s)")
     plan.add_argument(
-        "--objective", default="positive-work", help="positive-work, absolute-work, regen, bus, effort, time"
+        "--objective",
+        default="positive-work",
+        metavar="NAME",
+        help="positive-work (default), absolute-work, regen, bus, effort, time",
     )
     plan.add_argument("--tau-max", type=float, nargs=2, metavar=("T1", "T2"), help="torque limits, N m")
     plan.add_argument("--elbow", choices=("up", "down", "all"), default="all", help="which posture (default: all)")
@@ -29,10 +32,13 @@ def add_parsers(sub: Any) -> None:
         "--end-velocity", choices=("paper", "rest"), default="rest", help="boundary states: at rest, or the paper's"
     )
     plan.add_argument(
-        "--intervals", type=bounded_count, default=100, help="intervals of the transcription (default 100)"
+        "--intervals", type=bounded_count, default=100, metavar="N", help="intervals of the transcription (default 100)"
     )
     plan.add_argument(
-        "--workers", type=bounded_count, help="local processes for the postures (default: the machine's cores)"
+        "--workers",
+        type=bounded_count,
+        metavar="N",
+        help="local processes for the postures (default: the machine's cores)",
     )
     plan.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
     add_arm_options(plan, other_models=False)
@@ -40,15 +46,23 @@ def add_parsers(sub: Any) -> None:
 
     wmap = sub.add_parser("map", help="which posture of the 2-R costs less, over a grid of targets (a picture)")
     wmap.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"), help="start point, m (default: home 2 0)")
-    wmap.add_argument("--points", type=bounded_count, default=20, help="targets per side of the grid (default 20: 400)")
-    wmap.add_argument("--duration", type=float, help="duration of every move, s (default 1)")
-    wmap.add_argument("--objective", default="effort", help="effort (default), positive-work, absolute-work, ...")
+    wmap.add_argument(
+        "--points", type=bounded_count, default=20, metavar="N", help="targets per side of the grid (default 20: 400)"
+    )
+    wmap.add_argument("--duration", type=float, metavar="S", help="duration of every move, s (default 1)")
+    wmap.add_argument(
+        "--objective", default="effort", metavar="NAME", help="effort (default), positive-work, absolute-work, ..."
+    )
     wmap.add_argument("--tau-max", type=float, nargs=2, metavar=("T1", "T2"), help="torque limits, N m")
     wmap.add_argument(
-        "--intervals", type=bounded_count, default=100, help="intervals of each transcription (default 100)"
+        "--intervals",
+        type=bounded_count,
+        default=100,
+        metavar="N",
+        help="intervals of each transcription (default 100)",
     )
     wmap.add_argument("--quintic-only", action="store_true", help="cost the quintic moves only (no solves)")
-    wmap.add_argument("--workers", type=int, help="local processes (default: the machine's cores)")
+    wmap.add_argument("--workers", type=int, metavar="N", help="local processes (default: the machine's cores)")
     wmap.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler, e.g. tcp://host:8786")
     wmap.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
     add_arm_options(wmap, other_models=False)

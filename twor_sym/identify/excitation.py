@@ -75,6 +75,24 @@ def _basis(t: np.ndarray, period: float, harmonics: int) -> tuple[np.ndarray, np
     return bq, bdq, bddq
 
 
+def _starting_point(
+    rng: np.random.Generator, centre: np.ndarray, half: np.ndarray, vmax: np.ndarray, fq: np.ndarray, fdq: np.ndarray
+) -> np.ndarray:
+    """A random start ``(n, 1 + 2K)`` about ``centre``, at 80 % of its tighter limit on the grid of ``fq``.
+
+    The harmonics are scaled so that the tighter of the position (``|q - centre| <= half``) and velocity
+    (``|dq| <= vmax``) limits is reached at 80 %.
+    """
+    n = centre.size
+    x0 = np.zeros((n, fq.shape[1]))
+    x0[:, 0] = centre
+    x0[:, 1:] = rng.normal(size=(n, fq.shape[1] - 1))
+    excursion = np.abs(fq @ x0.T - centre).max(axis=0)
+    speed = np.abs(fdq @ x0.T).max(axis=0)
+    x0[:, 1:] *= 0.8 * min(np.min(half / excursion), np.min(vmax / speed))
+    return x0
+
+
 def _apply(basis: np.ndarray, x: np.ndarray, n: int) -> np.ndarray:
     return basis @ x.reshape(n, -1).T
 
@@ -234,13 +252,7 @@ def optimise_excitation(
 
     initial, iterations, status = np.inf, 0, ""
     for _ in range(starts):
-        x0 = np.zeros((n, per))
-        x0[:, 0] = centre
-        x0[:, 1:] = rng.normal(size=(n, 2 * harmonics))
-        # scale the harmonics into the limits (positions and velocities, with a margin)
-        probe = np.stack([fq @ x0[i] - centre[i] for i in range(n)])
-        vel = np.stack([fdq @ x0[i] for i in range(n)])
-        x0[:, 1:] *= 0.8 * min(np.min(half / np.abs(probe).max(axis=1)), np.min(vmax / np.abs(vel).max(axis=1)))
+        x0 = _starting_point(rng, centre, half, vmax, fq, fdq)
         if torque_fn is not None:
             for _ in range(30):
                 if torque_margin(x0.ravel()).min() >= 0:
