@@ -107,6 +107,10 @@ def _cli_cases(tmp: Path) -> list[tuple[list[str], int, str]]:
     ]
 
 
+# What an option's value is, in --help: a count, seconds, a point's coordinates, torques, a path, a name, or an SI unit.
+METAVARS = {"N", "S", "X", "Y", "T1", "T2", "DIR", "FILE", "ARM", "NAME", "ADDRESS", "m", "kg", "kg m^2", "m/s^2"}
+
+
 def _options():
     """Every (subcommand, option) of ``twor-sym``'s parser."""
     import argparse
@@ -119,11 +123,16 @@ def _options():
 
 def test_every_option_says_what_it_takes_in_its_help():
     """``--help`` documents every option, and an option that takes a value shows what (its unit, ``N``, ``FILE``, its
-    choices), never argparse's stand-in of the option's name in capitals."""
+    choices), never argparse's stand-in of the option's name in capitals; a numeric default has a numeric type."""
     for name, action in _options():
         assert action.help, (name, action.option_strings)
         if action.option_strings and action.nargs != 0:
             assert action.metavar is not None or action.choices is not None, (name, action.option_strings)
+            shown = action.metavar if isinstance(action.metavar, tuple) else (action.metavar,)
+            assert set(shown) <= METAVARS | {None}, (name, action.option_strings, action.metavar)
+        if isinstance(action.default, (int, float)) and not isinstance(action.default, bool):
+            # a number given on the command line arrives as a number, not as its text
+            assert action.type is not None and isinstance(action.type("7"), (int, float)), (name, action.dest)
 
 
 def test_the_command_line_answers_bad_invocations_in_one_line(tmp_path, capsys):
