@@ -169,3 +169,22 @@ def test_the_package_exports_load_lazily_and_an_unknown_name_is_an_attribute_err
     assert twor_sym.__getattr__("models") is importlib.import_module("twor_sym.models")
     with pytest.raises(AttributeError, match="module 'twor_sym' has no attribute 'no_such_name'"):
         twor_sym.no_such_name  # noqa: B018
+
+
+def test_a_missing_engine_is_named_with_its_pip_package(monkeypatch):
+    """Without Pinocchio or MuJoCo, the models say which pip package to install (Pinocchio's is 'pin')."""
+    import sys
+
+    arm = TwoR()
+    for module, package, build in (
+        ("pinocchio", "pin", verify.pinocchio_model),
+        ("mujoco", "mujoco", verify.mujoco_model),
+    ):
+        with monkeypatch.context() as patched:
+            patched.setitem(sys.modules, module, None)
+            with pytest.raises(ImportError) as info:
+                build(arm)
+        assert (
+            str(info.value)
+            == f"twor-sym verify needs {module} (pip package '{package}'): pip install 'twor-sym[verify]'"
+        )

@@ -376,3 +376,26 @@ def test_identified_arm_matches_the_generated_dynamics(rng):
             )
     with pytest.raises(ValueError, match="finite"):
         IdentifiedArm(models.twor(), np.full(11, np.nan))
+
+
+def test_identified_coulomb_friction_is_smoothed_joint_by_joint_near_rest(rng):
+    """Each joint's own Coulomb friction, a different one per joint, is smoothed as tanh(dq / v) in the CasADi
+    forward dynamics: against M^-1 (tau - h) with h the NumPy bias and friction, its sign(dq) replaced here."""
+    from twor_sym.identify import IdentifiedArm
+    from twor_sym.identify.model import SMOOTH_VELOCITY
+
+    arm = models.puma560()
+    names = arm.base_parameter_names
+    values = np.array(arm.base_parameters(), dtype=float)
+    friction = {j: 0.5 + 0.25 * j for j in range(arm.n) if f"Fc{j + 1}" in names}
+    assert len(friction) == arm.n
+    for j, fc in friction.items():
+        values[names.index(f"Fc{j + 1}")] = fc
+    ident = IdentifiedArm(arm, values)
+    fd = ident.casadi_forward_dynamics()
+    q, tau = rng.uniform(-1, 1, (2, arm.n))
+    dq = SMOOTH_VELOCITY * rng.uniform(0.5, 2.0, arm.n) * rng.choice([-1.0, 1.0], arm.n)
+    h = ident.inverse_dynamics(q, dq, np.zeros(arm.n))  # bias and friction, with sign(dq)
+    smoothed = np.array([fc * (np.tanh(dq[j] / SMOOTH_VELOCITY) - np.sign(dq[j])) for j, fc in friction.items()])
+    expected = np.linalg.solve(ident.mass_matrix(q), tau - h - smoothed)
+    assert_allclose(np.asarray(fd(q, dq, tau)).ravel(), expected, rtol=1e-9, atol=1e-9)

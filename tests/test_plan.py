@@ -96,6 +96,12 @@ def test_the_papers_case_positive_work(arm):
             ConvergenceError,
             r"IPOPT did not converge \(\w+\) for effort after \d+ ",
         ),
+        # ipopt_options hold for the least-effort start of another objective too: two iterations stop it there
+        (
+            {"objective": "absolute-work", "ipopt_options": {"ipopt.max_iter": 2}},
+            ConvergenceError,
+            r"IPOPT did not converge \(Maximum_Iterations_Exceeded\) for effort after 2 iterations",
+        ),
         # options IPOPT refuses: an unknown name (CasADi's or IPOPT's), a value out of range, a missing solver
         ({"objective": "effort", "ipopt_options": {"foo": 1}}, ValueError, r"ipopt_options=.*Unknown option: foo"),
         ({"objective": "effort", "ipopt_options": {"ipopt.nosuch": 3}}, ValueError, "No such IPOPT option: nosuch"),
@@ -259,11 +265,18 @@ def test_workspace_map_engines_agree_and_each_cost_is_checked(arm):
     distributed = pytest.importorskip("distributed", reason="the Dask test needs 'dask[distributed]' (the plan extra)")
     from twor_sym.plan.workspace import posture_map
 
-    serial = posture_map(arm, targets=MAP_TARGETS, workers=1)
-    local = posture_map(arm, targets=MAP_TARGETS, workers=2)
+    progress = {"serial": [], "local": [], "dask": []}
+
+    def record(engine):
+        return lambda k, total: progress[engine].append((k, total))
+
+    serial = posture_map(arm, targets=MAP_TARGETS, workers=1, progress=record("serial"))
+    local = posture_map(arm, targets=MAP_TARGETS, workers=2, progress=record("local"))
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
-        dask = posture_map(arm, targets=MAP_TARGETS, scheduler=c.scheduler_address)
+        dask = posture_map(arm, targets=MAP_TARGETS, scheduler=c.scheduler_address, progress=record("dask"))
     assert "dask" in dask.engine and local.engine == "2 local processes"
+    # five targets make rows of two (the last one short): each engine reports rows 1, 2, 3 of 3 as they finish
+    assert all(calls == [(1, 3), (2, 3), (3, 3)] for calls in progress.values()), progress
     for other in (local, dask):
         assert other.status == serial.status
         assert_allclose(other.quintic, serial.quintic, rtol=1e-12, equal_nan=True)
@@ -284,6 +297,16 @@ def test_workspace_map_engines_agree_and_each_cost_is_checked(arm):
         int((s > 0).sum()),
         int((s < 0).sum()),
     )
+
+
+def test_the_maps_plan_options_reach_every_plan(arm):
+    """The options of the map go to each plan: torque limits of 1 N m, far below what holds the arm up, fail both
+    elbows' solves (and the quintic, which ignores them, is still costed)."""
+    from twor_sym.plan.workspace import posture_map
+
+    weak = posture_map(arm, targets=MAP_TARGETS[:1], workers=1, intervals=20, tau_max=1.0)
+    assert all(s.startswith("failed: IPOPT did not converge") for s in weak.status[0]), weak.status
+    assert np.isfinite(weak.quintic).all() and np.isnan(weak.optimal).all()
 
 
 def test_map_command_writes_its_files_and_refuses_bad_options(tmp_path, capsys):
@@ -407,3 +430,9 @@ def test_the_map_figure_colours_the_log_ratio_on_a_symmetric_scale(monkeypatch):
         assert ax.get_xlabel() == "x (m)"
     assert fig.axes[0].get_ylabel() == "y (m)"
     assert [ax.get_title() for ax in fig.axes[:2]] == ["quintic rest-to-rest move", "optimal move (effort)"]
+    # the counts, by hand: quintic up cheaper at target 1, down at 2, a tie at 4; optimal down at 1, up at 2, a tie
+    # at 3; both costed at targets 1 and 2, where the optimisation reverses the ranking both times
+    summary = result.summary()
+    assert summary["quintic"] == {"costed": 3, "elbow_down_cheaper": 1, "elbow_up_cheaper": 1}
+    assert summary["optimal"] == {"costed": 3, "elbow_down_cheaper": 1, "elbow_up_cheaper": 1}
+    assert summary["ranking_reversed_by_optimisation"] == 2 and summary["not_ok"] == 0
