@@ -74,6 +74,32 @@ def test_mjcf_refuses_an_inertia_mujoco_cannot_hold(name, link):
         export_mjcf(models.by_name(name))
 
 
+def test_mjcf_joint_ranges_are_the_description_files_limits_and_mujoco_stops_there():
+    import tomllib
+
+    table = tomllib.loads((Path(__file__).resolve().parent.parent / "derive/library/panda.toml").read_text())
+    limits = np.array([joint["limits"] for joint in table["joint"]], dtype=float)  # rad, as the file writes them
+    arm = models.panda()
+    limited = mujoco.MjModel.from_xml_string(export_mjcf(arm))
+    assert limited.jnt_limited.tolist() == [1] * 7
+    assert_allclose(limited.jnt_range, limits, rtol=0, atol=1e-15)
+    free = mujoco.MjModel.from_xml_string(export_mjcf(arm, limits=False))
+    assert free.jnt_limited.tolist() == [0] * 7
+    # joint 1 thrown at 3 rad/s towards its upper limit, gravity along its axis: MuJoCo's range stops it there
+    ends = []
+    for model in (limited, free):
+        data = mujoco.MjData(model)
+        data.qpos[:] = limits.mean(axis=1)
+        data.qpos[0] = limits[0, 1] - 0.1
+        data.qvel[0] = 3.0
+        for _ in range(300):
+            mujoco.mj_step(model, data)
+        ends.append(data.qpos[0] - limits[0, 1])
+    assert ends[0] < 0.02 < 0.5 < ends[1]
+    # the paper's 2-R has no limits: its joints stay free
+    assert mujoco.MjModel.from_xml_string(export_mjcf(models.by_name("twor"))).jnt_limited.tolist() == [0, 0]
+
+
 def test_identities(any_arm):
     """M symmetric positive definite; tau = M ddq + C dq + G; forward(inverse) = identity; dM/dt - 2C skew;
     K = dq M dq / 2; power balance d(K + V)/dt = tau . dq along a motion."""

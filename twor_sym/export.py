@@ -17,6 +17,11 @@ principal moment (the mass matrix moves by about 1e-10). A link that only ever t
 inequality (a point mass, the PUMA 560's link 1) the MJCF gives it the moments ``(Izz/2, Izz/2, Izz)`` about
 the same axis, which change no joint torque. Any other link that breaks it cannot be written for MuJoCo, and
 ``export_mjcf`` says which (``InvalidModelError``).
+
+Joint limits: the URDF writes each joint's ``<limit>`` (an unlimited revolute joint gets (-pi, pi), since a URDF
+revolute joint needs one; its dynamics do not depend on it). The MJCF writes ``limited="true" range="lo hi"`` on
+each joint with finite limits (MuJoCo then stops the joint there, with its soft constraint), and leaves unlimited
+joints free; ``export_mjcf(arm, limits=False)`` writes none, for comparing the dynamics alone at any state.
 """
 
 from __future__ import annotations
@@ -210,8 +215,11 @@ def _mjcf_inertia(arm: SerialArm, i: int, tensor: np.ndarray) -> np.ndarray:
     )
 
 
-def export_mjcf(arm: SerialArm, timestep: float = 0.001, integrator: str = "RK4") -> str:
-    """The arm as a MuJoCo MJCF document (a string), with its gravity and contacts disabled."""
+def export_mjcf(arm: SerialArm, timestep: float = 0.001, integrator: str = "RK4", limits: bool = True) -> str:
+    """The arm as a MuJoCo MJCF document (a string), with its gravity and contacts disabled.
+
+    ``limits``: each joint with finite limits gets its range (rad or m), which MuJoCo enforces.
+    """
     c = chain(arm)
     root = ET.Element("mujoco", model=arm.name)
     root.append(ET.Comment(f" {arm.model.title}, exported by twor-sym. "))
@@ -226,7 +234,7 @@ def export_mjcf(arm: SerialArm, timestep: float = 0.001, integrator: str = "RK4"
         body = ET.SubElement(
             parent, "body", name=f"link{i + 1}", pos=_vec(place[:3, 3]), quat=_vec(_quat(place[:3, :3]))
         )
-        ET.SubElement(
+        joint = ET.SubElement(
             body,
             "joint",
             name=f"joint{i + 1}",
@@ -234,6 +242,10 @@ def export_mjcf(arm: SerialArm, timestep: float = 0.001, integrator: str = "RK4"
             axis="0 0 1",
             pos="0 0 0",
         )
+        lo, hi = arm.joint_limits[i]
+        if limits and np.isfinite(lo) and np.isfinite(hi):
+            joint.set("limited", "true")
+            joint.set("range", _vec([lo, hi]))
         m = _mjcf_inertia(arm, i, c["inertias"][i])
         ET.SubElement(
             body,

@@ -133,9 +133,13 @@ def pinocchio_checks(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[
 
 
 def mujoco_model(arm: SerialArm, timestep: float = 0.001) -> Any:
-    """The exported MJCF loaded in MuJoCo (RK4 integrator)."""
+    """The exported MJCF loaded in MuJoCo (RK4 integrator), without its joint ranges.
+
+    The checks compare the dynamics at any state, and a passive fall may pass a joint limit (twor-sym's
+    ``simulate`` does not stop at limits; MuJoCo's range constraint would).
+    """
     mujoco = _import("mujoco")
-    return mujoco.MjModel.from_xml_string(export_mjcf(arm, timestep=timestep))
+    return mujoco.MjModel.from_xml_string(export_mjcf(arm, timestep=timestep, limits=False))
 
 
 def mujoco_inverse(arm: SerialArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
