@@ -208,6 +208,24 @@ def test_measurements_round_trip_and_derivatives(tmp_path, rng):
     assert_allclose(d.ddq, ddq, atol=1e-4)
 
 
+def test_the_default_differentiator_window_spans_a_quarter_second_at_any_rate(rng):
+    """51 samples at 200 Hz, 251 at 1 kHz (at least 7): on quantised encoder readings the accelerations are as
+    good at 1 kHz as at 200 Hz against the analytic ones, where a fixed 51 samples at 1 kHz is far worse."""
+    from twor_sym.identify.data import default_window
+
+    assert (default_window(1 / 200), default_window(1e-3), default_window(0.1)) == (51, 251, 7)
+    arm = models.twor()
+    traj = _random_fourier(2, rng)
+    errors = {}
+    for rate, window in ((200.0, None), (1000.0, None), (1000.0, 51)):
+        data = synthetic_measurements(arm, traj, duration=10.0, rate=rate, torque_noise=0.0, encoder_counts=2**18)
+        d = with_derivatives(data, window)
+        assert d.t.size == data.t.size - 2 * ((window or default_window(1 / rate)) // 2)
+        errors[rate, window] = np.abs(d.ddq - traj(d.t)[2]).max()
+    assert errors[1000.0, None] < 2 * errors[200.0, None]
+    assert errors[1000.0, 51] > 10 * errors[1000.0, None]
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
@@ -233,6 +251,12 @@ def test_malformed_measurement_files_name_the_file_and_line(tmp_path, text, mess
     assert str(path) in str(info.value)
 
 
+def _significant_relative_std(r):
+    """The weighted estimate's standard deviation of each significant base parameter, relative to its true value."""
+    wls = r.identification.wls
+    return np.array([wls.std[wls.names.index(k)] / abs(r.true_base_parameters[k]) for k in r.significant])
+
+
 def test_synthetic_benchmark_of_the_2r():
     """The issue's figures: base parameters within 1 %, validation torque error <= 2 % RMS, the consistent
     estimate feasible, the energy of a move predicted within 1 %; rotor inertia and friction included."""
@@ -241,6 +265,8 @@ def test_synthetic_benchmark_of_the_2r():
     # MY1, MY2 are zero for the paper's arm; the drives' parameters are all significant but Ia1, grouped in ZZ1R
     assert set(r.significant) == {"ZZ1R", "MX1R", "ZZ2R", "MX2R", "Fv1", "Fc1", "Ia2", "Fv2", "Fc2"}
     assert r.significant_max_relative_error <= 0.01
+    # the 1 % is at least four standard deviations of every significant parameter: not one noise draw's luck
+    assert _significant_relative_std(r).max() <= 0.0025
     assert r.other_max_torque_error <= 0.01
     assert r.validation_relative_rms <= 0.02
     assert r.consistent_min_eigenvalue >= -1e-9 and r.consistent_base_max_relative_error <= 0.01
@@ -269,6 +295,8 @@ def test_synthetic_benchmark_of_the_puma():
     r = synthetic_benchmark(models.puma560())
     assert r.condition < r.initial_condition / 2
     assert r.significant_max_relative_error <= 0.01
+    # at 200 Hz MY2's deviation was 0.4-0.5 % and one seed in five missed the 1 %; at 1 kHz it is about 0.16 %
+    assert _significant_relative_std(r).max() <= 0.0025
     assert r.other_max_torque_error <= 0.01
     assert r.validation_relative_rms <= 0.02
     assert r.consistent_min_eigenvalue >= -1e-9
@@ -289,7 +317,8 @@ def test_identify_command_end_to_end(tmp_path, capsys):
     # the validation file, not a holdout of the data: every sample of data.csv identifies
     from twor_sym.identify import read_csv, with_derivatives
 
-    assert summary["samples"] == with_derivatives(read_csv(out / "data.csv", 2), 51).t.size
+    # the default window at the benchmark's 1 kHz: 251 samples (0.25 s), half a window dropped at either end
+    assert summary["samples"] == 60_000 - 250 == with_derivatives(read_csv(out / "data.csv", 2), 251).t.size
     assert {p.name for p in again.iterdir()} == {"summary.json", "estimates.csv", "torques.png", "report.md"}
     arm = models.twor()
     wls = np.array([summary["estimates"][k]["wls"] for k in arm.base_parameter_names])

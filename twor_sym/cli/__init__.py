@@ -221,7 +221,7 @@ def _cmd_identify(args: argparse.Namespace) -> int:
 
     if (args.data is None) == (not args.synthetic):
         raise ValueError("give a DATA.csv file, or --synthetic for the synthetic benchmark (not both)")
-    if args.window % 2 == 0 or not 7 <= args.window <= 10_001:
+    if args.window is not None and (args.window % 2 == 0 or not 7 <= args.window <= 10_001):
         raise ValueError(f"--window {args.window} must be an odd number of samples from 7 to 10001")
     if args.out.exists() and not args.out.is_dir():
         raise ValueError(f"--out {args.out} exists and is not a directory")
@@ -314,7 +314,11 @@ def build_parser() -> argparse.ArgumentParser:
     ident.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
     ident.add_argument("--validate", type=Path, metavar="FILE", help="validation measurements (default: last 30 %%)")
     ident.add_argument(
-        "--window", type=int, default=51, metavar="N", help="samples of the q differentiator (odd; default 51)"
+        "--window",
+        type=int,
+        default=None,
+        metavar="N",
+        help="samples of the q differentiator (odd; default: those spanning 0.25 s, 51 at 200 Hz)",
     )
     ident.add_argument("--no-consistent", action="store_true", help="skip the physically consistent estimate")
     ident.add_argument(

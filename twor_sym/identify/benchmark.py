@@ -2,9 +2,12 @@
 
 1. An exciting trajectory is optimised for the arm (``optimise_excitation``).
 2. The arm with its known parameters, and drives added to its joints, is measured along it
-   (``synthetic_measurements``: 1 % torque noise, encoder quantisation; velocities and accelerations
-   differentiated from the positions). The drives are scaled to the motion: per joint, rotor inertia worth 2 %,
-   viscous friction 5 % and Coulomb friction 5 % of the joint's RMS torque.
+   (``synthetic_measurements``: six periods at 1 kHz, a robot controller's servo rate; 1 % torque noise, encoder
+   quantisation; velocities and accelerations differentiated from the positions over 0.25 s). The drives are
+   scaled to the motion: per joint, rotor inertia worth 2 %, viscous friction 5 % and Coulomb friction 5 % of the
+   joint's RMS torque. At 200 Hz the weakest significant parameter (the PUMA 560's MY2, 1 % of the torque) had a
+   standard deviation of 0.4-0.5 %, and its error passed 1 % for one seed in five; five times the samples bring
+   the deviation to about 0.16 %.
 3. The parameters are estimated (``identify``), and validated on a different motion (another Fourier
    trajectory, not optimised).
 4. Errors: each base parameter that carries at least 1 % of the RMS torque on the validation motion, relative
@@ -113,7 +116,7 @@ def _drives(arm: SerialArm, traj: FourierTrajectory) -> np.ndarray:
 
 
 def synthetic_benchmark(
-    arm: SerialArm, *, seed: int = 0, periods: int = 6, rate: float = 200.0, max_iterations: int = 100
+    arm: SerialArm, *, seed: int = 0, periods: int = 6, rate: float = 1000.0, max_iterations: int = 100
 ) -> BenchmarkResult:
     """Run the benchmark on ``arm`` (see the module docstring)."""
     excitation = optimise_excitation(arm, seed=seed, max_iterations=max_iterations)

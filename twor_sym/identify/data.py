@@ -8,7 +8,9 @@ The file has one header line and one row per sample, uniformly spaced in time, S
 Columns may come in any order; other columns are ignored. ``dq`` and ``ddq``, when absent, are the first and
 second derivatives of a Savitzky-Golay fit of ``q`` (SciPy's ``savgol_filter``, a local polynomial of degree 4
 over a window of ``window`` samples: a zero-phase low-pass differentiator, as one uses on encoder readings), and
-the samples within half a window of either end are dropped.
+the samples within half a window of either end are dropped. The default window spans ``DERIVATIVE_WINDOW``
+seconds whatever the rate (51 samples at 200 Hz, 251 at 1 kHz): a window of fixed length in samples would
+differentiate faster data over a shorter time and amplify the encoder's quantisation.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 MAX_ROWS = 5_000_000
+DERIVATIVE_WINDOW = 0.25  # s: the default span of the differentiator's window
 
 
 @dataclass(frozen=True)
@@ -114,8 +117,16 @@ def read_csv(path: str | Path, n: int) -> Measurements:
     return Measurements(t, group("q"), group("tau"), dq, ddq)  # type: ignore[arg-type]
 
 
-def with_derivatives(data: Measurements, window: int = 51) -> Measurements:
-    """``data`` with ``dq`` and ``ddq`` (estimated from ``q`` when not measured; see the module docstring)."""
+def default_window(dt: float) -> int:
+    """The odd number of samples, at least 7, spanning ``DERIVATIVE_WINDOW`` s at sample spacing ``dt`` (s)."""
+    return max(7, 2 * int(round(DERIVATIVE_WINDOW / 2 / dt)) + 1)
+
+
+def with_derivatives(data: Measurements, window: int | None = None) -> Measurements:
+    """``data`` with ``dq`` and ``ddq`` (estimated from ``q`` when not measured; see the module docstring).
+
+    ``window``: samples of the differentiator (odd, >= 7); by default those spanning ``DERIVATIVE_WINDOW`` s.
+    """
     if data.dq is not None and data.ddq is not None:
         return data
     try:
@@ -126,6 +137,8 @@ def with_derivatives(data: Measurements, window: int = 51) -> Measurements:
     dt = float(np.median(steps))
     if np.abs(steps - dt).max() > 1e-6 * dt:
         raise ValueError("the samples are not uniformly spaced in time; dq and ddq can only be estimated then")
+    if window is None:
+        window = default_window(dt)
     if window % 2 == 0 or window < 7:
         raise ValueError(f"window must be an odd number of samples >= 7, got {window}")
     if data.t.size < 3 * window:

@@ -16,12 +16,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
 from twor_sym.errors import ConvergenceError
 
 PER_LINK = 13  # parameters per link: ten inertial, three of the joint's drive
+_BLOCK_ROWS = 4096  # rows per block of the QR reduction (a block of 100 columns is 3 MB)
 
 
 @dataclass(frozen=True)
@@ -57,19 +59,41 @@ def _per_joint_rms(residual: np.ndarray, n: int) -> np.ndarray:
     return np.sqrt(np.mean(residual.reshape(-1, n) ** 2, axis=0))
 
 
+def _reduced(a: np.ndarray, b: np.ndarray, scale: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(R, Q^T b, rho)`` of ``a = QR`` (rows scaled by ``scale``), so that ``|a x - b|^2 = |R x - Q^T b|^2 + rho^2``.
+
+    The QR of ``[a | b]`` without forming ``Q`` (Householder, LAPACK ``geqrf``), taken block of rows by block of
+    rows, each block stacked under the triangle of those before it (a tall-skinny QR): the least-squares
+    problems here have one row per sample and joint (10^5 and more) and tens of columns, and every later step
+    works on the ``p x p`` triangle. This is the standard, stable reduction (Golub and Van Loan, 5.3.3); the
+    normal equations would square the condition number.
+    """
+    m, p = a.shape
+    r = np.zeros((0, p + 1))
+    for start in range(0, m, _BLOCK_ROWS):
+        rows = slice(start, start + _BLOCK_ROWS)
+        block = np.column_stack([a[rows], b[rows]])
+        if scale is not None:
+            block *= scale[rows, None]
+        r = cast(np.ndarray, np.linalg.qr(np.vstack([r, block]), mode="r"))  # mode "r": the triangle alone
+    return r[:p, :p], r[:p, p], float(abs(r[p, p])) if r.shape[0] > p else 0.0
+
+
 def _solve(w: np.ndarray, y: np.ndarray, names: tuple[str, ...], n: int, method: str, scale: np.ndarray) -> Estimate:
     """Least squares on rows scaled by ``scale`` (per row), with the covariance of the scaled problem."""
-    ws, ys = w * scale[:, None], y * scale
-    values, _, rank, sv = np.linalg.lstsq(ws, ys, rcond=None)
-    if rank < w.shape[1]:
+    m, p = w.shape
+    r, qty, rho = _reduced(w, y, scale)
+    # the rank threshold lstsq would apply to the scaled W itself (its singular values are R's)
+    values, _, rank, sv = np.linalg.lstsq(r, qty, rcond=np.finfo(float).eps * max(m, p))
+    if rank < p:
         raise ValueError(
-            f"the observations determine only {rank} of {w.shape[1]} parameters: the motion does not excite them; "
+            f"the observations determine only {rank} of {p} parameters: the motion does not excite them; "
             "use an exciting trajectory (twor_sym.identify.optimise_excitation)"
         )
-    residual = ys - ws @ values
-    dof = ws.shape[0] - ws.shape[1]
-    s2 = float(residual @ residual) / dof
-    cov = s2 * np.linalg.inv(ws.T @ ws)
+    dof = m - p
+    s2 = rho**2 / dof
+    r_inv = np.linalg.inv(r)
+    cov = s2 * (r_inv @ r_inv.T)  # s^2 (W^T W)^-1 = s^2 R^-1 R^-T
     return Estimate(
         method,
         names,
@@ -128,19 +152,19 @@ def physically_consistent(
         raise ValueError(f"W must have the 13 n = {PER_LINK * n} columns of the full regressor, got {w_full.shape[1]}")
     rows = w_full.shape[0] // n
     scale = np.ones(w_full.shape[0]) if weights is None else np.tile(1.0 / np.asarray(weights, dtype=float), rows)
-    ws, ys = w_full * scale[:, None], y * scale
     p = w_full.shape[1]
     prior = np.zeros(p) if prior is None else np.asarray(prior, dtype=float)
-    # Solve for z = |column| * pi: the columns of W differ by orders of magnitude, the scaled ones do not.
-    norm = np.linalg.norm(ws, axis=0)
+    # |W_s pi - y_s|^2 = |R pi - Q^T y_s|^2 + const with W_s = QR (the rows scaled): the program holds p rows, not
+    # one per sample. It solves for z = |column| * pi, since the columns of W differ by orders of magnitude and
+    # the scaled ones do not: A = W_s D^-1 = Q (R D^-1), and R's columns have W_s's norms.
+    r_ws, qty, _ = _reduced(w_full, y, scale)
+    norm = np.linalg.norm(r_ws, axis=0)
     norm = np.where(norm > 0, norm, 1.0)
-    a = ws / norm
-    top = float(np.linalg.svd(a, compute_uv=False)[0])
+    rmat = r_ws / norm
+    top = float(np.linalg.svd(rmat, compute_uv=False)[0])  # A's largest singular value
     z = cp.Variable(p)
     pi = cp.multiply(1.0 / norm, z)
-    # |A z - y|^2 = |R z - Q^T y|^2 + const with A = QR: the program holds p rows, not one per sample.
-    qmat, rmat = np.linalg.qr(a)
-    objective = cp.sum_squares(rmat @ z - qmat.T @ ys) + regularisation * top**2 * cp.sum_squares(z - norm * prior)
+    objective = cp.sum_squares(rmat @ z - qty) + regularisation * top**2 * cp.sum_squares(z - norm * prior)
     constraints = []
     for i in range(n):
         xx, xy, xz, yy, yz, zz, mx, my, mz, m = (pi[PER_LINK * i + k] for k in range(10))
@@ -161,7 +185,7 @@ def physically_consistent(
         raise ConvergenceError(f"the physically consistent estimate failed: solver status {problem.status}")
     values = np.asarray(z.value, dtype=float) / norm
     residual = y - w_full @ values
-    sv = np.linalg.svd(ws, compute_uv=False)
+    sv = np.linalg.svd(r_ws, compute_uv=False)  # W_s's singular values
     return Estimate(
         "physically consistent (LMI)",
         names,

@@ -142,7 +142,7 @@ def identify(
     data: Measurements,
     validation: Measurements | None = None,
     *,
-    window: int = 51,
+    window: int | None = None,
     consistent: bool = True,
 ) -> Identification:
     """Estimate ``arm``'s parameters from ``data`` and validate them on ``validation`` (see the module doc)."""
