@@ -185,7 +185,8 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
                 # those of U when the previous link turns about an axis normal to this one.
                 w_rot, axis = prog.vector(rt * omega), rt * Z
                 w_new = prog.vector(w_rot + axis * dq[i])
-                dw_new = prog.vector(rt * domega + axis * ddq[i] + _cross(w_rot, axis * dq[i]))
+                turn = prog.vector(_cross(w_rot, axis * dq[i]))  # held, so that U's products find them
+                dw_new = prog.vector(rt * domega + axis * ddq[i] + turn)
                 u_new = _u_matrix(prog, w_new, dw_new)
                 dv = prog.vector(rt * dv + u_new * p)
             else:

@@ -38,6 +38,8 @@ class Program:
         if e in self._memo:
             return self._memo[e]
         coeff, rest = e.as_coeff_Mul()
+        if coeff == -1 and isinstance(rest, sp.Mul):
+            return -self.let(rest)  # -a*b: the product is held once, whatever its sign where it is first met
         if coeff == -1 and rest in self._memo:
             return -self._memo[rest]
         if isinstance(e, sp.Add) and -e in self._memo:  # a - b when b - a is held
