@@ -7,7 +7,7 @@
    scaled to the motion: per joint, rotor inertia worth 2 %, viscous friction 5 % and Coulomb friction 5 % of the
    joint's RMS torque. At 200 Hz the weakest significant parameter (the PUMA 560's MY2, 1 % of the torque) had a
    standard deviation of 0.4-0.5 %, and its error passed 1 % for one seed in five; five times the samples bring
-   the deviation to about 0.16 %.
+   it to 0.16-0.25 %, depending on where the excitation's optimisation ends.
 3. The parameters are estimated (``identify``), and validated on a different motion (another Fourier
    trajectory, not optimised).
 4. Errors: each base parameter that carries at least 1 % of the RMS torque on the validation motion, relative

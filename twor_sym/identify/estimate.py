@@ -79,8 +79,10 @@ def _reduced(a: np.ndarray, b: np.ndarray, scale: np.ndarray | None = None) -> t
     return r[:p, :p], r[:p, p], float(abs(r[p, p])) if r.shape[0] > p else 0.0
 
 
-def _solve(w: np.ndarray, y: np.ndarray, names: tuple[str, ...], n: int, method: str, scale: np.ndarray) -> Estimate:
-    """Least squares on rows scaled by ``scale`` (per row), with the covariance of the scaled problem."""
+def _solve(
+    w: np.ndarray, y: np.ndarray, names: tuple[str, ...], n: int, method: str, scale: np.ndarray | None
+) -> Estimate:
+    """Least squares on rows scaled by ``scale`` (per row; ``None``: unscaled), with the scaled problem's covariance."""
     m, p = w.shape
     r, qty, rho = _reduced(w, y, scale)
     # the rank threshold lstsq would apply to the scaled W itself (its singular values are R's)
@@ -107,7 +109,7 @@ def _solve(w: np.ndarray, y: np.ndarray, names: tuple[str, ...], n: int, method:
 def least_squares(w: np.ndarray, y: np.ndarray, names: tuple[str, ...], n: int) -> Estimate:
     """Ordinary least squares ``min |W pi - y|``: ``W`` (m, r) stacks samples of ``n`` joints, ``y`` (m,)."""
     _check(w, y, n)
-    return _solve(w, y, names, n, "ordinary least squares", np.ones(w.shape[0]))
+    return _solve(w, y, names, n, "ordinary least squares", None)
 
 
 def weighted_least_squares(w: np.ndarray, y: np.ndarray, names: tuple[str, ...], n: int) -> Estimate:
@@ -151,7 +153,7 @@ def physically_consistent(
     if w_full.shape[1] != PER_LINK * n:
         raise ValueError(f"W must have the 13 n = {PER_LINK * n} columns of the full regressor, got {w_full.shape[1]}")
     rows = w_full.shape[0] // n
-    scale = np.ones(w_full.shape[0]) if weights is None else np.tile(1.0 / np.asarray(weights, dtype=float), rows)
+    scale = None if weights is None else np.tile(1.0 / np.asarray(weights, dtype=float), rows)
     p = w_full.shape[1]
     prior = np.zeros(p) if prior is None else np.asarray(prior, dtype=float)
     # |W_s pi - y_s|^2 = |R pi - Q^T y_s|^2 + const with W_s = QR (the rows scaled): the program holds p rows, not
