@@ -27,7 +27,7 @@ from functools import cache
 import sympy as sp
 
 from derive.model import ArmModel
-from derive.program import Program
+from derive.program import Program, arithmetic_count
 
 Z = sp.Matrix([0, 0, 1])
 
@@ -186,7 +186,8 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
                 w_rot, axis = prog.vector(rt * omega), rt * Z
                 w_new = prog.vector(w_rot + axis * dq[i])
                 turn = prog.vector(_cross(w_rot, axis * dq[i]))  # held, so that U's products find them
-                dw_new = prog.vector(rt * domega + axis * ddq[i] + turn)
+                dw_rot = prog.vector(rt * domega)  # held: U's entries may cancel the turn against it
+                dw_new = prog.vector(dw_rot + axis * ddq[i] + turn)
                 u_new = _u_matrix(prog, w_new, dw_new)
                 dv = prog.vector(rt * dv + u_new * p)
             else:
@@ -200,7 +201,9 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
             w_rot = prog.vector(rt * omega)
             if revolute:
                 w_new = prog.vector(w_rot + Z * dq[i])
-                dw_new = prog.vector(rt * domega + _cross(w_rot, Z * dq[i]) + Z * ddq[i])
+                turn = prog.vector(_cross(w_rot, Z * dq[i]))  # held, so that U's products find them
+                dw_rot = prog.vector(rt * domega)  # held: U's entries may cancel the turn against it
+                dw_new = prog.vector(dw_rot + turn + Z * ddq[i])
                 dv = carried
             else:
                 w_new, dw_new = w_rot, prog.vector(rt * domega)
@@ -307,9 +310,27 @@ def euler_moment(prog: Program, inertia: sp.Matrix, omega: sp.Matrix, domega: sp
                 by_symbol.setdefault(symbol, []).append(sign * kinematic)
             else:
                 rest.append(coeff * kinematic)
-        grouped = [s * prog.let(sp.Add(*terms)) for s, terms in by_symbol.items()]
+        grouped = [s * prog.let(_cancelling_sum(prog, terms)) for s, terms in by_symbol.items()]
         out.append(sp.Add(*rest, *grouped))
     return prog.vector(out)
+
+
+def _cancelling_sum(prog: Program, terms: list[sp.Expr]) -> sp.Expr:
+    """``sum(terms)``, with a term ``+-t`` replaced by its definition when that cancels another term.
+
+    When the previous link's angular velocity is normal to joint i's axis, ``w_axis = dq_i`` and the turn
+    ``w' x z dq_i`` of the angular acceleration is itself a product of the angular velocity's components: U's
+    entry ``wx wz + domega_y`` is then ``(R^T domega_{i-1})_y`` alone, already held, at no cost.
+    """
+    total = sp.Add(*terms)
+    for term in terms:
+        sign, atom = term.as_coeff_Mul()
+        d = prog.definition(atom) if isinstance(atom, sp.Symbol) and abs(sign) == 1 else None
+        if isinstance(d, sp.Add):
+            expanded = total - term + sign * d
+            if sum(arithmetic_count([], [expanded])) < sum(arithmetic_count([], [total])):
+                total = expanded
+    return total
 
 
 def _u_matrix(prog: Program, omega: sp.Matrix, domega: sp.Matrix) -> sp.Matrix:
@@ -322,12 +343,16 @@ def _u_matrix(prog: Program, omega: sp.Matrix, domega: sp.Matrix) -> sp.Matrix:
     products = _products(prog, omega)
     xx, yy, zz = products[(2, 0, 0)], products[(0, 2, 0)], products[(0, 0, 2)]
     xy, xz, yz = products[(1, 1, 0)], products[(1, 0, 1)], products[(0, 1, 1)]
+
+    def entry(product: sp.Expr, sign: int, acceleration: sp.Expr) -> sp.Expr:
+        return _cancelling_sum(prog, [product, sign * acceleration])
+
     return prog.matrix(
         sp.Matrix(
             [
-                [-(yy + zz), xy - az, xz + ay],
-                [xy + az, -(xx + zz), yz - ax],
-                [xz - ay, yz + ax, -(xx + yy)],
+                [-(yy + zz), entry(xy, -1, az), entry(xz, 1, ay)],
+                [entry(xy, 1, az), -(xx + zz), entry(yz, -1, ax)],
+                [entry(xz, -1, ay), entry(yz, 1, ax), -(xx + yy)],
             ]
         )
     )

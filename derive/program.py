@@ -44,11 +44,30 @@ class Program:
             return -self._memo[rest]
         if isinstance(e, sp.Add) and -e in self._memo:  # a - b when b - a is held
             return -self._memo[-e]
+        return self._assign(e)
+
+    def _assign(self, e: sp.Expr) -> sp.Symbol:
         sym = sp.Symbol(f"t{len(self.assignments)}")  # no assumptions: they cost more than they help here
         self.assignments.append((sym, e))
         self._memo[e] = sym
         self._defs[sym] = e
         return sym
+
+    def scaled(self, expr: sp.Expr) -> sp.Expr:
+        """``let``, except that a number times an atom, ``c t`` with ``|c| != 1``, is held as a temporary too.
+
+        For a factor that several symbols multiply (``MY2 (0.43 t)`` and ``MX2 (0.43 t)``): each of those
+        products then costs one multiplication instead of two.
+        """
+        e = sp.sympify(expr)
+        if not (isinstance(e, sp.Mul) and len(e.args) == 2 and e.args[0].is_Number and e.args[1].is_Atom):
+            return self.let(e)
+        c, atom = e.args
+        if abs(c) == 1:
+            return e
+        key = sp.Mul(abs(c), atom)
+        sym = self._memo.get(key) or self._assign(key)
+        return sym if c > 0 else -sym
 
     def vector(self, entries: Iterable[sp.Expr]) -> sp.Matrix:
         """A column vector whose entries are ``let`` of ``entries``."""

@@ -259,9 +259,17 @@ def base_inverse_dynamics(arm: ArmModel) -> tuple[tuple[sp.Symbol, ...], tuple[s
         p = dict(zip(PARAMETERS, pi[PER_LINK * i : PER_LINK * (i + 1)]))
         inertia = sp.Matrix([[p["XX"], p["XY"], p["XZ"]], [p["XY"], p["YY"], p["YZ"]], [p["XZ"], p["YZ"], p["ZZ"]]])
         first = sp.Matrix([p["MX"], p["MY"], p["MZ"]])
-        forces.append(prog.vector(p["M"] * motion.dv + motion.u * first))
+        # dv's component k is multiplied by M and by the first moments about the other two axes; when two or more
+        # of them are parameters and the component is a number times an atom, that product is held once
+        dv = sp.Matrix(
+            [
+                prog.scaled(e) if sum(f != 0 for f in (p["M"], *first[:k], *first[k + 1 :])) >= 2 else e
+                for k, e in enumerate(motion.dv)
+            ]
+        )
+        forces.append(prog.vector(p["M"] * dv + motion.u * first))
         euler = ne.euler_moment(prog, inertia, motion.omega, motion.domega)
-        moments.append(prog.vector(euler + ne._cross(first, motion.dv)))
+        moments.append(prog.vector(euler + ne._cross(first, dv)))
     zero = sp.zeros(3, 1)
     tau = ne.transmit(arm, forces, moments, [zero] * arm.n)
     out = []

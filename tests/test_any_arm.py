@@ -510,6 +510,38 @@ def test_operation_counts_of_a_small_program_are_counted_by_hand():
     assert arithmetic_count([(t1, a**4)], [b**5 + sp.sqrt(c) + 1 / d]) == (3, 2, 3)
 
 
+def test_a_sum_takes_a_definition_only_where_it_cancels():
+    """``_cancelling_sum`` replaces a held term by its definition when a term cancels (U's entry ``wx wz + dw_y``
+    with ``dw_y = r - wx wz``: the entry is ``r``), and keeps the held term where the expansion would cost more
+    (``wx wz - dw_y`` would be ``2 wx wz - r``)."""
+    from derive.newton_euler import _cancelling_sum
+    from derive.program import Program
+
+    a, b, r = sp.symbols("a b r")
+    prog = Program()
+    product = prog.let(a * b)
+    dw = prog.let(r - product)
+    assert _cancelling_sum(prog, [product, dw]) == r
+    assert _cancelling_sum(prog, [product, -dw]) == product - dw
+    assert _cancelling_sum(prog, [product, a]) == product + a  # nothing held to expand
+
+
+def test_a_scaled_atom_is_held_once_for_both_signs():
+    """``Program.scaled`` holds ``c t`` (``|c| != 1``) as one temporary, which ``-c t`` reuses negated; ``-t`` and
+    other expressions go through ``let`` unchanged."""
+    from derive.program import Program
+
+    t, u = sp.symbols("t u")
+    prog = Program()
+    held = prog.scaled(-0.4318 * t)
+    assert isinstance(held, sp.Mul) and held.args[0] == -1
+    assert prog.scaled(0.4318 * t) == -held
+    assert prog.assignments == [(-held, 0.4318 * t)]
+    assert prog.scaled(-t) == -t and prog.scaled(u) == u
+    assert prog.scaled(t * u) == prog.let(t * u)
+    assert len(prog.assignments) == 2
+
+
 def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():
     """The PUMA 560's generated inverse dynamics (the Robotics Toolbox's numeric parameters) in multiplications +
     additions, counted as a compiler executes the pruned program, against the ARM package's simplified Newton-Euler
