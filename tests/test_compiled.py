@@ -142,8 +142,14 @@ def test_valid_inputs_are_computed_compiled_without_a_numpy_fallback(monkeypatch
     assert arm.reachable(p).all() and arm.reachable([0.5, 0.5])
     q = arm.ik(p, "down")
     assert arm.ik([1, 1], "up").shape == (2,)
-    q_mask, ok = arm.ik_with_mask(p, "up")  # (a batch with an unreachable target is the NumPy path's, by design)
+    q_mask, ok = arm.ik_with_mask(p, "up")
     assert ok.all() and np.isfinite(q_mask).all()
+    # a batch with unreachable targets: the reachable ones are still solved by the extension, the others NaN
+    beyond = np.array([[[1.0, 0.5], [3.0, 0.0]], [[0.0, -2.5], [0.3, 1.2]]])
+    q_mask, ok = arm.ik_with_mask(beyond, "down")
+    assert ok.tolist() == [[True, False], [False, True]]
+    assert np.isnan(q_mask[~ok]).all()
+    assert_allclose(q_mask[ok], arm.ik(beyond[ok], "down"), rtol=0, atol=0)
     for call in (
         lambda: arm.fk(q),
         lambda: arm.fk([[0, 1], [1, 0]]),  # integers in a list

@@ -314,6 +314,8 @@ def test_identify_command_end_to_end(tmp_path, capsys):
     )
     summary = json.loads((again / "summary.json").read_text())
     assert summary["base_parameters"] == 11 and summary["validation_total_relative_rms"] <= 0.02
+    assert summary["consistent"]["solver_status"] == "optimal"
+    assert "almost solved" not in (again / "report.md").read_text()
     # the validation file, not a holdout of the data: every sample of data.csv identifies
     from twor_sym.identify import read_csv, with_derivatives
 
@@ -325,6 +327,19 @@ def test_identify_command_end_to_end(tmp_path, capsys):
     true = np.array([bench["true_base_parameters"][k] for k in arm.base_parameter_names])
     big = np.abs(true) > 1.0
     assert_allclose(wls[big], true[big], rtol=0.01)
+    # an estimate that Clarabel only almost solved says so in its report and summary
+    from dataclasses import replace
+
+    from twor_sym.identify import identify
+    from twor_sym.identify.run import write_identification
+
+    result = identify(models.twor(), with_derivatives(read_csv(out / "data.csv", 2), 251))
+    inexact = replace(result, consistent=replace(result.consistent, status="optimal_inaccurate"))
+    write_identification(inexact, tmp_path / "inexact")
+    assert json.loads((tmp_path / "inexact" / "summary.json").read_text())["consistent"]["solver_status"] == (
+        "optimal_inaccurate"
+    )
+    assert 'stopped "almost solved" (status `optimal_inaccurate`)' in (tmp_path / "inexact" / "report.md").read_text()
     capsys.readouterr()
 
 
@@ -428,3 +443,43 @@ def test_identified_coulomb_friction_is_smoothed_joint_by_joint_near_rest(rng):
     smoothed = np.array([fc * (np.tanh(dq[j] / SMOOTH_VELOCITY) - np.sign(dq[j])) for j, fc in friction.items()])
     expected = np.linalg.solve(ident.mass_matrix(q), tau - h - smoothed)
     assert_allclose(np.asarray(fd(q, dq, tau)).ravel(), expected, rtol=1e-9, atol=1e-9)
+
+
+def test_an_inaccurate_consistent_estimate_says_so(rng, monkeypatch):
+    """Clarabel's "almost solved" (cvxpy's ``optimal_inaccurate``): the estimate carries the status and warns in its
+    own words, with the smallest pseudo-inertia eigenvalue, instead of cvxpy's generic warning; a solved one says
+    ``optimal`` and warns of nothing. The solver's verdict is forced here (a real almost-solved problem takes the
+    PUMA 560's whole synthetic benchmark to meet)."""
+    import warnings
+
+    import cvxpy as cp
+
+    arm = models.twor()
+    traj = _random_fourier(2, rng)
+    t = np.linspace(0, traj.period, 400, endpoint=False)
+    q, dq, ddq = traj(t)
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    wf = arm.regressor(q, dq, ddq).reshape(-1, 26)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        est = physically_consistent(wf, tau.ravel(), arm.inertial_parameter_names, 2)
+    assert est.status == "optimal"
+    solve = cp.Problem.solve
+
+    def almost(self, *args, **kwargs):
+        out = solve(self, *args, **kwargs)
+        warnings.warn("Solution may be inaccurate. Try another solver, ...", UserWarning, stacklevel=2)
+        self._status = "optimal_inaccurate"
+        return out
+
+    monkeypatch.setattr(cp.Problem, "solve", almost)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        inexact = physically_consistent(wf, tau.ravel(), arm.inertial_parameter_names, 2)
+    assert inexact.status == "optimal_inaccurate"
+    assert_allclose(inexact.values, est.values)
+    messages = [str(w.message) for w in caught]
+    assert not any(m.startswith("Solution may be inaccurate") for m in messages), messages
+    ours = [w for w in caught if issubclass(w.category, RuntimeWarning)]
+    assert len(ours) == 1 and "optimal_inaccurate" in str(ours[0].message)
+    assert "smallest eigenvalue" in str(ours[0].message)

@@ -148,8 +148,16 @@ class TwoR(SerialArm):
         target = as_array("p", p, 2)
         ok = self.reachable(target)
         name = f"ik_elbow_{elbow}"
-        q = getattr(self._model.fast, name)(np.ascontiguousarray(target), self._params)
-        if q is NotImplemented:
-            q = getattr(self._model.numpy, name)(target, self._params)
-        q[~ok] = np.nan
+        if ok.all():
+            q = getattr(self._model.fast, name)(np.ascontiguousarray(target), self._params)
+            if q is NotImplemented:
+                q = getattr(self._model.numpy, name)(target, self._params)
+            return q, ok
+        # the compiled kernel declines a batch with an unreachable target: it solves the reachable ones alone
+        q = np.full(target.shape, np.nan)
+        inside = np.ascontiguousarray(target[ok])
+        solved = getattr(self._model.fast, name)(inside, self._params)
+        if solved is NotImplemented:
+            solved = getattr(self._model.numpy, name)(inside, self._params)
+        q[ok] = solved
         return q, ok

@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import cast
 
@@ -36,6 +37,8 @@ class Estimate:
     std: np.ndarray  # standard deviations (NaN where the method gives none)
     residual_rms: np.ndarray  # per joint, N m (N)
     condition: float  # of the (weighted) observation matrix
+    # least squares: "solved"; the physically consistent estimate: Clarabel's "optimal" or "optimal_inaccurate"
+    status: str = "solved"
 
     @property
     def relative_std(self) -> np.ndarray:
@@ -182,10 +185,23 @@ def physically_consistent(
         constraints.append((block + block.T) / 2 >> 0)
         constraints.append(pi[PER_LINK * i + 10 : PER_LINK * (i + 1)] >= 0)  # rotor inertia and friction
     problem = cp.Problem(cp.Minimize(objective), constraints)
-    problem.solve(solver=cp.CLARABEL)
+    with warnings.catch_warnings():
+        # cvxpy's own "Solution may be inaccurate" (Clarabel's AlmostSolved) is replaced by the warning below,
+        # which says what it means for this estimate
+        warnings.filterwarnings("ignore", message="Solution may be inaccurate", category=UserWarning)
+        problem.solve(solver=cp.CLARABEL)
     if problem.status not in ("optimal", "optimal_inaccurate") or z.value is None:
         raise ConvergenceError(f"the physically consistent estimate failed: solver status {problem.status}")
     values = np.asarray(z.value, dtype=float) / norm
+    if problem.status == "optimal_inaccurate":
+        worst = min(float(np.linalg.eigvalsh(pseudo_inertia(link))[0]) for link in values.reshape(n, -1))
+        warnings.warn(
+            "the physically consistent estimate is inaccurate by Clarabel's own test (status optimal_inaccurate, "
+            f"'almost solved'): its pseudo-inertias are positive semidefinite only within the solver's tolerance "
+            f"(smallest eigenvalue {worst:.3g}); its fit and validation figures still hold as computed",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     residual = y - w_full @ values
     sv = np.linalg.svd(r_ws, compute_uv=False)  # W_s's singular values
     return Estimate(
@@ -195,4 +211,5 @@ def physically_consistent(
         np.full(p, np.nan),
         _per_joint_rms(residual, n),
         float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf"),
+        str(problem.status),
     )

@@ -109,6 +109,7 @@ class Identification:
                 "standard_parameters": dict(zip(self.consistent.names, map(float, self.consistent.values))),
                 "base_parameters": dict(zip(self.wls.names, map(float, base))),
                 "pseudo_inertia_min_eigenvalues": self.pseudo_inertia_eigenvalues().tolist(),  # type: ignore[union-attr]
+                "solver_status": self.consistent.status,
             }
         return out
 
