@@ -148,16 +148,14 @@ class TwoR(SerialArm):
         target = as_array("p", p, 2)
         ok = self.reachable(target)
         name = f"ik_elbow_{elbow}"
+
+        def solve(reachable: np.ndarray) -> np.ndarray:
+            q = getattr(self._model.fast, name)(np.ascontiguousarray(reachable), self._params)
+            return getattr(self._model.numpy, name)(reachable, self._params) if q is NotImplemented else q
+
         if ok.all():
-            q = getattr(self._model.fast, name)(np.ascontiguousarray(target), self._params)
-            if q is NotImplemented:
-                q = getattr(self._model.numpy, name)(target, self._params)
-            return q, ok
+            return solve(target), ok
         # the compiled kernel declines a batch with an unreachable target: it solves the reachable ones alone
         q = np.full(target.shape, np.nan)
-        inside = np.ascontiguousarray(target[ok])
-        solved = getattr(self._model.fast, name)(inside, self._params)
-        if solved is NotImplemented:
-            solved = getattr(self._model.numpy, name)(inside, self._params)
-        q[ok] = solved
+        q[ok] = solve(target[ok])
         return q, ok

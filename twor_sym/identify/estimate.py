@@ -131,6 +131,11 @@ def pseudo_inertia(link: np.ndarray) -> np.ndarray:
     return np.block([[sigma, h[:, None]], [h[None, :], np.array([[m]])]])
 
 
+def pseudo_inertia_min_eigenvalues(values: np.ndarray, n: int) -> np.ndarray:
+    """The smallest eigenvalue of each of the ``n`` links' pseudo-inertias, from their 13 parameters each, (n,)."""
+    return np.array([np.linalg.eigvalsh(pseudo_inertia(link))[0] for link in np.reshape(values, (n, -1))])
+
+
 def physically_consistent(
     w_full: np.ndarray,
     y: np.ndarray,
@@ -194,7 +199,7 @@ def physically_consistent(
         raise ConvergenceError(f"the physically consistent estimate failed: solver status {problem.status}")
     values = np.asarray(z.value, dtype=float) / norm
     if problem.status == "optimal_inaccurate":
-        worst = min(float(np.linalg.eigvalsh(pseudo_inertia(link))[0]) for link in values.reshape(n, -1))
+        worst = float(pseudo_inertia_min_eigenvalues(values, n).min())
         warnings.warn(
             "the physically consistent estimate is inaccurate by Clarabel's own test (status optimal_inaccurate, "
             f"'almost solved'): its pseudo-inertias are positive semidefinite only within the solver's tolerance "

@@ -22,7 +22,7 @@ from twor_sym.identify.estimate import (
     Estimate,
     least_squares,
     physically_consistent,
-    pseudo_inertia,
+    pseudo_inertia_min_eigenvalues,
     weighted_least_squares,
 )
 
@@ -79,8 +79,7 @@ class Identification:
         """The smallest eigenvalue of each link's pseudo-inertia in the consistent estimate (all >= 0)."""
         if self.consistent is None:
             return None
-        links = self.consistent.values.reshape(self.arm.n, -1)
-        return np.array([np.linalg.eigvalsh(pseudo_inertia(link))[0] for link in links])
+        return pseudo_inertia_min_eigenvalues(self.consistent.values, self.arm.n)
 
     def summary(self) -> dict[str, Any]:
         """``summary.json``."""
