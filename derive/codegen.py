@@ -137,6 +137,22 @@ class PrintedPacked:
         return any(width not in VECTOR_GROUPS for _, _, width, _ in self.body_state)
 
     @property
+    def trig_gather(self) -> tuple[tuple[str, str, int, int], ...]:
+        """The state components of the sines and cosines of a sum of joint angles (``sin(q2 + q3)``).
+
+        A loop that reads two components of one sample is an interleaved group of the sample's width, which GCC
+        does not vectorise for widths of 5 to 7 (see ``gather``): they are first copied into a buffer each, so
+        that those sines and cosines vectorise too.
+        """
+        needed = {
+            entry
+            for _, _, state in self.trig
+            if len(state) > 1 and any(width not in VECTOR_GROUPS for _, _, width, _ in state)
+            for entry in state
+        }
+        return tuple(sorted(needed, key=lambda e: (e[1], e[3])))
+
+    @property
     def scatter(self) -> bool:
         """Whether the outputs go through one buffer per component, for the same reason (see ``gather``)."""
         return self.spec.size not in VECTOR_GROUPS

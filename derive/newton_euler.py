@@ -4,7 +4,9 @@ Everything here is built in one ``Program`` per arm (``recursion(arm)``), in whi
 each link is a temporary: the sines and cosines of the joint angles, the link rotations and positions, the
 velocities and accelerations of the forward pass, the forces and moments of the backward pass. SymPy's
 arithmetic drops the zeros and ones of the D-H table as the program is built (the "customisation" of Khalil and
-Kleinfinger), and equal expressions share one temporary. Its size is linear in the number of joints for the
+Kleinfinger), and equal expressions share one temporary. Consecutive parallel revolute joints (standard D-H,
+``alpha = 0``) entered from a link turning about a normal axis rotate as one joint through the sum of their angles
+(the PUMA's ``S23``, ``C23``), in both passes. Its size is linear in the number of joints for the
 inverse dynamics and the gravity torques, quadratic for the mass matrix (one pass per column) and cubic for the
 Coriolis matrix (the Christoffel symbols, by forward-mode differentiation of the mass matrix program) and the
 forward dynamics (an LDL^T solve of ``M ddq = tau - h``, never a symbolic inverse).
@@ -47,6 +49,11 @@ def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
     return sp.Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
+def _standard_rotation(st: sp.Expr, ct: sp.Expr, sa: sp.Expr, ca: sp.Expr) -> sp.Matrix:
+    """``Rz(theta) Rx(alpha)`` from the sines and cosines of theta and alpha (standard D-H)."""
+    return sp.Matrix([[ct, -st * ca, st * sa], [st, ct * ca, -ct * sa], [0, sa, ca]])
+
+
 @cache
 def recursion(arm: ArmModel) -> Recursion:
     """The link transforms and poses of ``arm`` in a new program (the start of every other derivation here)."""
@@ -63,7 +70,7 @@ def recursion(arm: ArmModel) -> Recursion:
         st, ct = trig[sp.sin(row.theta)], trig[sp.cos(row.theta)]
         sa, ca = prog.let(sp.sin(row.alpha)), prog.let(sp.cos(row.alpha))
         if arm.convention == "standard":
-            rot = sp.Matrix([[ct, -st * ca, st * sa], [st, ct * ca, -ct * sa], [0, sa, ca]])
+            rot = _standard_rotation(st, ct, sa, ca)
             origin = sp.Matrix([row.a * ct, row.a * st, row.d])  # in frame i-1
             offset = sp.Matrix([row.a, row.d * sa, row.d * ca])  # p*_i: the same vector in frame i
         else:
@@ -175,22 +182,40 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
     u = sp.zeros(3, 3)
     dv = prog.vector(-arm.gravity) if gravity else sp.zeros(3, 1)
     out = []
+    # A run of parallel revolute joints (standard D-H, alpha = 0 between them) entered from a link whose angular
+    # velocity is normal to their axes: (that link's omega, domega, the joints of the run so far, the sums of
+    # their rates and accelerations).
+    run: tuple[sp.Matrix, sp.Matrix, list[int], sp.Expr, sp.Expr] | None = None
     for i in range(arm.n):
         row, rot, p = arm.dh[i], rec.rotations[i], rec.offsets[i]
         rt = rot.T
         revolute = row.joint == "revolute"
         if arm.convention == "standard":
             if revolute:
+                # Within a run, the joints so far and joint i turn as one joint through the sum of their angles,
+                # at the sum of their rates (the S23 = sin(q2 + q3) of the PUMA's closed forms): the rotation
+                # from the run's entry link costs as one, and the turn's products are U's (the entry link's
+                # omega is normal to the axis, so the axis component of omega_i is the sum of the rates).
+                if run is None:
+                    w_from, dw_from, joints, r = omega, domega, [i], rt
+                    rate, acceleration = dq[i], ddq[i]
+                else:
+                    w_from, dw_from, joints = run[0], run[1], [*run[2], i]
+                    r = _composite_rotation(arm, joints).T
+                    rate, acceleration = prog.let(run[3] + dq[i]), prog.let(run[4] + ddq[i])
                 # omega_{i-1} x z dq_i, taken in frame i: (R^T omega_{i-1}) x (R^T z) dq_i. Its products are
                 # those of U when the previous link turns about an axis normal to this one.
-                w_rot, axis = prog.vector(rt * omega), rt * Z
-                w_new = prog.vector(w_rot + axis * dq[i])
-                turn = prog.vector(_cross(w_rot, axis * dq[i]))  # held, so that U's products find them
-                dw_rot = prog.vector(rt * domega)  # held: U's entries may cancel the turn against it
-                dw_new = prog.vector(dw_rot + axis * ddq[i] + turn)
+                w_rot, axis = prog.vector(r * w_from), rt * Z
+                w_new = prog.vector(w_rot + axis * rate)
+                turn = prog.vector(_cross(w_rot, axis * rate))  # held, so that U's products find them
+                dw_rot = prog.vector(r * dw_from)  # held: U's entries may cancel the turn against it
+                dw_new = prog.vector(dw_rot + axis * acceleration + turn)
                 u_new = _u_matrix(prog, w_new, dw_new)
                 dv = prog.vector(rt * dv + u_new * p)
+                entered = w_from[2] == 0 and not w_from.is_zero_matrix
+                run = (w_from, dw_from, joints, rate, acceleration) if row.alpha == 0 and entered else None
             else:
+                run = None
                 w_new = prog.vector(rt * omega)
                 dw_new = prog.vector(rt * domega)
                 u_new = _u_matrix(prog, w_new, dw_new)
@@ -214,6 +239,35 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
     return out
 
 
+def _composite_rotation(arm: ArmModel, joints: list[int]) -> sp.Matrix:
+    """``R_j1 R_j2 ... R_jk = Rz(theta_j1 + ... + theta_jk) Rx(alpha_jk)`` (standard D-H, alpha = 0 before jk).
+
+    One joint's rotation when ``joints`` is one joint; else its sine and cosine are the composite angle's, new
+    temporaries of the arm's program (and known to its derivatives).
+    """
+    rec = recursion(arm)
+    if len(joints) == 1:
+        return rec.rotations[joints[0]]
+    prog = rec.program
+    angle = sp.Add(*[arm.dh[j].theta for j in joints])
+    st, ct = prog.let(sp.sin(angle)), prog.let(sp.cos(angle))
+    rec.known.update({sp.sin(angle): st, sp.cos(angle): ct})
+    last = rec.rotations[joints[-1]]
+    return _standard_rotation(st, ct, last[2, 1], last[2, 2])
+
+
+def _in_parallel_run(arm: ArmModel, i: int) -> bool:
+    """Joint i and the joints before it back to one with ``alpha != 0`` are revolute with ``alpha = 0``."""
+    if arm.dh[i].joint != "revolute" or arm.dh[i].alpha != 0:
+        return False
+    for row in reversed(arm.dh[:i]):
+        if row.alpha != 0:
+            return True
+        if row.joint != "revolute":
+            return False
+    return False  # the run starts at the base: its moments' x, y never reach a torque (a planar arm)
+
+
 def transmit(
     arm: ArmModel, forces: list[sp.Matrix], moments: list[sp.Matrix], points: list[sp.Matrix]
 ) -> list[sp.Expr]:
@@ -227,17 +281,35 @@ def transmit(
     n = arm.n
     tau: list[sp.Expr] = [sp.S.Zero] * n
     f_next, n_next = sp.zeros(3, 1), sp.zeros(3, 1)
+    # Where joint i+1 is in a run of parallel joints (``_in_parallel_run``; standard D-H), the moment of link i+1
+    # is kept as terms (joints, v), n_{i+1} = sum R(joints) v with R([]) = 1, and R_{i+1} n_{i+1} rotates each term
+    # through one composite angle. Only x and y are rotated (R_{i+1} = Rz keeps z), and the torque of joint i+1
+    # reads only z, so the terms are never summed in frame i+1: where one component of R_{i+1} n_{i+1} is needed
+    # (the PUMA's joint 1 reads y) this saves rotations, and where both are, it costs the same.
+    terms: list[tuple[list[int], sp.Matrix]] | None = None
     for i in reversed(range(n)):
         row, p, point = arm.dh[i], rec.offsets[i], points[i]
         rot_next = rec.rotations[i + 1] if i + 1 < n else sp.eye(3)
         f_carried = prog.vector(rot_next * f_next)
-        n_carried = prog.vector(rot_next * n_next)
+        if terms is None:
+            n_carried = prog.vector(rot_next * n_next)
+        else:
+            carried = [([i + 1, *joints], v) for joints, v in terms]
+            xy = sum((_composite_rotation(arm, joints) * v for joints, v in carried), sp.zeros(3, 1))
+            n_carried = sp.Matrix([prog.let(xy[0]), prog.let(xy[1]), n_next[2]])
         f_next = prog.vector(f_carried + forces[i])
         if arm.convention == "standard":
             if point.is_zero_matrix:  # p x f_carried + p x force = p x f_i: one cross product, with f_i's sums
-                moment = n_carried + _cross(p, f_next) + moments[i]
+                local = _cross(p, f_next) + moments[i]
             else:
-                moment = n_carried + _cross(p, f_carried) + _cross(p + point, forces[i]) + moments[i]
+                local = _cross(p, f_carried) + _cross(p + point, forces[i]) + moments[i]
+            if i + 1 < n and _in_parallel_run(arm, i):
+                local = prog.vector(local)
+                rest = carried if terms is not None else [([i + 1], n_next)]
+                terms = [([], local), *rest]
+            else:
+                terms = None
+            moment = n_carried + local
             axis = rec.rotations[i].T * Z
         else:
             p_next = rec.offsets[i + 1] if i + 1 < n else sp.zeros(3, 1)

@@ -153,13 +153,22 @@ def _unit_circle_point(rng: random.Random) -> tuple[sp.Rational, sp.Rational]:
 
 
 def _sample_values(arm: ArmModel, rng: random.Random) -> tuple[dict[sp.Expr, sp.Expr], dict[sp.Symbol, sp.Expr]]:
-    """Exact values of the joint functions at one random state: ``{sin(q_i): s, cos(q_i): c}`` and the symbols."""
+    """Exact values at one random state: the revolute joints' and the other joint symbols'.
+
+    For a revolute joint ``{q_i: phi_i - offset_i, sin(phi_i): s, cos(phi_i): c}`` (the angle substitution first,
+    then the trigonometric values); a rational value for every other joint symbol. The whole angle ``theta_i = q_i +
+    offset_i`` is sampled, so that its sine and cosine are a rational point of the unit circle whatever the offset
+    (``sin(q + pi/18)`` would hold ``cos(pi/18)``, and the exact elimination would crawl through algebraic numbers),
+    and a composite angle ``theta_2 + theta_3`` expands into them.
+    """
     trig: dict[sp.Expr, sp.Expr] = {}
     symbols: dict[sp.Symbol, sp.Expr] = {}
-    for row, q, dq, ddq in zip(arm.dh, arm.q, arm.dq, arm.ddq):
+    for i, (row, q, dq, ddq) in enumerate(zip(arm.dh, arm.q, arm.dq, arm.ddq)):
         if row.joint == "revolute":
+            phi = sp.Dummy(f"phi{i + 1}")  # never one of the arm's own symbols
             c, s = _unit_circle_point(rng)
-            trig[sp.sin(q)], trig[sp.cos(q)] = s, c
+            trig[q] = phi - (row.theta - q)
+            trig[sp.sin(phi)], trig[sp.cos(phi)] = s, c
         else:
             symbols[q] = sp.Rational(rng.randint(-20, 20), rng.randint(1, 20))
         symbols[dq] = sp.Rational(rng.randint(-20, 20), rng.randint(1, 20))
@@ -175,10 +184,12 @@ def _evaluate(
 ) -> list[sp.Expr]:
     """The outputs of a program at exact values; the remaining symbols (D-H constants, gravity) stay symbols."""
     values: dict[sp.Basic, sp.Expr] = dict(symbols)
-    joints = {f.args[0] for f in trig}
+    angles = {q: v for q, v in trig.items() if q.is_Symbol}
+    functions = {f: v for f, v in trig.items() if not f.is_Symbol}
     for lhs, rhs in assignments:
-        if rhs.has(sp.sin, sp.cos) and rhs.free_symbols & joints:
-            e = sp.expand_trig(rhs).xreplace(trig)  # sin(q + offset) = sin q cos offset + cos q sin offset
+        if rhs.has(sp.sin, sp.cos) and rhs.free_symbols & set(angles):
+            # sin(phi_2 + phi_3) = sin phi_2 cos phi_3 + cos phi_2 sin phi_3
+            e = sp.expand_trig(rhs.xreplace(angles)).xreplace(functions)
         else:
             e = rhs
         e = _rational(e.xreplace(values))
@@ -216,7 +227,9 @@ def base_parameters(arm: ArmModel) -> BaseParameters:
     for _ in range(math.ceil(p / n) + _EXTRA_SAMPLES):
         trig, symbols = _sample_values(arm, rng)
         values = _evaluate(assignments, outputs, trig, symbols)
-        left = set().union(*(sp.sympify(v).free_symbols for v in values)) & (set(arm.q) | set(arm.dq) | set(arm.ddq))
+        angles = {s for f in trig if isinstance(f, sp.sin) for s in f.free_symbols}
+        joint_symbols = set(arm.q) | set(arm.dq) | set(arm.ddq) | angles
+        left = set().union(*(sp.sympify(v).free_symbols for v in values)) & joint_symbols
         if left:
             raise AssertionError(f"{arm.name}: the regressor still depends on {sorted(map(str, left))} at a sample")
         rows += [values[i * p : (i + 1) * p] for i in range(n)]

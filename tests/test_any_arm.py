@@ -12,6 +12,7 @@ from numpy.testing import assert_allclose
 
 from derive import dynamics, newton_euler
 from derive.description import DescriptionError, load_description, parse_description
+from derive.functions import function_specs
 from derive.kinematics import simplify_trig
 from derive.model import planar_2r, planar_3r, planar_nr
 from twor_sym import ConvergenceError, InvalidModelError, load, models, verify
@@ -292,6 +293,23 @@ SYMBOLIC_SPATIAL = {
 }
 
 
+# An elbow arm: joint 3 revolute and parallel to joint 2, entered from joint 1's normal axis, with an angle
+# offset, so that joints 2 and 3 turn as one through q2 + q3 + pi/9 in both passes of the recursion.
+SYMBOLIC_ELBOW = {
+    **SYMBOLIC_SPATIAL,
+    "name": "elbow3",
+    "joint": [
+        *SYMBOLIC_SPATIAL["joint"][:2],
+        {
+            **SYMBOLIC_SPATIAL["joint"][2],
+            "type": "revolute",
+            "theta": {"deg": 20},
+            "d": {"symbol": "d3", "value": 0.1},
+        },
+    ],
+}
+
+
 @pytest.mark.parametrize(
     "arm",
     [
@@ -299,8 +317,9 @@ SYMBOLIC_SPATIAL = {
         planar_3r(),
         parse_description(SYMBOLIC_SPATIAL),
         replace(parse_description(SYMBOLIC_SPATIAL), convention="modified", name="spatial3m"),
+        parse_description(SYMBOLIC_ELBOW),
     ],
-    ids=["2R", "3R", "spatial-standard", "spatial-modified"],
+    ids=["2R", "3R", "spatial-standard", "spatial-modified", "spatial-elbow"],
 )
 def test_newton_euler_equals_euler_lagrange_symbolically(arm):
     """The two derivations of the inverse dynamics are the same expression (symbolic parameters throughout)."""
@@ -308,6 +327,8 @@ def test_newton_euler_equals_euler_lagrange_symbolically(arm):
     recursive = replace(arm, method="newton_euler")
     ne = _inline(newton_euler.recursion(recursive).program.assignments, newton_euler.inverse_dynamics(recursive))
     el = dynamics.euler_lagrange_torques(lagrange)
+    if arm.name == "elbow3":  # the case is there for its composite angle: it must be in the recursion's torques
+        assert arm.q[1] + arm.q[2] + sp.pi / 9 in {f.args[0] for f in sp.Tuple(*ne).atoms(sp.sin, sp.cos)}
     for a, b in zip(ne, el):
         assert simplify_trig(a - b) == 0
 
@@ -554,4 +575,86 @@ def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():
     spec = next(s for s in function_specs(arm) if s.name == "inverse_dynamics")
     muls, adds, other = arithmetic_count(prune(spec.program, spec.exprs), spec.exprs)
     assert muls + adds <= 398, (muls, adds)
-    assert other == 10  # the sines and cosines of the six joint angles but q1 (whose rotation does not enter)
+    # the sines and cosines of the joint angles but q1's (its rotation does not enter), and of q2 + q3: joints 2
+    # and 3 are parallel, and turn as one joint through the sum of their angles
+    assert other == 12
+
+
+def test_puma_base_parameter_form_costs_no_more_than_500_operations():
+    """The PUMA 560's inverse dynamics with its 36 base inertial parameters as inputs (no drives), counted as
+    above: the issue's figure for the customised form (the regrouping is what makes it small)."""
+    from derive.model import shipped_models
+    from derive.newton_euler import recursion
+    from derive.program import arithmetic_count, prune
+    from derive.regressor import base_inverse_dynamics
+
+    arm = next(a for a in shipped_models() if a.name == "puma560")
+    symbols, torques = base_inverse_dynamics(arm)
+    drives = {s: 0 for s in symbols if str(s)[:2] in ("Ia", "Fv", "Fc")}
+    program = [(t, e.xreplace(drives)) for t, e in prune(recursion(arm).program.assignments, torques)]
+    program = prune(program, torques)
+    assert len(symbols) - len(drives) == 36
+    muls, adds, _ = arithmetic_count(program, torques)
+    assert muls + adds <= 500, (muls, adds)
+
+
+# A UR5 (the Robotics Toolbox's standard D-H table): joints 2, 3 and 4 are parallel, entered from joint 1, whose
+# axis is normal to them. An angle offset inside the run, and general inertias, so that every term of the
+# composite rotations is exercised.
+PARALLEL_ARM = """
+name = "parallel"
+convention = "standard"
+gravity = [0.0, 0.0, -9.81]
+[[joint]]
+d = 0.089159
+alpha = { deg = 90 }
+mass = 3.7
+com = [0.0, -0.02561, 0.00193]
+inertia = { xx = 0.010267, yy = 0.010267, zz = 0.00666, xy = 0.001, yz = -0.0005 }
+[[joint]]
+a = -0.425
+mass = 8.393
+com = [0.2125, 0.0, 0.11336]
+inertia = { xx = 0.2269, yy = 0.2269, zz = 0.0151, xz = 0.004 }
+[[joint]]
+a = -0.39225
+theta = { deg = 10 }
+mass = 2.275
+com = [0.15, 0.0, 0.0265]
+inertia = { xx = 0.0494, yy = 0.0494, zz = 0.004095, xy = -0.002 }
+[[joint]]
+d = 0.10915
+alpha = { deg = 90 }
+mass = 1.219
+com = [0.0, -0.0018, 0.01634]
+inertia = { xx = 0.1111, yy = 0.1111, zz = 0.21942, yz = 0.003 }
+[[joint]]
+d = 0.09465
+alpha = { deg = -90 }
+mass = 1.219
+com = [0.0, 0.0018, 0.01634]
+inertia = { xx = 0.1111, yy = 0.1111, zz = 0.21942 }
+[[joint]]
+d = 0.0823
+mass = 0.1879
+com = [0.0, 0.0, -0.001159]
+inertia = { xx = 0.017136, yy = 0.017136, zz = 0.033822 }
+"""
+
+
+def test_parallel_joints_turn_as_one_and_pinocchio_agrees(tmp_path):
+    """Three parallel joints after a normal one: the recursion rotates through sin/cos of the sum of their angles
+    (and of its partial sums), and the arm it generates agrees with Pinocchio built from its URDF."""
+    description = tmp_path / "parallel.toml"
+    description.write_text(PARALLEL_ARM)
+    arm = load_description(description)
+    spec = next(s for s in function_specs(arm) if s.name == "inverse_dynamics")
+    trig = {e.args[0] for _, e in spec.program if isinstance(e, (sp.sin, sp.cos))}
+    q2, q3, q4 = arm.q[1:4]
+    assert {q2 + q3 + sp.pi / 18, q2 + q3 + q4 + sp.pi / 18, q3 + q4 + sp.pi / 18} <= trig, trig
+    out = tmp_path / "out"
+    assert main(["derive", str(description), "--out", str(out), "--no-compile"]) == 0
+    with pytest.warns(RuntimeWarning, match="compiled extension of parallel is not available"):
+        arm = load(out)
+    for check in verify.pinocchio_checks(arm, samples=30, seed=12):
+        assert check.passed, check
