@@ -567,7 +567,6 @@ def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():
     """The PUMA 560's generated inverse dynamics (the Robotics Toolbox's numeric parameters) in multiplications +
     additions, counted as a compiler executes the pruned program, against the ARM package's simplified Newton-Euler
     (224 + 174 = 398, the Robotics Toolbox manual's table): a change of the derivation that grows it fails here."""
-    from derive.functions import function_specs
     from derive.model import shipped_models
     from derive.program import arithmetic_count, prune
 
@@ -598,9 +597,9 @@ def test_puma_base_parameter_form_costs_no_more_than_500_operations():
     assert muls + adds <= 500, (muls, adds)
 
 
-# A UR5 (the Robotics Toolbox's standard D-H table): joints 2, 3 and 4 are parallel, entered from joint 1, whose
-# axis is normal to them. An angle offset inside the run, and general inertias, so that every term of the
-# composite rotations is exercised.
+# A UR5's standard D-H table and masses (the Robotics Toolbox's), with an angle offset of 10 deg added on joint 3
+# and products of inertia added: joints 2, 3 and 4 are parallel, entered from joint 1, whose axis is normal to
+# them, so that every term of the composite rotations (and the offset inside a composite angle) is exercised.
 PARALLEL_ARM = """
 name = "parallel"
 convention = "standard"
