@@ -25,11 +25,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
+from typing import NamedTuple
 
 import sympy as sp
 
+from derive.link_terms import cross, euler_moment, u_matrix
 from derive.model import ArmModel
-from derive.program import Program, arithmetic_count
+from derive.program import Program
 
 Z = sp.Matrix([0, 0, 1])
 
@@ -43,10 +45,6 @@ class Recursion:
     offsets: list[sp.Matrix]  # origin of frame i in frame i-1 coordinates (modified) or in frame i (standard)
     base_t: list[sp.Matrix]  # T_0^i, 4x4
     known: dict[sp.Expr, sp.Expr]  # sin/cos of the joint angles -> their temporaries
-
-
-def _cross(a: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
-    return sp.Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def _standard_rotation(st: sp.Expr, ct: sp.Expr, sa: sp.Expr, ca: sp.Expr) -> sp.Matrix:
@@ -103,7 +101,7 @@ def point_jacobian(arm: ArmModel, point: sp.Matrix, link: int) -> sp.Matrix:
         if j > link:
             cols.append(sp.zeros(6, 1))
         elif row.joint == "revolute":
-            cols.append(sp.Matrix([*prog.vector(_cross(axis, point - origin)), *axis]))
+            cols.append(sp.Matrix([*prog.vector(cross(axis, point - origin)), *axis]))
         else:
             cols.append(sp.Matrix([*axis, 0, 0, 0]))
     return sp.Matrix.hstack(*cols)
@@ -174,6 +172,19 @@ class LinkMotion:
     dv: sp.Matrix  # linear acceleration of the frame origin, gravity included as the base's acceleration -g
 
 
+class _Run(NamedTuple):
+    """A run of parallel revolute joints (standard D-H, alpha = 0 between them), entered from a normal axis.
+
+    The entry link's angular velocity is normal to the joints' axes, so that the turn's products are U's.
+    """
+
+    omega: sp.Matrix  # the entry link's angular velocity and acceleration, in its frame
+    domega: sp.Matrix
+    joints: list[int]  # the joints of the run so far
+    rate: sp.Expr  # the sum of their rates and of their accelerations
+    acceleration: sp.Expr
+
+
 def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) -> list[LinkMotion]:
     """The forward pass of Newton-Euler: every link's velocity and acceleration, in the arm's program."""
     rec = recursion(arm)
@@ -182,10 +193,7 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
     u = sp.zeros(3, 3)
     dv = prog.vector(-arm.gravity) if gravity else sp.zeros(3, 1)
     out = []
-    # A run of parallel revolute joints (standard D-H, alpha = 0 between them) entered from a link whose angular
-    # velocity is normal to their axes: (that link's omega, domega, the joints of the run so far, the sums of
-    # their rates and accelerations).
-    run: tuple[sp.Matrix, sp.Matrix, list[int], sp.Expr, sp.Expr] | None = None
+    run: _Run | None = None
     for i in range(arm.n):
         row, rot, p = arm.dh[i], rec.rotations[i], rec.offsets[i]
         rt = rot.T
@@ -200,40 +208,40 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
                     w_from, dw_from, joints, r = omega, domega, [i], rt
                     rate, acceleration = dq[i], ddq[i]
                 else:
-                    w_from, dw_from, joints = run[0], run[1], [*run[2], i]
+                    w_from, dw_from, joints = run.omega, run.domega, [*run.joints, i]
                     r = _composite_rotation(arm, joints).T
-                    rate, acceleration = prog.let(run[3] + dq[i]), prog.let(run[4] + ddq[i])
+                    rate, acceleration = prog.let(run.rate + dq[i]), prog.let(run.acceleration + ddq[i])
                 # omega_{i-1} x z dq_i, taken in frame i: (R^T omega_{i-1}) x (R^T z) dq_i. Its products are
                 # those of U when the previous link turns about an axis normal to this one.
                 w_rot, axis = prog.vector(r * w_from), rt * Z
                 w_new = prog.vector(w_rot + axis * rate)
-                turn = prog.vector(_cross(w_rot, axis * rate))  # held, so that U's products find them
+                turn = prog.vector(cross(w_rot, axis * rate))  # held, so that U's products find them
                 dw_rot = prog.vector(r * dw_from)  # held: U's entries may cancel the turn against it
                 dw_new = prog.vector(dw_rot + axis * acceleration + turn)
-                u_new = _u_matrix(prog, w_new, dw_new)
+                u_new = u_matrix(prog, w_new, dw_new)
                 dv = prog.vector(rt * dv + u_new * p)
                 entered = w_from[2] == 0 and not w_from.is_zero_matrix
-                run = (w_from, dw_from, joints, rate, acceleration) if row.alpha == 0 and entered else None
+                run = _Run(w_from, dw_from, joints, rate, acceleration) if row.alpha == 0 and entered else None
             else:
                 run = None
                 w_new = prog.vector(rt * omega)
                 dw_new = prog.vector(rt * domega)
-                u_new = _u_matrix(prog, w_new, dw_new)
+                u_new = u_matrix(prog, w_new, dw_new)
                 slide = prog.vector(rt * Z * dq[i])
-                dv = prog.vector(rt * (dv + Z * ddq[i]) + u_new * p + 2 * _cross(w_new, slide))
+                dv = prog.vector(rt * (dv + Z * ddq[i]) + u_new * p + 2 * cross(w_new, slide))
         else:
             carried = prog.vector(rt * (u * p + dv))
             w_rot = prog.vector(rt * omega)
             if revolute:
                 w_new = prog.vector(w_rot + Z * dq[i])
-                turn = prog.vector(_cross(w_rot, Z * dq[i]))  # held, so that U's products find them
+                turn = prog.vector(cross(w_rot, Z * dq[i]))  # held, so that U's products find them
                 dw_rot = prog.vector(rt * domega)  # held: U's entries may cancel the turn against it
                 dw_new = prog.vector(dw_rot + turn + Z * ddq[i])
                 dv = carried
             else:
                 w_new, dw_new = w_rot, prog.vector(rt * domega)
-                dv = prog.vector(carried + 2 * _cross(w_new, Z * dq[i]) + Z * ddq[i])
-            u_new = _u_matrix(prog, w_new, dw_new)
+                dv = prog.vector(carried + 2 * cross(w_new, Z * dq[i]) + Z * ddq[i])
+            u_new = u_matrix(prog, w_new, dw_new)
         omega, domega, u = w_new, dw_new, u_new
         out.append(LinkMotion(omega, domega, u, dv))
     return out
@@ -300,9 +308,9 @@ def transmit(
         f_next = prog.vector(f_carried + forces[i])
         if arm.convention == "standard":
             if point.is_zero_matrix:  # p x f_carried + p x force = p x f_i: one cross product, with f_i's sums
-                local = _cross(p, f_next) + moments[i]
+                local = cross(p, f_next) + moments[i]
             else:
-                local = _cross(p, f_carried) + _cross(p + point, forces[i]) + moments[i]
+                local = cross(p, f_carried) + cross(p + point, forces[i]) + moments[i]
             if i + 1 < n and _in_parallel_run(arm, i):
                 local = prog.vector(local)
                 rest = carried if terms is not None else [([i + 1], n_next)]
@@ -313,7 +321,7 @@ def transmit(
             axis = rec.rotations[i].T * Z
         else:
             p_next = rec.offsets[i + 1] if i + 1 < n else sp.zeros(3, 1)
-            moment = moments[i] + n_carried + _cross(point, forces[i]) + _cross(p_next, f_carried)
+            moment = moments[i] + n_carried + cross(point, forces[i]) + cross(p_next, f_carried)
             axis = Z
         n_next = prog.vector(moment)
         carrier = n_next if row.joint == "revolute" else f_next
@@ -335,99 +343,6 @@ def rnea(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: bool) ->
         forces.append(prog.vector(link.mass * dvc))
         moments.append(euler_moment(prog, inertia, motion.omega, motion.domega))
     return transmit(arm, forces, moments, [link.com for link in arm.links])
-
-
-def _products(prog: Program, omega: sp.Matrix) -> dict[tuple[int, int, int], sp.Expr]:
-    """The six products of the angular velocity's components, by exponent: ``(2, 0, 0) -> wx^2``, ..."""
-    wx, wy, wz = omega
-    return {
-        (2, 0, 0): prog.let(wx * wx),
-        (0, 2, 0): prog.let(wy * wy),
-        (0, 0, 2): prog.let(wz * wz),
-        (1, 1, 0): prog.let(wx * wy),
-        (1, 0, 1): prog.let(wx * wz),
-        (0, 1, 1): prog.let(wy * wz),
-    }
-
-
-_W = sp.symbols("w_x w_y w_z", real=True)
-_A = sp.symbols("a_x a_y a_z", real=True)
-
-
-def euler_moment(prog: Program, inertia: sp.Matrix, omega: sp.Matrix, domega: sp.Matrix) -> sp.Matrix:
-    """Euler's equations ``J domega + omega x (J omega)``, grouped so that each inertia parameter multiplies once.
-
-    Each component is linear in the entries of ``J`` and in the angular acceleration and the six products of
-    the angular velocity: ``XX ax + XY (ay - wx wz) + XZ (az + wx wy) + (ZZ - YY) wy wz + YZ (wy^2 - wz^2)``
-    for x. The kinematic factors are entries of Khalil's ``U`` (or differences of its diagonal), which the
-    program already holds; a parameter that is a symbol multiplies the sum of its terms once, and numbers of
-    equal magnitude are factored out (``factor_coefficients``). Six multiplications per component for a
-    symbolic ``J`` (five when ``ZZ - YY`` is a number), instead of eight by the matrix products and the cross.
-    """
-    products = _products(prog, omega)
-    w, a = sp.Matrix(_W), sp.Matrix(_A)
-    j = sp.Matrix(inertia)
-    out = []
-    for component in j * a + _cross(w, j * w):
-        poly = sp.Poly(sp.expand(component), *_W, *_A)
-        by_symbol: dict[sp.Expr, list[sp.Expr]] = {}
-        rest = []
-        for exps, coeff in poly.terms():
-            if coeff == 0:  # the zero polynomial's one term
-                continue
-            k = exps[3:].index(1) if any(exps[3:]) else -1
-            kinematic = domega[k] if k >= 0 else products[exps[:3]]
-            sign, symbol = coeff.as_coeff_Mul()
-            if symbol.is_Symbol and abs(sign) == 1:
-                by_symbol.setdefault(symbol, []).append(sign * kinematic)
-            else:
-                rest.append(coeff * kinematic)
-        grouped = [s * prog.let(_cancelling_sum(prog, terms)) for s, terms in by_symbol.items()]
-        out.append(sp.Add(*rest, *grouped))
-    return prog.vector(out)
-
-
-def _cancelling_sum(prog: Program, terms: list[sp.Expr]) -> sp.Expr:
-    """``sum(terms)``, with a term ``+-t`` replaced by its definition when that cancels another term.
-
-    When the previous link's angular velocity is normal to joint i's axis, ``w_axis = dq_i`` and the turn
-    ``w' x z dq_i`` of the angular acceleration is itself a product of the angular velocity's components: U's
-    entry ``wx wz + domega_y`` is then ``(R^T domega_{i-1})_y`` alone, already held, at no cost.
-    """
-    total = sp.Add(*terms)
-    for term in terms:
-        sign, atom = term.as_coeff_Mul()
-        d = prog.definition(atom) if isinstance(atom, sp.Symbol) and abs(sign) == 1 else None
-        if isinstance(d, sp.Add):
-            expanded = total - term + sign * d
-            if sum(arithmetic_count([], [expanded])) < sum(arithmetic_count([], [total])):
-                total = expanded
-    return total
-
-
-def _u_matrix(prog: Program, omega: sp.Matrix, domega: sp.Matrix) -> sp.Matrix:
-    """Khalil's ``U = S(domega) + S(omega) S(omega)``, so that ``U x = domega x x + omega x (omega x x)``.
-
-    One matrix per link serves every point of it (the next joint's origin and the centre of mass): 6 products
-    of the angular velocity instead of two double cross products per point.
-    """
-    ax, ay, az = domega
-    products = _products(prog, omega)
-    xx, yy, zz = products[(2, 0, 0)], products[(0, 2, 0)], products[(0, 0, 2)]
-    xy, xz, yz = products[(1, 1, 0)], products[(1, 0, 1)], products[(0, 1, 1)]
-
-    def entry(product: sp.Expr, sign: int, acceleration: sp.Expr) -> sp.Expr:
-        return _cancelling_sum(prog, [product, sign * acceleration])
-
-    return prog.matrix(
-        sp.Matrix(
-            [
-                [-(yy + zz), entry(xy, -1, az), entry(xz, 1, ay)],
-                [entry(xy, 1, az), -(xx + zz), entry(yz, -1, ax)],
-                [entry(xz, -1, ay), entry(yz, 1, ax), -(xx + yy)],
-            ]
-        )
-    )
 
 
 @cache

@@ -37,6 +37,7 @@ import sympy as sp
 from sympy.polys.matrices import DomainMatrix
 
 from derive import newton_euler as ne
+from derive.link_terms import cross, euler_moment
 from derive.model import ArmModel
 from derive.program import prune
 
@@ -97,12 +98,12 @@ def _unit_wrench(arm: ArmModel, motion: ne.LinkMotion, name: str) -> tuple[sp.Ma
     if name.startswith("M"):
         k = "XYZ".index(name[1])
         e = sp.Matrix([1 if i == k else 0 for i in range(3)])
-        return prog.vector(motion.u[:, k]), prog.vector(ne._cross(e, motion.dv))
+        return prog.vector(motion.u[:, k]), prog.vector(cross(e, motion.dv))
     basis = sp.zeros(3, 3)
     for r, c in _INERTIA_BASIS[name]:
         basis[r, c] = 1
     w = motion.omega
-    return zero, prog.vector(basis * motion.domega + ne._cross(w, basis * w))
+    return zero, prog.vector(basis * motion.domega + cross(w, basis * w))
 
 
 @cache
@@ -281,8 +282,8 @@ def base_inverse_dynamics(arm: ArmModel) -> tuple[tuple[sp.Symbol, ...], tuple[s
             ]
         )
         forces.append(prog.vector(p["M"] * dv + motion.u * first))
-        euler = ne.euler_moment(prog, inertia, motion.omega, motion.domega)
-        moments.append(prog.vector(euler + ne._cross(first, dv)))
+        euler = euler_moment(prog, inertia, motion.omega, motion.domega)
+        moments.append(prog.vector(euler + cross(first, dv)))
     zero = sp.zeros(3, 1)
     tau = ne.transmit(arm, forces, moments, [zero] * arm.n)
     out = []

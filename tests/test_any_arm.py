@@ -532,19 +532,19 @@ def test_operation_counts_of_a_small_program_are_counted_by_hand():
 
 
 def test_a_sum_takes_a_definition_only_where_it_cancels():
-    """``_cancelling_sum`` replaces a held term by its definition when a term cancels (U's entry ``wx wz + dw_y``
+    """``cancelling_sum`` replaces a held term by its definition when a term cancels (U's entry ``wx wz + dw_y``
     with ``dw_y = r - wx wz``: the entry is ``r``), and keeps the held term where the expansion would cost more
     (``wx wz - dw_y`` would be ``2 wx wz - r``)."""
-    from derive.newton_euler import _cancelling_sum
+    from derive.link_terms import cancelling_sum
     from derive.program import Program
 
     a, b, r = sp.symbols("a b r")
     prog = Program()
     product = prog.let(a * b)
     dw = prog.let(r - product)
-    assert _cancelling_sum(prog, [product, dw]) == r
-    assert _cancelling_sum(prog, [product, -dw]) == product - dw
-    assert _cancelling_sum(prog, [product, a]) == product + a  # nothing held to expand
+    assert cancelling_sum(prog, [product, dw]) == r
+    assert cancelling_sum(prog, [product, -dw]) == product - dw
+    assert cancelling_sum(prog, [product, a]) == product + a  # nothing held to expand
 
 
 def test_a_scaled_atom_is_held_once_for_both_signs():
