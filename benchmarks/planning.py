@@ -8,6 +8,9 @@ The issue's case: rest to rest from (1.2, 0.6) to (-0.5, 1.4), T = 1 s, 100 inte
 * Positive work (exact positive parts, a slack per Runge-Kutta stage) from the least-effort motion; free final
   time for positive work; IPOPT's iterations and the seconds of the solve, the least-effort start excluded.
 * The PUMA 560 (``puma_case``): least effort and least positive work of one move, against its quintic.
+* Where the time goes (``solver_floor``): the warm least-effort solve split into the evaluation of the problem's
+  functions, IPOPT's own work and the Python around them; the same problem compiled; IPOPT alone on a problem of
+  the same size; positive work's iterations under other IPOPT options and from another start.
 
 Every reported solve is certified (``twor_sym.plan.certify``; the row says when its certificate fails), so a
 fast wrong answer cannot pass as a figure. ``paper_case`` solves the paper's move in all its variants by
@@ -75,6 +78,7 @@ def run(quick: bool = False) -> dict[str, Any]:
             "cost_gap": cert.cost_gap,
             "certified": not cert.failures(),
         }
+    out["solver_floor"] = solver_floor(quick)
     out["paper_case"] = paper_case()
     out["puma560"] = puma_case(quick)
     return out
@@ -159,3 +163,164 @@ def paper_case() -> list[dict[str, Any]]:
                         }
                     )
     return rows
+
+
+JIT = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}}  # CasADi compiles with gcc
+# Positive work's iterations under IPOPT options other than the planner's (its mu oracle, its globalisation, no
+# scaling of the problem, a monotone barrier): none brings them near the target of 60.
+POSITIVE_WORK_OPTIONS: tuple[dict[str, Any], ...] = (
+    {"ipopt.mu_oracle": "loqo"},
+    {"ipopt.nlp_scaling_method": "none"},
+    {"ipopt.adaptive_mu_globalization": "never-monotone-mode"},
+    {"ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-3},
+)
+
+
+def _evaluation_seconds(stats: dict[str, Any]) -> float:
+    """The seconds IPOPT spent in CasADi's evaluation of the problem's functions (its callbacks)."""
+    return float(sum(v for k, v in stats.items() if k.startswith("t_wall_nlp_")))
+
+
+def _linear_quadratic_floor(repeats: int) -> dict[str, Any]:
+    """IPOPT alone: the least-effort problem with linear dynamics, nothing left to evaluate.
+
+    A double integrator per joint (exact over each interval), the planner's variables (2 x 2 states at 101 nodes,
+    2 torques on 100 intervals) and its equalities, solved from its own optimum and from a neighbour's (goal moved
+    by 1 cm): the cost of IPOPT's iterations and of CasADi's call.
+    """
+    import casadi as ca
+
+    n, intervals, h = 2, 100, 0.01
+    x, u = ca.SX.sym("x", 2 * n, intervals + 1), ca.SX.sym("u", n, intervals)
+    goal = ca.SX.sym("goal", n)
+    a = np.block([[np.eye(n), h * np.eye(n)], [np.zeros((n, n)), np.eye(n)]])
+    b = np.vstack([h**2 / 2 * np.eye(n), h * np.eye(n)])
+    g = ca.vertcat(
+        x[:, 0] - ca.DM([1.0, 0.5, 0.0, 0.0]),
+        x[:, -1] - ca.vertcat(goal, ca.DM.zeros(n)),
+        ca.vec(x[:, 1:] - (ca.mtimes(ca.DM(a), x[:, :-1]) + ca.mtimes(ca.DM(b), u))),
+    )
+    nlp = {"x": ca.vertcat(ca.vec(x), ca.vec(u)), "p": goal, "f": h * ca.sumsqr(u), "g": g}
+    options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9}
+    solver = ca.nlpsol("floor", "ipopt", nlp, options)
+    best = solver(p=[0.2, 1.0], lbg=0, ubg=0)
+    near = solver(p=[0.21, 1.0], lbg=0, ubg=0)
+    out: dict[str, Any] = {}
+    for key, start in (("from_optimum", best), ("from_neighbour", near)):
+        seconds = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            solver(x0=start["x"], lam_g0=start["lam_g"], p=[0.2, 1.0], lbg=0, ubg=0)
+            seconds.append(time.perf_counter() - t0)
+        out[key] = {"seconds": _median(seconds), "iterations": int(solver.stats()["iter_count"])}
+    return out
+
+
+def _interval_instructions(arm: Any, substeps: int = 4) -> dict[str, int]:
+    """CasADi's instructions for one interval of the dynamics, its Jacobian and its share of the Lagrangian's Hessian.
+
+    The interval is the transcription's (``substeps`` RK4 steps of the generated forward dynamics under a held
+    torque); the Hessian is that of ``lambda . x_next`` in (x, u). IPOPT evaluates all three for every interval at
+    every iteration.
+    """
+    import casadi as ca
+
+    n = arm.n
+    fd = arm.casadi_forward_dynamics()
+    x, u, lam, h = ca.SX.sym("x", 2 * n), ca.SX.sym("u", n), ca.SX.sym("lam", 2 * n), ca.SX.sym("h")
+
+    def rhs(state: Any) -> Any:
+        return ca.vertcat(state[n:], fd(state[:n], state[n:], u))
+
+    end = x
+    for _ in range(substeps):
+        k1 = rhs(end)
+        k2 = rhs(end + h / 2 * k1)
+        k3 = rhs(end + h / 2 * k2)
+        k4 = rhs(end + h * k3)
+        end = end + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    z = ca.vertcat(x, u)
+    hessian = ca.tril(ca.hessian(ca.dot(lam, end), z)[0])
+    return {
+        "interval": ca.Function("f", [x, u, h], [end]).n_instructions(),
+        "jacobian": ca.Function("j", [x, u, h], [ca.jacobian(end, z)]).n_instructions(),
+        "lagrangian_hessian": ca.Function("hl", [x, u, h, lam], [hessian]).n_instructions(),
+    }
+
+
+def solver_floor(quick: bool = False) -> dict[str, Any]:
+    """Where the seconds of the issue's least-effort solve go, and what IPOPT costs by itself.
+
+    See the module docstring; with gcc, the same problem with its functions compiled by CasADi (``JIT``).
+    """
+    import shutil
+
+    from twor_sym import TwoR
+    from twor_sym.plan import certify, plan_motion
+    from twor_sym.plan.options import freeze_options
+    from twor_sym.plan.transcription import _problem
+
+    arm = TwoR()
+    q0, qf = arm.ik(np.array(START), elbow="down"), arm.ik(np.array(GOAL), elbow="down")
+    near = arm.ik(np.array(GOAL) + [0.01, 0.0], elbow="down")
+    repeats = 3 if quick else 7
+    out: dict[str, Any] = {
+        "linear_quadratic": _linear_quadratic_floor(repeats),
+        "interval_instructions": _interval_instructions(arm),
+    }
+    variants = [("interpreted", {})] + ([("compiled", JIT)] if shutil.which("gcc") else [])
+    for name, options in variants:
+        _problem.cache_clear()
+        t0 = time.perf_counter()
+        effort = plan_motion(arm, q0, qf, objective="effort", ipopt_options=options)
+        first = time.perf_counter() - t0
+        neighbour = plan_motion(arm, q0, near, objective="effort", ipopt_options=options)
+        totals, solves, evaluations = [], [], []
+        for _ in range(repeats):
+            again = plan_motion(arm, q0, qf, objective="effort", initial=neighbour, ipopt_options=options)
+            # the cached transcription, its initial values still those of that warm start: solved once more to
+            # time the Opti solve alone (IPOPT's work and CasADi's evaluations)
+            problem = _problem(arm, "effort", 100, 4, False, 0.0, None, None, None, 10.0, freeze_options(options))
+            t0 = time.perf_counter()
+            problem.opti.solve()
+            solves.append(time.perf_counter() - t0)
+            if problem.opti.stats()["iter_count"] != again.iterations:
+                raise AssertionError("the timed Opti solve is not the warm start plan_motion solved")
+            evaluations.append(_evaluation_seconds(problem.opti.stats()))
+            totals.append(again.seconds)
+        if certify(again).failures():
+            raise AssertionError(f"the {name} warm-started least-effort plan fails its certificate")
+        row: dict[str, Any] = {
+            "first_solve_s": first,
+            "warm_s": _median(totals),
+            "warm_iterations": again.iterations,
+            "evaluations_s": _median(evaluations),
+            "ipopt_s": _median(solves) - _median(evaluations),
+            "python_s": _median(totals) - _median(solves),
+        }
+        if not quick:  # solved twice: the second solve's seconds, its problem built (and compiled) by the first
+            for _ in range(2):
+                t0 = time.perf_counter()
+                plan = plan_motion(arm, q0, qf, objective="positive-work", initial=effort, ipopt_options=options)
+                row["positive_work"] = {"seconds": time.perf_counter() - t0, "iterations": plan.iterations}
+        out[name] = row
+    if not quick:
+        effort = plan_motion(arm, q0, qf, objective="effort")
+        rows = []
+        for options in POSITIVE_WORK_OPTIONS:
+            plan = plan_motion(arm, q0, qf, objective="positive-work", initial=effort, ipopt_options=options)
+            rows.append(
+                {"start": "least effort", "options": options, "iterations": plan.iterations, "cost_J": plan.cost}
+            )
+        absolute = plan_motion(arm, q0, qf, objective="absolute-work", initial=effort)
+        plan = plan_motion(arm, q0, qf, objective="positive-work", initial=absolute)
+        rows.append(
+            {
+                "start": f"least absolute work ({absolute.iterations} iterations from least effort)",
+                "options": {},
+                "iterations": plan.iterations,
+                "cost_J": plan.cost,
+            }
+        )
+        out["positive_work_variants"] = rows
+    return out

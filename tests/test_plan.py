@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import require_tool
 from numpy.testing import assert_allclose
 from reference import planar_2r_energies
 
@@ -111,12 +112,52 @@ def test_the_papers_case_positive_work(arm):
             ValueError,
             "not accepted by IPOPT",
         ),
+        # a NumPy scalar is the number it holds
+        (
+            {"objective": "effort", "ipopt_options": {"ipopt.max_iter": np.int64(2)}},
+            ConvergenceError,
+            r"\(Maximum_Iterations_Exceeded\) for effort after 2 iterations",
+        ),
+        # malformed options: refused before any solve, naming the option
+        ({"objective": "effort", "ipopt_options": [("ipopt.tol", 1e-6)]}, ValueError, "must be a dict"),
+        ({"objective": "effort", "ipopt_options": {3: 1}}, ValueError, "option names must be strings"),
+        (
+            {"objective": "positive-work", "ipopt_options": {"jit_options": {"flags": [np.zeros(2)]}}},
+            ValueError,
+            r"ipopt_options\['jit_options'\]\['flags'\]\[0\] = array",
+        ),
+        # a nested option reaches CasADi, which names what it refuses inside it
+        (
+            {"objective": "effort", "ipopt_options": {"jit_options": {"flags": ["-O1"]}, "foo": {"a": [1, 2]}}},
+            ValueError,
+            "Unknown option: foo",
+        ),
     ],
 )
 def test_bad_problems_raise_clear_errors(arm, move, kwargs, error, message):
     q0, qf = move
     with pytest.raises(error, match=message):
         plan_motion(arm, q0, qf, **{"intervals": 20, **kwargs})
+
+
+def test_compiled_problem_plans_the_same_motion(arm, move, tmp_path, monkeypatch):
+    """CasADi's nested options reach it: with ``jit`` the problem's functions are compiled C, and IPOPT takes the
+    same steps as with CasADi's own evaluation of them, to rounding."""
+    require_tool("gcc", "install a C compiler (Debian/Ubuntu: apt install gcc)")
+    monkeypatch.chdir(tmp_path)  # CasADi writes the generated C and the library in the working directory
+    q0, qf = move
+    plain = plan_motion(arm, q0, qf, objective="effort", intervals=20)
+    compiled = plan_motion(
+        arm,
+        q0,
+        qf,
+        objective="effort",
+        intervals=20,
+        ipopt_options={"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}},
+    )
+    assert compiled.iterations == plain.iterations and compiled.status == "Solve_Succeeded"
+    assert_allclose(compiled.tau, plain.tau, rtol=1e-9, atol=1e-9 * np.abs(plain.tau).max())
+    assert not certify(compiled).failures()
 
 
 def test_plan_command_end_to_end(tmp_path, capsys):

@@ -36,6 +36,7 @@ import numpy as np
 from twor_sym._validate import positive_number
 from twor_sym.plan.failures import raise_failed_solve
 from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, exact_cost, parts
+from twor_sym.plan.options import Frozen, freeze_options, thaw_options
 
 MAX_INTERVALS = 2000
 # J per N^2 m^2 s: the tie-break of bus and regen. At 1e-8 IPOPT's iterations on bus ranged from 108 to 618 for
@@ -177,10 +178,14 @@ def plan_motion(
     ``dq_max`` (rad/s or m/s), one value or one per joint; the arm's joint limits always hold. ``eta`` in [0, 1]
     for ``regen`` and ``bus``; ``motor = (R, k)`` (ohm, N m/A at the joint; per joint) for ``electrical``.
     ``initial`` warm-starts from a neighbouring plan (primal and dual values). A failed solve raises
-    ``ConvergenceError`` with IPOPT's status and the best point's figures; ``ipopt_options`` that IPOPT refuses
-    (an unknown name, a value out of range, a linear solver this build lacks) raise ``ValueError`` naming them.
+    ``ConvergenceError`` with IPOPT's status and the best point's figures. ``ipopt_options`` are the options of
+    CasADi's IPOPT interface: IPOPT's own as ``"ipopt.<name>"``, and CasADi's, nested ones too (for example
+    ``{"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}}`` compiles the problem's functions with
+    the system's C compiler, seconds per new problem); options that IPOPT or CasADi refuse (an unknown name, a value
+    out of range, a linear solver this build lacks) raise ``ValueError`` naming them.
     """
     start = time.perf_counter()
+    freeze_options(ipopt_options)  # refuse a malformed one before any solve
     if objective not in OBJECTIVES:
         raise ValueError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
     if objective == "time" and (duration is not None or tau_max is None):
@@ -259,7 +264,7 @@ def _problem(
     tmax: tuple[float, ...] | None,
     vmax: tuple[float, ...] | None,
     max_duration: float,
-    ipopt: tuple[tuple[str, Any], ...],
+    ipopt: Frozen,
 ) -> _Problem:
     import casadi as ca
 
@@ -352,7 +357,7 @@ def _problem(
         "ipopt.tol": 1e-9,
         "ipopt.mu_strategy": "adaptive",
     }
-    options.update(dict(ipopt))
+    options.update(thaw_options(ipopt))
     opti.solver("ipopt", options)
     return _Problem(opti, big_x, big_u, big_t, slack, total, inner, steps, start_p, end_p, length, a_pos)
 
@@ -408,7 +413,7 @@ def _solve(
         None if tmax is None else tuple(map(float, tmax)),
         None if vmax is None else tuple(map(float, vmax)),
         float(max_duration),
-        tuple(sorted((ipopt_options or {}).items())),
+        freeze_options(ipopt_options),
     )
     opti, big_x, big_u, big_t, slack, total, inner, steps = (
         pr.opti,
