@@ -181,8 +181,9 @@ def plan_motion(
     ``ConvergenceError`` with IPOPT's status and the best point's figures. ``ipopt_options`` are the options of
     CasADi's IPOPT interface: IPOPT's own as ``"ipopt.<name>"``, and CasADi's, nested ones too (for example
     ``{"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}}`` compiles the problem's functions with
-    the system's C compiler, seconds per new problem); options that IPOPT or CasADi refuse (an unknown name, a value
-    out of range, a linear solver this build lacks) raise ``ValueError`` naming them.
+    gcc, seconds per new problem; CasADi writes its C file and library in the working directory and removes them).
+    Options that IPOPT or CasADi refuse (an unknown name, a value out of range, a linear solver this build lacks) and
+    values that are not a number, a string, a bool or a list or dict of them raise ``ValueError`` naming them.
     """
     start = time.perf_counter()
     freeze_options(ipopt_options)  # refuse a malformed one before any solve
