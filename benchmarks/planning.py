@@ -302,7 +302,12 @@ def solver_floor(quick: bool = False) -> dict[str, Any]:
             for _ in range(2):
                 t0 = time.perf_counter()
                 plan = plan_motion(arm, q0, qf, objective="positive-work", initial=effort, ipopt_options=options)
-                row["positive_work"] = {"seconds": time.perf_counter() - t0, "iterations": plan.iterations}
+                seconds = time.perf_counter() - t0
+            row["positive_work"] = {
+                "seconds": seconds,
+                "iterations": plan.iterations,
+                "certified": not certify(plan).failures(),
+            }
         out[name] = row
     if not quick:
         effort = plan_motion(arm, q0, qf, objective="effort")
@@ -310,7 +315,13 @@ def solver_floor(quick: bool = False) -> dict[str, Any]:
         for options in POSITIVE_WORK_OPTIONS:
             plan = plan_motion(arm, q0, qf, objective="positive-work", initial=effort, ipopt_options=options)
             rows.append(
-                {"start": "least effort", "options": options, "iterations": plan.iterations, "cost_J": plan.cost}
+                {
+                    "start": "least effort",
+                    "options": options,
+                    "iterations": plan.iterations,
+                    "cost_J": plan.cost,
+                    "certified": not certify(plan).failures(),
+                }
             )
         absolute = plan_motion(arm, q0, qf, objective="absolute-work", initial=effort)
         plan = plan_motion(arm, q0, qf, objective="positive-work", initial=absolute)
@@ -320,6 +331,7 @@ def solver_floor(quick: bool = False) -> dict[str, Any]:
                 "options": {},
                 "iterations": plan.iterations,
                 "cost_J": plan.cost,
+                "certified": not certify(plan).failures(),
             }
         )
         out["positive_work_variants"] = rows
