@@ -219,26 +219,18 @@ def _linear_quadratic_floor(repeats: int) -> dict[str, Any]:
 def _interval_instructions(arm: Any, substeps: int = 4) -> dict[str, int]:
     """CasADi's instructions for one interval of the dynamics, its Jacobian and its share of the Lagrangian's Hessian.
 
-    The interval is the transcription's (``substeps`` RK4 steps of the generated forward dynamics under a held
-    torque); the Hessian is that of ``lambda . x_next`` in (x, u). IPOPT evaluates all three for every interval at
-    every iteration.
+    The interval is the transcription's own (``interval_function``, least effort: ``substeps`` RK4 steps of the
+    generated forward dynamics under a held torque); the Jacobian and the Hessian of ``lambda . x_end`` are in
+    (x, u). IPOPT evaluates all three for every interval at every iteration.
     """
     import casadi as ca
 
+    from twor_sym.plan.transcription import interval_function
+
+    step = interval_function(arm, "effort", substeps, 0.0, None)
     n = arm.n
-    fd = arm.casadi_forward_dynamics()
     x, u, lam, h = ca.SX.sym("x", 2 * n), ca.SX.sym("u", n), ca.SX.sym("lam", 2 * n), ca.SX.sym("h")
-
-    def rhs(state: Any) -> Any:
-        return ca.vertcat(state[n:], fd(state[:n], state[n:], u))
-
-    end = x
-    for _ in range(substeps):
-        k1 = rhs(end)
-        k2 = rhs(end + h / 2 * k1)
-        k3 = rhs(end + h / 2 * k2)
-        k4 = rhs(end + h * k3)
-        end = end + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    end = step(x, u, h)[0]
     z = ca.vertcat(x, u)
     hessian = ca.tril(ca.hessian(ca.dot(lam, end), z)[0])
     return {

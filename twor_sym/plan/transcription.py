@@ -253,6 +253,42 @@ class _Problem:
     a_pos: float
 
 
+def interval_function(
+    arm: Any, objective: str, substeps: int, eta: float, motor: tuple[np.ndarray, np.ndarray] | None
+) -> Any:
+    """One interval of the transcription, a ``casadi.Function`` ``(x, u, h) -> (x_end, smooth, states, stages)``.
+
+    ``substeps`` RK4 steps of length ``h`` of the generated forward dynamics under the held torque ``u``. Returned:
+    the end state, the substep states (for the limits), the quantities whose positive part the objective integrates
+    at every stage (each bounded by a slack), and the RK4 quadrature of the objective's smooth part.
+    """
+    import casadi as ca
+
+    n = arm.n
+    fd = arm.casadi_forward_dynamics()
+    x = ca.SX.sym("x", 2 * n)
+    u = ca.SX.sym("u", n)
+    hs = ca.SX.sym("h")
+    _, b_lin = POSITIVE_PART[objective](eta)
+
+    def rhs(xx: Any) -> tuple[Any, Any, Any]:
+        qq, vv = xx[:n], xx[n:]
+        g, lin, smooth = parts(objective, u, vv, motor)
+        return ca.vertcat(vv, fd(qq, vv, u)), g, b_lin * lin + smooth
+
+    xs, smooth_cost, states, stages = x, 0, [], []
+    for _ in range(substeps):
+        k1, g1, l1 = rhs(xs)
+        k2, g2, l2 = rhs(xs + hs / 2 * k1)
+        k3, g3, l3 = rhs(xs + hs / 2 * k2)
+        k4, g4, l4 = rhs(xs + hs * k3)
+        xs = xs + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        smooth_cost = smooth_cost + hs / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
+        states.append(xs)
+        stages += [g1, g2, g3, g4]
+    return ca.Function("interval", [x, u, hs], [xs, smooth_cost, ca.horzcat(*states), ca.horzcat(*stages)])
+
+
 @functools.lru_cache(maxsize=32)
 def _problem(
     arm: Any,
@@ -275,31 +311,8 @@ def _problem(
         lo = np.where(np.isfinite(lo), lo + LIMIT_MARGIN * np.maximum(1.0, np.abs(lo)), lo)
         hi = np.where(np.isfinite(hi), hi - LIMIT_MARGIN * np.maximum(1.0, np.abs(hi)), hi)
     motor_arrays = None if motor is None else (np.array(motor[0]), np.array(motor[1]))
-    fd = arm.casadi_forward_dynamics()
-    x = ca.SX.sym("x", 2 * n)
-    u = ca.SX.sym("u", n)
-    hs = ca.SX.sym("h")
-    a_pos, b_lin = POSITIVE_PART[objective](eta)
-
-    def rhs(xx: Any) -> tuple[Any, Any, Any]:
-        qq, vv = xx[:n], xx[n:]
-        g, lin, smooth = parts(objective, u, vv, motor_arrays)
-        return ca.vertcat(vv, fd(qq, vv, u)), g, b_lin * lin + smooth
-
-    # One interval: `substeps` RK4 steps. Returned: the end state, the substep states (for the limits), the
-    # quantities whose positive part the objective integrates at every stage (each bounded by a slack), and the
-    # RK4 quadrature of the objective's smooth part.
-    xs, smooth_cost, states, stages = x, 0, [], []
-    for _ in range(substeps):
-        k1, g1, l1 = rhs(xs)
-        k2, g2, l2 = rhs(xs + hs / 2 * k1)
-        k3, g3, l3 = rhs(xs + hs / 2 * k2)
-        k4, g4, l4 = rhs(xs + hs * k3)
-        xs = xs + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        smooth_cost = smooth_cost + hs / 6 * (l1 + 2 * l2 + 2 * l3 + l4)
-        states.append(xs)
-        stages += [g1, g2, g3, g4]
-    step = ca.Function("interval", [x, u, hs], [xs, smooth_cost, ca.horzcat(*states), ca.horzcat(*stages)])
+    a_pos, _ = POSITIVE_PART[objective](eta)
+    step = interval_function(arm, objective, substeps, eta, motor_arrays)
     steps = step.map(intervals)
 
     opti = ca.Opti()
