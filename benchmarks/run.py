@@ -197,6 +197,11 @@ def run(quick: bool = False) -> dict[str, Any]:
     q, dq, x = rng.uniform(-2, 2, (3, 2))
     target = arm.fk(rng.uniform(-2, 2, 2))
     paths = build_paths(arm)
+    # the same numbers as Python lists, as a user types them: the compiled kernel converts them itself
+    lists = (q.tolist(), dq.tolist(), x.tolist())
+    for op in ("inverse_dynamics", "forward_dynamics"):
+        method = getattr(arm, op)
+        paths[op]["twor-sym, Python lists"] = lambda q_, dq_, x_, f=method: f(*lists)
     check_paths(paths, (q, dq, x, target))
     repeats = 5 if quick else 15
     single: dict[str, dict[str, Any]] = {}

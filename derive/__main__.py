@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{args.out} is up to date ({len(files)} files, {elapsed:.2f} s)")
         return 0
     if diff:
-        print(f"wrote {len(files)} files to {args.out} in {elapsed:.2f} s")
+        print(f"wrote {len(files)} files and their manifest to {args.out} in {elapsed:.2f} s")
     else:
         print(f"{args.out} is up to date ({len(files)} files, {elapsed:.2f} s): nothing written")
     return 0

@@ -11,7 +11,7 @@ import difflib
 import subprocess
 import sys
 import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,10 +21,12 @@ import sympy as sp
 
 from derive import regressor
 from derive.functions import FunctionSpec, function_specs
-from derive.model import ArmModel
+from derive.model import ArmModel, UserText
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
 from derive.program import prune
+from twor_sym import _manifest
 from twor_sym._io import write_directory
+from twor_sym.errors import InvalidArgumentError
 
 TEMPLATES = Path(__file__).parent / "templates"
 REPO = Path(__file__).resolve().parent.parent
@@ -33,7 +35,13 @@ FORMATTER = [sys.executable, "-m", "ruff", "format", "--quiet", "--no-cache", "-
 
 
 def environment() -> jinja2.Environment:
-    """The Jinja2 environment: a missing variable is an error, never an empty string."""
+    """The Jinja2 environment: a missing variable is an error, never an empty string; user text is never raw.
+
+    A user's text (``derive.model.UserText``: a title, a parameter's documentation) reaches the output only
+    through the escaping filter of the file's language: ``pyrepr`` (a Python literal), ``pydoc`` (inside a
+    docstring), ``c_string`` (inside a C string literal), ``c_comment``, ``tex`` (LaTeX text, comments too).
+    Printed raw, it stops the rendering with an error naming the template: escaping cannot be forgotten.
+    """
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
         trim_blocks=True,
@@ -41,17 +49,94 @@ def environment() -> jinja2.Environment:
         keep_trailing_newline=True,
         undefined=jinja2.StrictUndefined,
         autoescape=False,
+        finalize=_refuse_user_text,
     )
     env.filters["tuple_repr"] = lambda items: repr(tuple(items))
-    env.filters["pyrepr"] = repr
+    env.filters["pyrepr"] = lambda value: repr(str(value) if isinstance(value, UserText) else value)
+    env.filters["pydoc"] = python_docstring_text
+    env.filters["c_string"] = c_string_text
+    env.filters["c_comment"] = c_comment_text
     env.filters["tex"] = tex_text
     return env
 
 
+def _refuse_user_text(value: Any) -> Any:
+    if isinstance(value, UserText):
+        raise TemplateEscapeError(
+            f"a template prints the user's text {str(value)[:40]!r} without escaping it; pass it through the "
+            "filter of the file's language (pyrepr, pydoc, c_string, c_comment, tex)"
+        )
+    return value
+
+
+class TemplateEscapeError(RuntimeError):
+    """A template printed a user's text without the escaping of its language (a defect of the template)."""
+
+
+def python_docstring_text(text: str) -> str:
+    """Text for inside a Python docstring: backslashes, double quotes and non-ASCII escaped, on one line."""
+    escaped = str(text).encode("unicode_escape").decode("ascii")
+    return escaped.replace('"', '\\"')
+
+
+def c_string_text(text: str) -> str:
+    """Text for inside a C string literal: backslash, double quote and ``?`` (trigraphs) escaped; other bytes octal."""
+    out = []
+    for byte in str(text).encode("utf-8"):
+        ch = chr(byte)
+        if ch in '\\"?':
+            out.append("\\" + ch)
+        elif 0x20 <= byte < 0x7F:
+            out.append(ch)
+        else:
+            out.append(f"\\{byte:03o}")
+    return "".join(out)
+
+
+def c_comment_text(text: str) -> str:
+    """Text for a C ``//`` comment: printable ASCII without backslashes or question marks (no line splicing)."""
+    return "".join(ch if (" " <= ch <= "~" and ch not in "\\?") else "_" for ch in str(text))
+
+
 def tex_text(text: str) -> str:
-    """Plain text (a parameter's documentation) for a LaTeX document: special characters escaped, powers raised."""
-    special = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "#": r"\#", "_": r"\_", "{": r"\{", "}": r"\}"}
-    return "".join(special.get(ch, ch) for ch in text).replace("$", r"\$").replace("^2", r"$^2$")
+    """Plain text (a title, a parameter's documentation) for a LaTeX document or comment.
+
+    Its special characters escaped, ``^2`` raised, control characters as spaces, and characters that pdflatex
+    cannot typeset in text (beyond ASCII and Latin-1 letters) written as their code point, ``[U+6F22]``.
+    """
+    special = {
+        "\\": r"\textbackslash{}",
+        "&": r"\&",
+        "%": r"\%",
+        "#": r"\#",
+        "_": r"\_",
+        "{": r"\{",
+        "}": r"\}",
+        "$": r"\$",
+        "~": r"\textasciitilde{}",
+        "^": r"\textasciicircum{}",
+        "<": r"\textless{}",
+        ">": r"\textgreater{}",
+    }
+    text = str(text)
+    out = []
+    k = 0
+    while k < len(text):
+        if text.startswith("^2", k):
+            out.append(r"$^2$")
+            k += 2
+            continue
+        ch = text[k]
+        if ch in special:
+            out.append(special[ch])
+        elif not ch.isprintable():
+            out.append(" ")
+        elif ord(ch) < 0x80 or 0xC0 <= ord(ch) <= 0xFF:
+            out.append(ch)  # ASCII, and the Latin-1 letters that LaTeX's UTF-8 input sets up in text
+        else:
+            out.append(f"[U+{ord(ch):04X}]")  # a character pdflatex has no glyph for: named, not dropped
+        k += 1
+    return "".join(out)
 
 
 @dataclass(frozen=True)
@@ -237,6 +322,17 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
     }
 
 
+def _check_parameter_names(arm: ArmModel, specs: Sequence[FunctionSpec]) -> None:
+    """Refuse a parameter named like a generated function, input or output (its code would shadow or clash)."""
+    generated = {s.name for s in specs} | {s.output_name for s in specs} | {a.name for s in specs for a in s.inputs}
+    clash = sorted({str(p) for p in arm.params} & generated)
+    if clash:
+        raise InvalidArgumentError(
+            f"{arm.name}: parameter symbol {clash[0]!r} is the name of one of its generated functions, inputs or "
+            "outputs; choose another name"
+        )
+
+
 def render_model(arm: ArmModel) -> dict[str, str]:
     """Every generated file of ``arm``: ``{path relative to the output directory: text}``.
 
@@ -247,6 +343,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
 
     env = environment()
     specs = function_specs(arm)
+    _check_parameter_names(arm, specs)
     defaults = [v for _, v in arm.defaults]
     common: dict[str, Any] = {
         "arm": arm,
@@ -321,10 +418,17 @@ def _materialise(files: Mapping[str, str], directory: Path) -> None:
     format_python(directory)
 
 
-def write_tree(files: Mapping[str, str], dest: Path, finish: Callable[[Path], None] | None = None) -> None:
+def write_tree(
+    files: Mapping[str, str],
+    dest: Path,
+    finish: Callable[[Path], None] | None = None,
+    meta: Mapping[str, Any] | None = None,
+    built: frozenset[str] = frozenset(),
+) -> None:
     """Replace ``dest`` by exactly ``files``, formatted, whole or not at all (``twor_sym._io.write_directory``).
 
-    ``finish``, if given, runs on the new tree before it takes the place of ``dest`` (to compile an extension).
+    ``finish``, if given, runs on the new tree before it takes the place of ``dest`` (to compile an extension);
+    ``meta`` goes into the manifest; ``built`` names the files ``finish`` may build (replaceable even if unlisted).
     """
 
     def format_then_finish(directory: Path) -> None:
@@ -332,29 +436,26 @@ def write_tree(files: Mapping[str, str], dest: Path, finish: Callable[[Path], No
         if finish is not None:
             finish(directory)
 
-    write_directory({k: v.encode("utf-8") for k, v in files.items()}, dest, format_then_finish)
+    write_directory({k: v.encode("utf-8") for k, v in files.items()}, dest, format_then_finish, meta, built)
 
 
 def diff_trees(expected: Path, actual: Path, built: frozenset[str] = frozenset()) -> str:
     """Unified diff from ``actual`` (on disk) to ``expected`` (freshly rendered); empty when byte-identical.
 
     ``built`` names files of ``actual`` that are built from the generated ones, not generated (a compiled
-    extension); they take no part in the comparison, nor does ``__pycache__``.
+    extension); they take no part in the comparison, nor do the manifest and ``__pycache__`` (the manifest is
+    checked against the files by ``manifest_problems``).
     """
+    skip = built | {_manifest.MANIFEST}
     names = sorted(
-        {str(p.relative_to(expected)) for p in expected.rglob("*") if p.is_file()}
-        | {
-            str(p.relative_to(actual))
-            for p in actual.rglob("*")
-            if p.is_file() and "__pycache__" not in p.parts and str(p.relative_to(actual)) not in built
-        }
+        {rel for rel in _manifest.listing(expected)} | {rel for rel in _manifest.listing(actual) if rel not in skip}
     )
     chunks: list[str] = []
     for name in names:
         a, b = actual / name, expected / name
-        a_bytes = a.read_bytes() if a.exists() else b""
-        b_bytes = b.read_bytes() if b.exists() else b""
-        if a_bytes != b_bytes:
+        a_bytes = a.read_bytes() if a.is_file() else b""
+        b_bytes = b.read_bytes() if b.is_file() else b""
+        if a_bytes != b_bytes or a.is_file() != b.is_file():
             chunks.extend(
                 difflib.unified_diff(
                     a_bytes.decode("utf-8", "replace").splitlines(keepends=True),
@@ -363,7 +464,22 @@ def diff_trees(expected: Path, actual: Path, built: frozenset[str] = frozenset()
                     tofile=f"fresh/{name}" if b.exists() else "/dev/null",
                 )
             )
+            if a_bytes == b_bytes:
+                chunks.append(f"generated/{name}: {'absent' if not a.exists() else 'not a regular file'}\n")
     return "".join(chunks)
+
+
+def manifest_problems(dest: Path, built: frozenset[str] = frozenset()) -> str:
+    """What is wrong with ``dest``'s manifest (missing, or a file it does not match), one line each; or ``""``.
+
+    A file of ``built`` that is absent and unlisted is no problem (an arm derived without a compiler); one that is
+    present but unlisted, or differs from the manifest (an extension copied in from another derivation), is.
+    """
+    try:
+        found = _manifest.problems(dest)
+    except _manifest.ManifestError as exc:
+        return f"{exc}\n"
+    return "".join(f"{dest / rel}: {what}\n" for rel, what in found.items())
 
 
 def compare_or_update_directory(
@@ -372,19 +488,24 @@ def compare_or_update_directory(
     update: bool,
     built: frozenset[str] = frozenset(),
     finish: Callable[[Path], None] | None = None,
+    meta: Mapping[str, Any] | None = None,
 ) -> str:
     """The diff from ``dest`` to ``files`` (empty when byte-identical); with ``update=True`` ``dest`` is updated.
 
-    An update that would change no byte writes nothing, so the files keep their modification times and ``make``
-    does not rebuild the extensions compiled from them; one that changes anything replaces ``dest`` whole (the
-    formatted files compared, then ``finish`` on the new tree, as in ``write_tree``). ``built``: files of ``dest``
-    left out of the comparison (see ``diff_trees``).
+    The manifest must list every file of ``dest`` with its hash (``manifest_problems``); what it does not match
+    is reported after the diff. An update that would change no byte writes nothing, so the files keep their
+    modification times and ``make`` does not rebuild the extensions compiled from them; one that changes anything
+    replaces ``dest`` whole (the formatted files compared, then ``finish`` on the new tree, as in ``write_tree``).
+    ``built``: files of ``dest`` left out of the comparison (see ``diff_trees``).
     """
     with tempfile.TemporaryDirectory() as tmp:
         fresh = Path(tmp) / "fresh"
         _materialise(files, fresh)
-        diff = diff_trees(fresh, dest, built) if dest.exists() else f"{dest} does not exist; run make derive\n"
+        if dest.exists():
+            diff = diff_trees(fresh, dest, built) + manifest_problems(dest, built)
+        else:
+            diff = f"{dest} does not exist; run make derive\n"
         if update and diff:
-            formatted = {str(p.relative_to(fresh)): p.read_bytes() for p in fresh.rglob("*") if p.is_file()}
-            write_directory(formatted, dest, finish)
+            formatted = {rel: (fresh / rel).read_bytes() for rel in _manifest.listing(fresh)}
+            write_directory(formatted, dest, finish, meta, built)
     return diff

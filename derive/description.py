@@ -26,6 +26,8 @@ from typing import Any
 import sympy as sp
 
 from derive.model import ArmModel, Bound, DHRow, LinkInertia
+from derive.names import reserved_reason
+from twor_sym.errors import TworSymError
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -48,7 +50,7 @@ INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 TOP_KEYS = {"name", "title", "convention", "gravity", "joint", "method", "inertia_check"}
 
 
-class DescriptionError(ValueError):
+class DescriptionError(TworSymError):
     """A robot description file is malformed; the message names the file, the key and what is allowed."""
 
 
@@ -57,6 +59,7 @@ class _Reader:
     """Reads values of one file, collecting the named symbols it declares."""
 
     source: str
+    model: str = ""
     symbols: dict[str, tuple[sp.Symbol, float, str, Bound]] = field(default_factory=dict)
     docs: dict[str, str] = field(default_factory=dict)
 
@@ -84,8 +87,8 @@ class _Reader:
                 return _degrees(value)
             name = raw["symbol"]
             doc = raw.get("doc", "")
-            if not isinstance(doc, str):
-                raise self.fail(key, "doc must be a string")
+            if not isinstance(doc, str) or len(doc) > 500:
+                raise self.fail(key, "doc must be a string of at most 500 characters")
             return self._symbol(key, name, math.radians(value) if degrees else value, unit, bound, doc)
         value = self._real(key, raw)
         if bound == "positive" and value <= 0:
@@ -105,12 +108,15 @@ class _Reader:
         return value
 
     def _symbol(self, key: str, name: Any, value: float, unit: str, bound: Bound, doc: str) -> sp.Symbol:
-        if not isinstance(name, str) or not SYMBOL.match(name) or RESERVED.match(name):
+        if not isinstance(name, str) or not SYMBOL.match(name):
             raise self.fail(
                 key,
                 f"symbol {name!r} is not allowed: a name of letters, digits and '_', starting with a letter, at "
-                "most 32 characters, and not one the generated code uses (q1, dq1, tau1, x1, params, C keywords, ...)",
+                "most 32 characters",
             )
+        why = reserved_reason(name, self.model)
+        if why is not None:
+            raise self.fail(key, f"symbol {name!r} is {why}; the generated code uses it itself: choose another name")
         if bound == "positive" and value <= 0:
             raise self.fail(key, f"the default {value} of {name} must be > 0 ({unit})")
         if bound == "nonnegative" and value < 0:
@@ -171,6 +177,7 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
     name = data.get("name")
     if not isinstance(name, str) or not NAME.match(name) or RESERVED.match(name):
         raise r.fail("name", f"{name!r} must be a lower-case identifier ([a-z][a-z0-9_]*, at most 40 characters)")
+    r.model = name
     title = data.get("title", name)
     if not isinstance(title, str) or len(title) > 200 or not title.isprintable():
         raise r.fail("title", "must be a printable string of at most 200 characters")

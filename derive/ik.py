@@ -25,6 +25,7 @@ from __future__ import annotations
 import sympy as sp
 
 from derive.model import ArmModel
+from twor_sym.errors import InvalidArgumentError
 
 ELBOW_SIGN = {"up": -1, "down": 1}
 # A target this close to a reach boundary, relative to l1 + l2, is taken as on it and solved exactly.
@@ -42,7 +43,7 @@ def ik_intermediates(arm: ArmModel) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
     ``(k, r^2 - l1^2 - l2^2)`` and ``(s, sqrt(max(0, ((l1 + l2)^2 - r^2)(r^2 - (l1 - l2)^2))))``.
     """
     if not arm.closed_form_ik or arm.n != 2:
-        raise ValueError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
+        raise InvalidArgumentError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
     x, y = ik_target_symbols()
     l1, l2 = arm.dh[0].a, arm.dh[1].a
     r2 = x**2 + y**2
@@ -56,7 +57,7 @@ def ik_intermediates(arm: ArmModel) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
 def inverse_kinematics_2r_in_intermediates(arm: ArmModel, elbow: str) -> sp.ImmutableMatrix:
     """``(theta1, theta2)`` written with the intermediates ``k`` and ``s`` of ``ik_intermediates``, shape (2, 1)."""
     if elbow not in ELBOW_SIGN:
-        raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
+        raise InvalidArgumentError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
     sigma = ELBOW_SIGN[elbow]
     (k, _), (s, _) = ik_intermediates(arm)
     x, y = ik_target_symbols()
@@ -80,7 +81,7 @@ def reach_margin(arm: ArmModel) -> sp.Expr:
     ``min(r - |l1 - l2|, l1 + l2 - r) + REACH_TOLERANCE (l1 + l2)`` with ``r = sqrt(x^2 + y^2)``.
     """
     if not arm.closed_form_ik or arm.n != 2:
-        raise ValueError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
+        raise InvalidArgumentError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
     x, y = ik_target_symbols()
     l1, l2 = arm.dh[0].a, arm.dh[1].a
     r = sp.sqrt(x**2 + y**2)

@@ -12,6 +12,7 @@ import sympy as sp
 from sympy.simplify.fu import TR8
 
 from derive.model import ArmModel, DHRow
+from twor_sym.errors import InvalidArgumentError
 
 
 def simplify_trig(expr: sp.Expr) -> sp.Expr:
@@ -84,7 +85,7 @@ def end_effector_position(arm: ArmModel) -> sp.ImmutableMatrix:
 def end_effector_angle(arm: ArmModel) -> sp.Expr:
     """Planar arms only: the orientation angle of frame n about base z, ``phi = sum of joint angles``, rad."""
     if not arm.planar or any(row.joint != "revolute" for row in arm.dh):
-        raise ValueError(f"invalid model: {arm.name} is not a planar all-revolute arm; phi is undefined")
+        raise InvalidArgumentError(f"invalid model: {arm.name} is not a planar all-revolute arm; phi is undefined")
     return sp.Add(*[row.theta for row in arm.dh])
 
 

@@ -26,7 +26,21 @@ from typing import Literal
 
 import sympy as sp
 
+from twor_sym.errors import InvalidArgumentError
+
 JointKind = Literal["revolute", "prismatic"]
+
+
+class UserText(str):
+    """Text from a user's description (a title, a parameter's documentation): data, never code.
+
+    The code generator's templates may emit it only through the escaping filter of the output's language
+    (``derive.codegen.environment``); a template that prints it raw fails the derivation.
+    """
+
+    __slots__ = ()
+
+
 Convention = Literal["standard", "modified"]
 Method = Literal["lagrange", "newton_euler"]
 # The range each parameter must lie in, checked by the runtime: > 0, >= 0, or any finite number.
@@ -89,13 +103,15 @@ class ArmModel:
     tau: tuple[sp.Symbol, ...] = field(init=False)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "title", UserText(self.title))
+        object.__setattr__(self, "param_docs", tuple((k, UserText(doc)) for k, doc in self.param_docs))
         n = len(self.dh)
         if n == 0:
-            raise ValueError("invalid model: the D-H table is empty; it needs at least one joint row")
+            raise InvalidArgumentError("invalid model: the D-H table is empty; it needs at least one joint row")
         if len(self.links) != n:
-            raise ValueError(f"invalid model: {n} D-H rows but {len(self.links)} links; they must match")
+            raise InvalidArgumentError(f"invalid model: {n} D-H rows but {len(self.links)} links; they must match")
         if self.gravity.shape != (3, 1):
-            raise ValueError(f"invalid model: gravity must be a 3x1 vector, got shape {self.gravity.shape}")
+            raise InvalidArgumentError(f"invalid model: gravity must be a 3x1 vector, got shape {self.gravity.shape}")
         object.__setattr__(self, "q", joint_symbols("q", n))
         object.__setattr__(self, "dq", joint_symbols("dq", n))
         object.__setattr__(self, "ddq", joint_symbols("ddq", n))
@@ -103,38 +119,42 @@ class ArmModel:
         for i, (row, link) in enumerate(zip(self.dh, self.links), start=1):
             carrier = row.theta if row.joint == "revolute" else row.d
             if self.q[i - 1] not in carrier.free_symbols:
-                raise ValueError(
+                raise InvalidArgumentError(
                     f"invalid model: row {i} is {row.joint} but q{i} does not appear in its "
                     f"{'theta' if row.joint == 'revolute' else 'd'} entry ({carrier})"
                 )
             if link.com.shape != (3, 1) or link.inertia.shape != (3, 3):
-                raise ValueError(f"invalid model: link {i} needs a 3x1 centre of mass and a 3x3 inertia")
+                raise InvalidArgumentError(f"invalid model: link {i} needs a 3x1 centre of mass and a 3x3 inertia")
             if link.inertia != link.inertia.T:
-                raise ValueError(f"invalid model: link {i} inertia tensor is not symmetric")
+                raise InvalidArgumentError(f"invalid model: link {i} inertia tensor is not symmetric")
         names = [str(p) for p in self.params]
         if len(set(names)) != len(names):
-            raise ValueError(f"invalid model: parameter names repeat: {names}")
+            raise InvalidArgumentError(f"invalid model: parameter names repeat: {names}")
         used = set().union(*(self._expressions_free_symbols()))
         missing = sorted(str(s) for s in used - set(self.params) - set(self.q))
         if missing:
-            raise ValueError(f"invalid model: symbols {missing} are used but not listed in params")
+            raise InvalidArgumentError(f"invalid model: symbols {missing} are used but not listed in params")
         if [k for k, _ in self.defaults] != names:
-            raise ValueError("invalid model: defaults must list every parameter, in params order")
+            raise InvalidArgumentError("invalid model: defaults must list every parameter, in params order")
         if [k for k, _ in self.param_docs] != names:
-            raise ValueError("invalid model: param_docs must list every parameter, in params order")
+            raise InvalidArgumentError("invalid model: param_docs must list every parameter, in params order")
         if not self.param_bounds:
             object.__setattr__(self, "param_bounds", tuple((k, "finite") for k in names))
         if [k for k, _ in self.param_bounds] != names:
-            raise ValueError("invalid model: param_bounds must list every parameter, in params order")
+            raise InvalidArgumentError("invalid model: param_bounds must list every parameter, in params order")
         if not self.joint_limits:
             inf = float("inf")
             object.__setattr__(self, "joint_limits", tuple((-inf, inf) for _ in range(n)))
         if len(self.joint_limits) != n or any(not lo < hi for lo, hi in self.joint_limits):
-            raise ValueError("invalid model: joint_limits needs one (lower, upper) pair per joint with lower < upper")
+            raise InvalidArgumentError(
+                "invalid model: joint_limits needs one (lower, upper) pair per joint with lower < upper"
+            )
         if self.convention not in ("standard", "modified"):
-            raise ValueError(f"invalid model: convention {self.convention!r}; allowed: 'standard', 'modified'")
+            raise InvalidArgumentError(
+                f"invalid model: convention {self.convention!r}; allowed: 'standard', 'modified'"
+            )
         if self.method not in ("lagrange", "newton_euler"):
-            raise ValueError(f"invalid model: method {self.method!r}; allowed: 'lagrange', 'newton_euler'")
+            raise InvalidArgumentError(f"invalid model: method {self.method!r}; allowed: 'lagrange', 'newton_euler'")
 
     def _expressions_free_symbols(self) -> list[set[sp.Basic]]:
         out: list[set[sp.Basic]] = [set(self.gravity.free_symbols)]

@@ -32,6 +32,7 @@ import sympy as sp
 from derive.link_terms import cross, euler_moment, u_matrix
 from derive.model import ArmModel
 from derive.program import Program
+from twor_sym.errors import InvalidArgumentError
 
 Z = sp.Matrix([0, 0, 1])
 
@@ -429,7 +430,7 @@ def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
     for j in range(n):
         diag[j] = prog.let(m[j, j] - sp.Add(*[lower[j][k] ** 2 * diag[k] for k in range(j)]))
         if diag[j] == 0:
-            raise ValueError(
+            raise InvalidArgumentError(
                 f"invalid model: {arm.name}: the mass matrix is singular for every q (pivot {j + 1} of its LDL^T "
                 f"factorisation is 0): joint {j + 1} moves no mass or inertia that the other joints do not; give "
                 "the links beyond it a mass off its axis or an inertia about it"

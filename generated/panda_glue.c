@@ -94,8 +94,13 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *base_T_ee = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_pose(q, params, base_T_ee);
+    if (!all_finite(base_T_ee, 16)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -107,6 +112,10 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
       break;
     }
     panda_pose_packed((size_t)m, q + base * 7, params, base_T_ee + base * 16);
+    if (!all_finite(base_T_ee + base * 16, m * 16)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -137,8 +146,13 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
   if (out == NULL) return NULL;
   double *base_T_links = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_link_poses(q, params, base_T_links);
+    if (!all_finite(base_T_links, 112)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -150,6 +164,10 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
       break;
     }
     panda_link_poses_packed((size_t)m, q + base * 7, params, base_T_links + base * 112);
+    if (!all_finite(base_T_links + base * 112, m * 112)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -180,8 +198,13 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *p = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_fk(q, params, p);
+    if (!all_finite(p, 3)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -193,6 +216,10 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
       break;
     }
     panda_fk_packed((size_t)m, q + base * 7, params, p + base * 3);
+    if (!all_finite(p + base * 3, m * 3)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -223,8 +250,13 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *J = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_jacobian(q, params, J);
+    if (!all_finite(J, 42)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -236,6 +268,10 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
       break;
     }
     panda_jacobian_packed((size_t)m, q + base * 7, params, J + base * 42);
+    if (!all_finite(J + base * 42, m * 42)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -266,8 +302,13 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *p_com = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_com_positions(q, params, p_com);
+    if (!all_finite(p_com, 21)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -279,6 +320,10 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
       break;
     }
     panda_com_positions_packed((size_t)m, q + base * 7, params, p_com + base * 21);
+    if (!all_finite(p_com + base * 21, m * 21)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -313,8 +358,13 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *v_com = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_com_velocities(q, dq, params, v_com);
+    if (!all_finite(v_com, 21)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -326,6 +376,10 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
       break;
     }
     panda_com_velocities_packed((size_t)m, q + base * 7, dq + base * 7, params, v_com + base * 21);
+    if (!all_finite(v_com + base * 21, m * 21)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -356,8 +410,13 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *M = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_mass_matrix(q, params, M);
+    if (!all_finite(M, 49)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -369,6 +428,10 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
       break;
     }
     panda_mass_matrix_packed((size_t)m, q + base * 7, params, M + base * 49);
+    if (!all_finite(M + base * 49, m * 49)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -403,8 +466,13 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *C = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_coriolis(q, dq, params, C);
+    if (!all_finite(C, 49)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -416,6 +484,10 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
       break;
     }
     panda_coriolis_packed((size_t)m, q + base * 7, dq + base * 7, params, C + base * 49);
+    if (!all_finite(C + base * 49, m * 49)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -446,8 +518,13 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *G = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_gravity(q, params, G);
+    if (!all_finite(G, 7)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -459,6 +536,10 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
       break;
     }
     panda_gravity_packed((size_t)m, q + base * 7, params, G + base * 7);
+    if (!all_finite(G + base * 7, m * 7)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -497,8 +578,13 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *tau = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_inverse_dynamics(q, dq, ddq, params, tau);
+    if (!all_finite(tau, 7)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -510,6 +596,10 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
       break;
     }
     panda_inverse_dynamics_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, tau + base * 7);
+    if (!all_finite(tau + base * 7, m * 7)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -548,8 +638,13 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *ddq = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_forward_dynamics(q, dq, tau, params, ddq);
+    if (!all_finite(ddq, 7)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -561,6 +656,10 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
       break;
     }
     panda_forward_dynamics_packed((size_t)m, q + base * 7, dq + base * 7, tau + base * 7, params, ddq + base * 7);
+    if (!all_finite(ddq + base * 7, m * 7)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -595,8 +694,13 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *K = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_kinetic_energy(q, dq, params, K);
+    if (!all_finite(K, 1)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -608,6 +712,10 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
       break;
     }
     panda_kinetic_energy_packed((size_t)m, q + base * 7, dq + base * 7, params, K + base * 1);
+    if (!all_finite(K + base * 1, m * 1)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -638,8 +746,13 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *V = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_potential_energy(q, params, V);
+    if (!all_finite(V, 1)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -651,6 +764,10 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
       break;
     }
     panda_potential_energy_packed((size_t)m, q + base * 7, params, V + base * 1);
+    if (!all_finite(V + base * 1, m * 1)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -689,8 +806,13 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_regressor(q, dq, ddq, params, Y);
+    if (!all_finite(Y, 637)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -702,6 +824,10 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
       break;
     }
     panda_regressor_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, Y + base * 637);
+    if (!all_finite(Y + base * 637, m * 637)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -740,8 +866,13 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y_base = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     panda_base_regressor(q, dq, ddq, params, Y_base);
+    if (!all_finite(Y_base, 434)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -753,6 +884,10 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
       break;
     }
     panda_base_regressor_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, Y_base + base * 434);
+    if (!all_finite(Y_base + base * 434, m * 434)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -768,26 +903,50 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
 
 typedef PyObject *(*kernel_fn)(PyObject *, PyObject *const *, Py_ssize_t);
 
+// A plain list or tuple of `width` Python floats and ints (no bools, no other types: those take the validated
+// path, which converts or refuses them exactly as for any caller) copied into `data`; 0, with no error set, when
+// the sequence is not such.
+static int fill_sequence(PyObject *seq, double *data, npy_intp width) {
+  if (PySequence_Fast_GET_SIZE(seq) != width) return 0;
+  PyObject **items = PySequence_Fast_ITEMS(seq);
+  for (npy_intp i = 0; i < width; ++i) {
+    PyObject *item = items[i];
+    if (PyFloat_CheckExact(item)) {
+      data[i] = PyFloat_AS_DOUBLE(item);
+    } else if (PyLong_CheckExact(item)) {
+      data[i] = PyLong_AsDouble(item);
+      if (data[i] == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        return 0;
+      }
+    } else {
+      return 0;
+    }
+  }
+  return 1;
+}
+
 static const struct {
   const char *name;
   kernel_fn fn;
   Py_ssize_t nstate;
+  npy_intp widths[7];
 } KERNELS[] = {
-    {"pose", py_pose, 1},
-    {"link_poses", py_link_poses, 1},
-    {"fk", py_fk, 1},
-    {"jacobian", py_jacobian, 1},
-    {"com_positions", py_com_positions, 1},
-    {"com_velocities", py_com_velocities, 2},
-    {"mass_matrix", py_mass_matrix, 1},
-    {"coriolis", py_coriolis, 2},
-    {"gravity", py_gravity, 1},
-    {"inverse_dynamics", py_inverse_dynamics, 3},
-    {"forward_dynamics", py_forward_dynamics, 3},
-    {"kinetic_energy", py_kinetic_energy, 2},
-    {"potential_energy", py_potential_energy, 1},
-    {"regressor", py_regressor, 3},
-    {"base_regressor", py_base_regressor, 3},
+    {"pose", py_pose, 1, { 7 }},
+    {"link_poses", py_link_poses, 1, { 7 }},
+    {"fk", py_fk, 1, { 7 }},
+    {"jacobian", py_jacobian, 1, { 7 }},
+    {"com_positions", py_com_positions, 1, { 7 }},
+    {"com_velocities", py_com_velocities, 2, { 7, 7 }},
+    {"mass_matrix", py_mass_matrix, 1, { 7 }},
+    {"coriolis", py_coriolis, 2, { 7, 7 }},
+    {"gravity", py_gravity, 1, { 7 }},
+    {"inverse_dynamics", py_inverse_dynamics, 3, { 7, 7, 7 }},
+    {"forward_dynamics", py_forward_dynamics, 3, { 7, 7, 7 }},
+    {"kinetic_energy", py_kinetic_energy, 2, { 7, 7 }},
+    {"potential_energy", py_potential_energy, 1, { 7 }},
+    {"regressor", py_regressor, 3, { 7, 7, 7 }},
+    {"base_regressor", py_base_regressor, 3, { 7, 7, 7 }},
 };
 
 typedef struct {
@@ -796,6 +955,9 @@ typedef struct {
   Py_ssize_t index;
   PyObject *params;
   PyObject *fallback;
+  // One 1-D input array per state input, filled from a list or tuple argument: inputs only (a result is always a
+  // new array), used with the GIL held from filling to the kernel's return, so reusing them is invisible.
+  PyObject *scratch[7];
 } Bound;
 
 static PyObject *bound_vectorcall(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
@@ -804,11 +966,27 @@ static PyObject *bound_vectorcall(PyObject *obj, PyObject *const *args, size_t n
   const Py_ssize_t nstate = KERNELS[b->index].nstate;
   if (kwnames == NULL && nargs == nstate) {
     PyObject *argv[8];
-    for (Py_ssize_t k = 0; k < nstate; ++k) argv[k] = args[k];
-    argv[nstate] = b->params;
-    PyObject *out = KERNELS[b->index].fn(NULL, argv, nstate + 1);
-    if (out != Py_NotImplemented) return out;
-    Py_DECREF(out);
+    int fast = 1;
+    for (Py_ssize_t k = 0; k < nstate && fast; ++k) {
+      argv[k] = args[k];
+      if (!PyArray_CheckExact(args[k]) && (PyList_CheckExact(args[k]) || PyTuple_CheckExact(args[k]))) {
+        const npy_intp width = KERNELS[b->index].widths[k];
+        if (b->scratch[k] == NULL) {
+          npy_intp dims[1] = {width};
+          b->scratch[k] = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+          if (b->scratch[k] == NULL) PyErr_Clear();
+        }
+        fast = b->scratch[k] != NULL &&
+               fill_sequence(args[k], (double *)PyArray_DATA((PyArrayObject *)b->scratch[k]), width);
+        argv[k] = b->scratch[k];
+      }
+    }
+    if (fast) {
+      argv[nstate] = b->params;
+      PyObject *out = KERNELS[b->index].fn(NULL, argv, nstate + 1);
+      if (out != Py_NotImplemented) return out;
+      Py_DECREF(out);
+    }
   }
   return PyObject_Vectorcall(b->fallback, args, nargsf, kwnames);
 }
@@ -818,6 +996,7 @@ static void bound_dealloc(PyObject *obj) {
   PyObject_GC_UnTrack(obj);
   Py_CLEAR(b->params);
   Py_CLEAR(b->fallback);
+  for (int k = 0; k < 7; ++k) Py_CLEAR(b->scratch[k]);
   PyObject_GC_Del(obj);
 }
 
@@ -902,6 +1081,7 @@ static PyObject *py_bind(PyObject *self, PyObject *const *args, Py_ssize_t nargs
       if (b == NULL) return NULL;
       b->vectorcall = bound_vectorcall;
       b->index = k;
+      for (int j = 0; j < 7; ++j) b->scratch[j] = NULL;
       Py_INCREF(args[1]);
       b->params = args[1];
       Py_INCREF(args[2]);

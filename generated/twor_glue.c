@@ -94,8 +94,13 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *base_T_ee = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_pose(q, params, base_T_ee);
+    if (!all_finite(base_T_ee, 16)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -107,6 +112,10 @@ static PyObject *py_pose(PyObject *self, PyObject *const *args, Py_ssize_t nargs
       break;
     }
     twor_pose_packed((size_t)m, q + base * 2, params, base_T_ee + base * 16);
+    if (!all_finite(base_T_ee + base * 16, m * 16)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -137,8 +146,13 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
   if (out == NULL) return NULL;
   double *base_T_links = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_link_poses(q, params, base_T_links);
+    if (!all_finite(base_T_links, 32)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -150,6 +164,10 @@ static PyObject *py_link_poses(PyObject *self, PyObject *const *args, Py_ssize_t
       break;
     }
     twor_link_poses_packed((size_t)m, q + base * 2, params, base_T_links + base * 32);
+    if (!all_finite(base_T_links + base * 32, m * 32)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -180,8 +198,13 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *p = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_fk(q, params, p);
+    if (!all_finite(p, 2)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -193,6 +216,10 @@ static PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs) 
       break;
     }
     twor_fk_packed((size_t)m, q + base * 2, params, p + base * 2);
+    if (!all_finite(p + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -223,8 +250,13 @@ static PyObject *py_end_effector_angle(PyObject *self, PyObject *const *args, Py
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *phi = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_end_effector_angle(q, params, phi);
+    if (!all_finite(phi, 1)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -236,6 +268,10 @@ static PyObject *py_end_effector_angle(PyObject *self, PyObject *const *args, Py
       break;
     }
     twor_end_effector_angle_packed((size_t)m, q + base * 2, params, phi + base * 1);
+    if (!all_finite(phi + base * 1, m * 1)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -266,8 +302,13 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *J = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_jacobian(q, params, J);
+    if (!all_finite(J, 4)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -279,6 +320,10 @@ static PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t n
       break;
     }
     twor_jacobian_packed((size_t)m, q + base * 2, params, J + base * 4);
+    if (!all_finite(J + base * 4, m * 4)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -309,8 +354,13 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *p_com = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_com_positions(q, params, p_com);
+    if (!all_finite(p_com, 4)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -322,6 +372,10 @@ static PyObject *py_com_positions(PyObject *self, PyObject *const *args, Py_ssiz
       break;
     }
     twor_com_positions_packed((size_t)m, q + base * 2, params, p_com + base * 4);
+    if (!all_finite(p_com + base * 4, m * 4)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -356,8 +410,13 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *v_com = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_com_velocities(q, dq, params, v_com);
+    if (!all_finite(v_com, 4)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -369,6 +428,10 @@ static PyObject *py_com_velocities(PyObject *self, PyObject *const *args, Py_ssi
       break;
     }
     twor_com_velocities_packed((size_t)m, q + base * 2, dq + base * 2, params, v_com + base * 4);
+    if (!all_finite(v_com + base * 4, m * 4)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -399,8 +462,13 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *M = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_mass_matrix(q, params, M);
+    if (!all_finite(M, 4)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -412,6 +480,10 @@ static PyObject *py_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_
       break;
     }
     twor_mass_matrix_packed((size_t)m, q + base * 2, params, M + base * 4);
+    if (!all_finite(M + base * 4, m * 4)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -446,8 +518,13 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *C = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_coriolis(q, dq, params, C);
+    if (!all_finite(C, 4)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -459,6 +536,10 @@ static PyObject *py_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t n
       break;
     }
     twor_coriolis_packed((size_t)m, q + base * 2, dq + base * 2, params, C + base * 4);
+    if (!all_finite(C + base * 4, m * 4)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -489,8 +570,13 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *G = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_gravity(q, params, G);
+    if (!all_finite(G, 2)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -502,6 +588,10 @@ static PyObject *py_gravity(PyObject *self, PyObject *const *args, Py_ssize_t na
       break;
     }
     twor_gravity_packed((size_t)m, q + base * 2, params, G + base * 2);
+    if (!all_finite(G + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -540,8 +630,13 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *tau = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_inverse_dynamics(q, dq, ddq, params, tau);
+    if (!all_finite(tau, 2)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -553,6 +648,10 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
       break;
     }
     twor_inverse_dynamics_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, tau + base * 2);
+    if (!all_finite(tau + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -591,8 +690,13 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *ddq = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_forward_dynamics(q, dq, tau, params, ddq);
+    if (!all_finite(ddq, 2)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -604,6 +708,10 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
       break;
     }
     twor_forward_dynamics_packed((size_t)m, q + base * 2, dq + base * 2, tau + base * 2, params, ddq + base * 2);
+    if (!all_finite(ddq + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -638,8 +746,13 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *K = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_kinetic_energy(q, dq, params, K);
+    if (!all_finite(K, 1)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -651,6 +764,10 @@ static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssi
       break;
     }
     twor_kinetic_energy_packed((size_t)m, q + base * 2, dq + base * 2, params, K + base * 1);
+    if (!all_finite(K + base * 1, m * 1)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -681,8 +798,13 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *V = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_potential_energy(q, params, V);
+    if (!all_finite(V, 1)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -694,6 +816,10 @@ static PyObject *py_potential_energy(PyObject *self, PyObject *const *args, Py_s
       break;
     }
     twor_potential_energy_packed((size_t)m, q + base * 2, params, V + base * 1);
+    if (!all_finite(V + base * 1, m * 1)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -732,8 +858,13 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_regressor(q, dq, ddq, params, Y);
+    if (!all_finite(Y, 52)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -745,6 +876,10 @@ static PyObject *py_regressor(PyObject *self, PyObject *const *args, Py_ssize_t 
       break;
     }
     twor_regressor_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, Y + base * 52);
+    if (!all_finite(Y + base * 52, m * 52)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -783,8 +918,13 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
   PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 2);
   if (out == NULL) return NULL;
   double *Y_base = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_base_regressor(q, dq, ddq, params, Y_base);
+    if (!all_finite(Y_base, 22)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -796,6 +936,10 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
       break;
     }
     twor_base_regressor_packed((size_t)m, q + base * 2, dq + base * 2, ddq + base * 2, params, Y_base + base * 22);
+    if (!all_finite(Y_base + base * 22, m * 22)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -826,8 +970,13 @@ static PyObject *py_reach_margin(PyObject *self, PyObject *const *args, Py_ssize
   PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 0);
   if (out == NULL) return NULL;
   double *margin = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_reach_margin(p, params, margin);
+    if (!all_finite(margin, 1)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -839,6 +988,10 @@ static PyObject *py_reach_margin(PyObject *self, PyObject *const *args, Py_ssize
       break;
     }
     twor_reach_margin_packed((size_t)m, p + base * 2, params, margin + base * 1);
+    if (!all_finite(margin + base * 1, m * 1)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -883,8 +1036,13 @@ static PyObject *py_ik_elbow_up(PyObject *self, PyObject *const *args, Py_ssize_
   PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_ik_elbow_up(p, params, q);
+    if (!all_finite(q, 2)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -892,6 +1050,10 @@ static PyObject *py_ik_elbow_up(PyObject *self, PyObject *const *args, Py_ssize_
   for (npy_intp base = 0; base < count; base += BLOCK) {
     const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
     twor_ik_elbow_up_packed((size_t)m, p + base * 2, params, q + base * 2);
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -936,8 +1098,13 @@ static PyObject *py_ik_elbow_down(PyObject *self, PyObject *const *args, Py_ssiz
   PyObject *out = new_output(p_a, PyArray_NDIM(p_a) - 1, tail, 1);
   if (out == NULL) return NULL;
   double *q = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
   if (count == 1) {
     twor_ik_elbow_down(p, params, q);
+    if (!all_finite(q, 2)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
     return PyArray_Return((PyArrayObject *)out);
   }
   int finite = 1;
@@ -945,6 +1112,10 @@ static PyObject *py_ik_elbow_down(PyObject *self, PyObject *const *args, Py_ssiz
   for (npy_intp base = 0; base < count; base += BLOCK) {
     const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
     twor_ik_elbow_down_packed((size_t)m, p + base * 2, params, q + base * 2);
+    if (!all_finite(q + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
   }
   if (released != NULL) PyEval_RestoreThread(released);
   if (!finite) {
@@ -960,30 +1131,54 @@ static PyObject *py_ik_elbow_down(PyObject *self, PyObject *const *args, Py_ssiz
 
 typedef PyObject *(*kernel_fn)(PyObject *, PyObject *const *, Py_ssize_t);
 
+// A plain list or tuple of `width` Python floats and ints (no bools, no other types: those take the validated
+// path, which converts or refuses them exactly as for any caller) copied into `data`; 0, with no error set, when
+// the sequence is not such.
+static int fill_sequence(PyObject *seq, double *data, npy_intp width) {
+  if (PySequence_Fast_GET_SIZE(seq) != width) return 0;
+  PyObject **items = PySequence_Fast_ITEMS(seq);
+  for (npy_intp i = 0; i < width; ++i) {
+    PyObject *item = items[i];
+    if (PyFloat_CheckExact(item)) {
+      data[i] = PyFloat_AS_DOUBLE(item);
+    } else if (PyLong_CheckExact(item)) {
+      data[i] = PyLong_AsDouble(item);
+      if (data[i] == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        return 0;
+      }
+    } else {
+      return 0;
+    }
+  }
+  return 1;
+}
+
 static const struct {
   const char *name;
   kernel_fn fn;
   Py_ssize_t nstate;
+  npy_intp widths[7];
 } KERNELS[] = {
-    {"pose", py_pose, 1},
-    {"link_poses", py_link_poses, 1},
-    {"fk", py_fk, 1},
-    {"end_effector_angle", py_end_effector_angle, 1},
-    {"jacobian", py_jacobian, 1},
-    {"com_positions", py_com_positions, 1},
-    {"com_velocities", py_com_velocities, 2},
-    {"mass_matrix", py_mass_matrix, 1},
-    {"coriolis", py_coriolis, 2},
-    {"gravity", py_gravity, 1},
-    {"inverse_dynamics", py_inverse_dynamics, 3},
-    {"forward_dynamics", py_forward_dynamics, 3},
-    {"kinetic_energy", py_kinetic_energy, 2},
-    {"potential_energy", py_potential_energy, 1},
-    {"regressor", py_regressor, 3},
-    {"base_regressor", py_base_regressor, 3},
-    {"reach_margin", py_reach_margin, 1},
-    {"ik_elbow_up", py_ik_elbow_up, 1},
-    {"ik_elbow_down", py_ik_elbow_down, 1},
+    {"pose", py_pose, 1, { 2 }},
+    {"link_poses", py_link_poses, 1, { 2 }},
+    {"fk", py_fk, 1, { 2 }},
+    {"end_effector_angle", py_end_effector_angle, 1, { 2 }},
+    {"jacobian", py_jacobian, 1, { 2 }},
+    {"com_positions", py_com_positions, 1, { 2 }},
+    {"com_velocities", py_com_velocities, 2, { 2, 2 }},
+    {"mass_matrix", py_mass_matrix, 1, { 2 }},
+    {"coriolis", py_coriolis, 2, { 2, 2 }},
+    {"gravity", py_gravity, 1, { 2 }},
+    {"inverse_dynamics", py_inverse_dynamics, 3, { 2, 2, 2 }},
+    {"forward_dynamics", py_forward_dynamics, 3, { 2, 2, 2 }},
+    {"kinetic_energy", py_kinetic_energy, 2, { 2, 2 }},
+    {"potential_energy", py_potential_energy, 1, { 2 }},
+    {"regressor", py_regressor, 3, { 2, 2, 2 }},
+    {"base_regressor", py_base_regressor, 3, { 2, 2, 2 }},
+    {"reach_margin", py_reach_margin, 1, { 2 }},
+    {"ik_elbow_up", py_ik_elbow_up, 1, { 2 }},
+    {"ik_elbow_down", py_ik_elbow_down, 1, { 2 }},
 };
 
 typedef struct {
@@ -992,6 +1187,9 @@ typedef struct {
   Py_ssize_t index;
   PyObject *params;
   PyObject *fallback;
+  // One 1-D input array per state input, filled from a list or tuple argument: inputs only (a result is always a
+  // new array), used with the GIL held from filling to the kernel's return, so reusing them is invisible.
+  PyObject *scratch[7];
 } Bound;
 
 static PyObject *bound_vectorcall(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
@@ -1000,11 +1198,27 @@ static PyObject *bound_vectorcall(PyObject *obj, PyObject *const *args, size_t n
   const Py_ssize_t nstate = KERNELS[b->index].nstate;
   if (kwnames == NULL && nargs == nstate) {
     PyObject *argv[8];
-    for (Py_ssize_t k = 0; k < nstate; ++k) argv[k] = args[k];
-    argv[nstate] = b->params;
-    PyObject *out = KERNELS[b->index].fn(NULL, argv, nstate + 1);
-    if (out != Py_NotImplemented) return out;
-    Py_DECREF(out);
+    int fast = 1;
+    for (Py_ssize_t k = 0; k < nstate && fast; ++k) {
+      argv[k] = args[k];
+      if (!PyArray_CheckExact(args[k]) && (PyList_CheckExact(args[k]) || PyTuple_CheckExact(args[k]))) {
+        const npy_intp width = KERNELS[b->index].widths[k];
+        if (b->scratch[k] == NULL) {
+          npy_intp dims[1] = {width};
+          b->scratch[k] = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+          if (b->scratch[k] == NULL) PyErr_Clear();
+        }
+        fast = b->scratch[k] != NULL &&
+               fill_sequence(args[k], (double *)PyArray_DATA((PyArrayObject *)b->scratch[k]), width);
+        argv[k] = b->scratch[k];
+      }
+    }
+    if (fast) {
+      argv[nstate] = b->params;
+      PyObject *out = KERNELS[b->index].fn(NULL, argv, nstate + 1);
+      if (out != Py_NotImplemented) return out;
+      Py_DECREF(out);
+    }
   }
   return PyObject_Vectorcall(b->fallback, args, nargsf, kwnames);
 }
@@ -1014,6 +1228,7 @@ static void bound_dealloc(PyObject *obj) {
   PyObject_GC_UnTrack(obj);
   Py_CLEAR(b->params);
   Py_CLEAR(b->fallback);
+  for (int k = 0; k < 7; ++k) Py_CLEAR(b->scratch[k]);
   PyObject_GC_Del(obj);
 }
 
@@ -1098,6 +1313,7 @@ static PyObject *py_bind(PyObject *self, PyObject *const *args, Py_ssize_t nargs
       if (b == NULL) return NULL;
       b->vectorcall = bound_vectorcall;
       b->index = k;
+      for (int j = 0; j < 7; ++j) b->scratch[j] = NULL;
       Py_INCREF(args[1]);
       b->params = args[1];
       Py_INCREF(args[2]);

@@ -1,4 +1,5 @@
 import os
+import re
 import shutil
 import sys
 from collections.abc import Iterator
@@ -106,3 +107,11 @@ def paper_arm(runtime_path: str) -> TwoR:
     arm = TwoR()
     assert arm.compiled == (runtime_path == "compiled")
     return arm
+
+
+PROGRESS_LINE = re.compile(r"^twor-sym [a-z]+: \[ *[0-9.]+ s\] ")
+
+
+def error_lines(err: str) -> list[str]:
+    """The lines of a command's standard error that are not its progress lines (``[  1.2 s] ...``)."""
+    return [line for line in err.splitlines() if not PROGRESS_LINE.match(line)]

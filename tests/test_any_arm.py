@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy as sp
-from conftest import numpy_only
+from conftest import error_lines, numpy_only
 from numpy.testing import assert_allclose
 
 from derive import dynamics, newton_euler
@@ -18,7 +18,7 @@ from derive.model import planar_2r, planar_3r, planar_nr
 from twor_sym import ConvergenceError, InvalidModelError, load, models, verify
 from twor_sym.arm import METHODS
 from twor_sym.cli import main
-from twor_sym.errors import InputShapeError, NonFiniteInputError
+from twor_sym.errors import GeneratedCodeError, InputShapeError, NonFiniteInputError
 from twor_sym.export import export_mjcf
 
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package 'pin') is a test dependency")
@@ -416,13 +416,15 @@ def test_derive_command_end_to_end(tmp_path, capsys):
     assert main(["derive", str(description), "--out", str(out)]) == 0
     assert "compiled _fast_mine" in capsys.readouterr().err and list(out.glob("_fast_mine*"))
     assert {p.name: p.read_bytes() for p in out.rglob("*") if p.suffix in (".py", ".c", ".h", ".tex")} == texts
-    (out / "mine_numpy.py").write_text((out / "mine_numpy.py").read_text().replace("def fk(", "def fk_edited("))
-    assert main(["derive", str(description), "--out", str(out), "--check"]) == 1
-    assert "is stale" in capsys.readouterr().err
     import pickle
 
     restored = pickle.loads(pickle.dumps(arm))
     assert restored == arm and restored.named_params() == {"m2": 2.5}
+    (out / "mine_numpy.py").write_text((out / "mine_numpy.py").read_text().replace("def fk(", "def fk_edited("))
+    assert main(["derive", str(description), "--out", str(out), "--check"]) == 1
+    assert "is stale" in capsys.readouterr().err
+    with pytest.raises(GeneratedCodeError, match="mine_numpy.py: changed since it was derived"):
+        load(out)  # an edited module is not the derived arm: refused, not run
 
 
 def test_models_that_cannot_move_are_refused(tmp_path, capsys):
@@ -432,7 +434,7 @@ def test_models_that_cannot_move_are_refused(tmp_path, capsys):
     numeric.write_text(frozen.replace("mass = 0.5\n", "mass = 0.0\n"))
     assert main(["derive", str(numeric), "--out", str(tmp_path / "numeric")]) == 2
     err = capsys.readouterr().err
-    assert "the mass matrix is singular for every q" in err and "joint 3" in err and err.count("\n") == 1
+    assert "the mass matrix is singular for every q" in err and "joint 3" in err and len(error_lines(err)) == 1
     named = tmp_path / "named.toml"
     named.write_text(frozen.replace("mass = 0.5\n", 'mass = { symbol = "m3", value = 0.5 }\n'))
     out = tmp_path / "named"
@@ -460,7 +462,7 @@ def test_models_that_cannot_move_are_refused(tmp_path, capsys):
         (("d = 0.3", "dd = 0.3"), "joint[1].dd: unknown key; allowed"),
         (("mass = 2.0", "mass = -2.0"), "joint[1].mass: -2.0 must be >= 0"),
         (("xx = 0.02, yy = 0.02", "xx = -0.02, yy = 0.02"), "joint[1].inertia.xx: -0.02 must be >= 0 (kg m^2)"),
-        (('symbol = "m2"', 'symbol = "q1"'), "symbol 'q1' is not allowed"),
+        (('symbol = "m2"', 'symbol = "q1"'), "symbol 'q1' is a name the derivation generates"),
         (('symbol = "m2"', 'symbol = "__import__"'), "symbol '__import__' is not allowed"),
         (("xx = 0.02, yy = 0.02, zz = 0.01", "xx = 0.02, yy = 0.02, zz = 0.05"), "triangle inequality"),
         (
@@ -500,7 +502,7 @@ def test_too_many_joints_and_the_command_line_error(tmp_path, capsys):
         load_description(path)
     assert main(["derive", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "needs 1 to 7 [[joint]] tables" in err and not (tmp_path / "out").exists()
+    assert len(error_lines(err)) == 1 and "needs 1 to 7 [[joint]] tables" in err and not (tmp_path / "out").exists()
     assert main(["derive", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "out")]) == 2
     assert "cannot read the description file" in capsys.readouterr().err
 

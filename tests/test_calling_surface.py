@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import error_lines
 
 from twor_sym import TwoR
 from twor_sym.cli import main
@@ -108,7 +109,28 @@ def _cli_cases(tmp: Path) -> list[tuple[list[str], int, str]]:
 
 
 # What an option's value is, in --help: a count, seconds, a point's coordinates, torques, a path, a name, or an SI unit.
-METAVARS = {"N", "S", "X", "Y", "T1", "T2", "DIR", "FILE", "ARM", "NAME", "ADDRESS", "m", "kg", "kg m^2", "m/s^2"}
+METAVARS = {
+    "N",
+    "S",
+    "X",
+    "Y",
+    "T1",
+    "T2",
+    "ETA",
+    "R1",
+    "R2",
+    "K1",
+    "K2",
+    "DIR",
+    "FILE",
+    "ARM",
+    "NAME",
+    "ADDRESS",
+    "m",
+    "kg",
+    "kg m^2",
+    "m/s^2",
+}
 
 
 def _options():
@@ -146,7 +168,7 @@ def test_the_command_line_answers_bad_invocations_in_one_line(tmp_path, capsys):
         assert "Traceback" not in err, (argv, err)
         if message:
             assert message in err, (argv, err)
-        assert err.count("\n") == 1, (argv, err)
+        assert len(error_lines(err)) == 1, (argv, err)
 
 
 class _Doubled(TwoR):

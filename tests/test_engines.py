@@ -188,3 +188,41 @@ def test_a_missing_engine_is_named_with_its_pip_package(monkeypatch):
             str(info.value)
             == f"twor-sym verify needs {module} (pip package '{package}'): pip install 'twor-sym[verify]'"
         )
+
+
+def test_mujoco_tolerance_follows_what_the_mjcf_export_changed(tmp_path):
+    """A 2-joint arm of 0.1 kg links (MuJoCo 3.5e-9 to 3.8e-8 against a fixed 1e-9 before): the MJCF's inertia
+    floor (1e-10 added to every principal moment) moves its dynamics by more than the fixed tolerance, and the
+    tolerance now carries the bound of that change; the bound stays small enough that a real error shows."""
+    from twor_sym.cli import main as cli_main
+    from twor_sym.export import MJCF_MIN_INERTIA
+    from twor_sym.models import load
+
+    light = """
+name = "light"
+
+[[joint]]
+a = 0.3
+mass = 0.1
+com = [-0.15, 0.0, 0.0]
+inertia = { xx = 0.0001, yy = 0.0008, zz = 0.0008 }
+
+[[joint]]
+a = 0.25
+alpha = { deg = 90 }
+mass = 0.1
+com = [-0.12, 0.01, 0.0]
+inertia = { xx = 0.0001, yy = 0.0005, zz = 0.0005 }
+"""
+    (tmp_path / "light.toml").write_text(light)
+    assert cli_main(["derive", str(tmp_path / "light.toml"), "--out", str(tmp_path / "light"), "--quiet"]) == 0
+    arm = load(tmp_path / "light")
+    checks = verify.mujoco_checks(arm, samples=60, seed=4)
+    assert all(c.passed for c in checks), checks
+    by_name = {c.name: c for c in checks}
+    tau, mass = by_name["inverse dynamics (mj_inverse)"], by_name["mass matrix (mj_fullM)"]
+    assert verify.MUJOCO_TOL < mass.tolerance < 1e-6 and verify.MUJOCO_TOL < tau.tolerance < 1e-5
+    # the bound covers the change it stands for: the exact mass-matrix change of the floor, d * sum J_w^T J_w
+    q, dq, ddq, _ = verify.random_states(arm, 60, 4)
+    bound_m, _ = verify.mjcf_change_bound(arm, q, dq, ddq)
+    assert bound_m >= arm.n * MJCF_MIN_INERTIA

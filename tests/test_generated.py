@@ -167,7 +167,9 @@ def test_python_m_derive_writes_checks_and_names_a_stale_tree(tmp_path, monkeypa
     monkeypatch.setattr(derive_main, "shipped_models", lambda: [planar_2r()])
     out = tmp_path / "generated"
     assert derive_main.main(["--out", str(out)]) == 0
-    assert capsys.readouterr().out.startswith(f"wrote {len(list(out.rglob('*.*')))} files to {out} in ")
+    written = [p for p in out.rglob("*.*") if p.name != "twor-sym-manifest.json"]
+    assert capsys.readouterr().out.startswith(f"wrote {len(written)} files and their manifest to {out} in ")
+    assert (out / "twor-sym-manifest.json").is_file()
     assert derive_main.main(["--check", "--out", str(out)]) == 0
     assert capsys.readouterr().out.startswith(f"{out} is up to date (")
     target = out / "twor_numpy.py"

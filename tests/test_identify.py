@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import error_lines
 from numpy.testing import assert_allclose
 
 from twor_sym import models
@@ -321,7 +322,13 @@ def test_identify_command_end_to_end(tmp_path, capsys):
 
     # the default window at the benchmark's 1 kHz: 251 samples (0.25 s), half a window dropped at either end
     assert summary["samples"] == 60_000 - 250 == with_derivatives(read_csv(out / "data.csv", 2), 251).t.size
-    assert {p.name for p in again.iterdir()} == {"summary.json", "estimates.csv", "torques.png", "report.md"}
+    assert {p.name for p in again.iterdir()} == {
+        "summary.json",
+        "estimates.csv",
+        "torques.png",
+        "report.md",
+        "twor-sym-manifest.json",
+    }
     arm = models.twor()
     wls = np.array([summary["estimates"][k]["wls"] for k in arm.base_parameter_names])
     true = np.array([bench["true_base_parameters"][k] for k in arm.base_parameter_names])
@@ -358,7 +365,7 @@ def test_identify_command_errors_are_one_line(tmp_path, capsys, args, message):
     (tmp_path / "d.csv").write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{i},0,0,0,0\n" for i in range(200)))
     code = main([a.replace("{tmp}", str(tmp_path)) for a in args])
     err = capsys.readouterr().err
-    assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert code == 2 and message in err and len(error_lines(err)) == 1 and "Traceback" not in err
     assert not (tmp_path / "o").exists()
 
 

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import require_tool
+from conftest import error_lines, require_tool
 from numpy.testing import assert_allclose
 from reference import planar_2r_energies
 
@@ -229,7 +229,7 @@ def test_plan_command_end_to_end(tmp_path, capsys):
 def test_plan_command_errors_are_one_line(tmp_path, capsys, args, message):
     code = main(["plan", *args, "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
-    assert code == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert code == 2 and message in err and len(error_lines(err)) == 1 and "Traceback" not in err
     assert not (tmp_path / "o").exists()
 
 
@@ -353,7 +353,7 @@ def test_the_maps_plan_options_reach_every_plan(arm):
 def test_map_command_writes_its_files_and_refuses_bad_options(tmp_path, capsys):
     out = tmp_path / "map"
     assert main(["map", "--points", "3", "--quintic-only", "--workers", "1", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["map.csv", "map.json", "map.png"]
+    assert sorted(p.name for p in out.iterdir()) == ["map.csv", "map.json", "map.png", "twor-sym-manifest.json"]
     summary = json.loads((out / "map.json").read_text())
     assert summary["targets"] == 9 and summary["quintic"]["costed"] == 4
     assert "rows of targets" in capsys.readouterr().err  # progress

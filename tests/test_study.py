@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import error_lines
 from numpy.testing import assert_allclose
 from PIL import Image
 from reference import paper_torques, planar_2r_energies, planar_2r_torques
@@ -259,11 +260,11 @@ def test_trajectory_option_reads_json_in_degrees(tmp_path):
 
 
 def test_bad_options_give_clear_errors(tmp_path, capsys):
-    assert main(["paper", "--out", str(tmp_path), "--target", "5", "0"]) == 2
+    assert main(["paper", "--out", str(tmp_path / "o"), "--target", "5", "0"]) == 2
     assert "out of reach" in capsys.readouterr().err
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    assert main(["paper", "--out", str(tmp_path), "--trajectory", str(bad)]) == 2
+    assert main(["paper", "--out", str(tmp_path / "o"), "--trajectory", str(bad)]) == 2
     assert "cannot read a JSON trajectory file" in capsys.readouterr().err
 
 
@@ -279,7 +280,7 @@ def test_a_missing_extra_is_named(tmp_path):
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert run.returncode == 2
-    assert "pip install 'twor-sym[paper]'" in run.stderr and run.stderr.count("\n") == 1
+    assert "pip install 'twor-sym[paper]'" in run.stderr and len(error_lines(run.stderr)) == 1
     assert not (tmp_path / "o").exists()
 
 

@@ -22,7 +22,9 @@ _EXPORTS = {
     "DEFAULT_PARAMS": "twor_sym.backends",
     "PARAM_NAMES": "twor_sym.backends",
     "casadi_function": "twor_sym.backends",
+    "BudgetExceededError": "twor_sym.errors",
     "ConvergenceError": "twor_sym.errors",
+    "GeneratedCodeError": "twor_sym.errors",
     "InputShapeError": "twor_sym.errors",
     "InvalidModelError": "twor_sym.errors",
     "NonFiniteInputError": "twor_sym.errors",
@@ -45,7 +47,9 @@ if TYPE_CHECKING:
     from twor_sym.arm import SerialArm
     from twor_sym.backends import DEFAULT_PARAMS, PARAM_NAMES, casadi_function
     from twor_sym.errors import (
+        BudgetExceededError,
         ConvergenceError,
+        GeneratedCodeError,
         InputShapeError,
         InvalidModelError,
         NonFiniteInputError,
@@ -71,7 +75,9 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "BudgetExceededError",
     "ConvergenceError",
+    "GeneratedCodeError",
     "DEFAULT_PARAMS",
     "ELBOWS",
     "PARAM_NAMES",

@@ -14,7 +14,11 @@ import shutil
 import subprocess
 import sysconfig
 import tempfile
+import time
 from pathlib import Path
+from typing import Any
+
+from twor_sym.errors import InternalError
 
 FAST = ["-O3", "-ffast-math", "-std=c99"]
 PLAIN = ["-O2", "-std=c99"]
@@ -57,3 +61,25 @@ def build_extension(directory: Path, name: str) -> tuple[Path | None, str]:
             except subprocess.CalledProcessError as exc:
                 log.append(f"{shlex.join(exc.cmd)} failed:\n{exc.stderr}")
     return None, "\n".join(log)
+
+
+def compile_into_tree(directory: Path, name: str, progress: Any) -> str:
+    """Compile the extension of ``name`` in ``directory`` for ``twor-sym derive``; returns what happened, in words.
+
+    No compiler is no error (the arm runs on its NumPy path, and the words say how to get one); a compiler that
+    fails on the generated C is: an ``InternalError`` naming the first error, with the whole log in a file.
+    """
+    if compiler() is None:
+        return "not compiled: no C compiler found (set CC, or install gcc); the arm runs on its NumPy path"
+    progress.step(f"compiling the generated C of {name} ({(directory / f'{name}.c').stat().st_size // 1024} kB)")
+    start = time.perf_counter()
+    path, log = build_extension(directory, name)
+    if path is None:
+        errors = [line.strip() for line in log.splitlines() if "error" in line]
+        with tempfile.NamedTemporaryFile("w", prefix=f"twor-sym-compile-{name}-", suffix=".log", delete=False) as f:
+            f.write(log)
+        raise InternalError(
+            f"compiling the generated C of {name} failed: {errors[0] if errors else 'see the log'} "
+            f"(whole log: {f.name}); nothing was written"
+        )
+    return f"compiled {path.name} in {time.perf_counter() - start:.1f} s"

@@ -6,7 +6,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from twor_sym.errors import InputShapeError, InvalidModelError, NonFiniteInputError
+from twor_sym.errors import (
+    InputShapeError,
+    InvalidArgumentError,
+    InvalidModelError,
+    InvalidTypeError,
+    NonFiniteInputError,
+)
 
 # The most leading (batch) dimensions an input may have (the generated code's MAX_BATCH_DIMS, the same number).
 MAX_BATCH_DIMS = 24
@@ -32,7 +38,7 @@ def as_array(name: str, value: object, last: int | None) -> np.ndarray:
             "axis are supported"
         )
     if raw.dtype.kind not in "biuf":
-        raise TypeError(
+        raise InvalidTypeError(
             f"{name} must hold real numbers (int or float), got dtype {raw.dtype} from {type(value).__name__}"
         )
     arr = raw.astype(np.float64, copy=False)
@@ -60,18 +66,18 @@ def batch_shape(named: Sequence[tuple[str, np.ndarray]]) -> tuple[int, ...]:
 def positive_number(name: str, value: object, upper: float = float("inf")) -> float:
     """A finite number in (0, ``upper``], as a float (durations, steps, tolerances); else a clear error."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
+        raise InvalidTypeError(f"{name} must be a number, got {type(value).__name__}")
     x = float(value)
     if not np.isfinite(x) or not 0 < x <= upper:
         bound = "" if upper == float("inf") else f" and at most {upper:g}"
-        raise ValueError(f"{name} = {value!r} must be a finite number > 0{bound}")
+        raise InvalidArgumentError(f"{name} = {value!r} must be a finite number > 0{bound}")
     return x
 
 
 def check_parameter(name: str, value: object, kind: str) -> float:
     """A physical parameter as a float: ``kind`` is "positive", "nonnegative" or "finite"."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"parameter {name} must be a real number, got {type(value).__name__}")
+        raise InvalidTypeError(f"parameter {name} must be a real number, got {type(value).__name__}")
     x = float(value)
     if not np.isfinite(x):
         raise InvalidModelError(f"parameter {name} = {x} is not finite; it must be a finite real number")
@@ -85,3 +91,27 @@ def check_parameter(name: str, value: object, kind: str) -> float:
             f"parameter {name} = {x} is outside the supported magnitudes {lo:g} <= {name} <= {hi:g} (SI units)"
         )
     return x
+
+
+RIGID_TOLERANCE = 1e-6  # how far a pose's rotation may be from orthonormal (|R^T R - I|, max entry)
+
+
+def check_rigid_transform(name: str, pose: np.ndarray, tol: float = RIGID_TOLERANCE) -> None:
+    """Refuse a 4x4 ``pose`` that is not a rigid transform.
+
+    Its rotation must be orthonormal with determinant +1 and its bottom row (0, 0, 0, 1), each to ``tol``.
+    """
+    rotation = pose[:3, :3]
+    bottom = pose[3]
+    err = float(np.abs(rotation.T @ rotation - np.eye(3)).max())
+    if not np.allclose(bottom, [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=tol):
+        raise InvalidArgumentError(
+            f"{name} is not a rigid transform: its bottom row is {np.round(bottom, 9).tolist()}, it must be "
+            "(0, 0, 0, 1)"
+        )
+    if err > tol or np.linalg.det(rotation) < 0:
+        raise InvalidArgumentError(
+            f"{name} is not a rigid transform: its rotation is not orthonormal with determinant +1 (|R^T R - I| = "
+            f"{err:.3g}, det {np.linalg.det(rotation):.6g}; allowed within {tol:g}): a scaled or reflected frame "
+            "cannot be reached"
+        )

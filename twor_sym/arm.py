@@ -12,13 +12,20 @@ from __future__ import annotations
 import types
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from twor_sym._validate import as_array, batch_shape, check_parameter
+from twor_sym._validate import as_array, batch_shape, check_parameter, check_rigid_transform
 from twor_sym.backends import GeneratedModel
-from twor_sym.errors import ConvergenceError, InputShapeError, InvalidModelError
+from twor_sym.errors import (
+    ConvergenceError,
+    InputShapeError,
+    InvalidArgumentError,
+    InvalidModelError,
+    InvalidTypeError,
+    NonFiniteInputError,
+)
 
 # The generated functions that SerialArm exposes as methods of the same name; their inputs (state first,
 # ``params`` last) are read from the generated metadata (``GeneratedModel.function_inputs``).
@@ -63,7 +70,7 @@ class SerialArm:
         unknown = sorted(set(params) - set(model.param_names))
         if unknown:
             allowed = ", ".join(model.param_names) or "none: every number of this arm is fixed"
-            raise TypeError(f"{model.name} has no parameter {unknown[0]!r}; allowed: {allowed}")
+            raise InvalidTypeError(f"{model.name} has no parameter {unknown[0]!r}; allowed: {allowed}")
         values = {
             name: check_parameter(name, params.get(name, model.defaults[name]), model.param_bounds[name])
             for name in model.param_names
@@ -77,6 +84,11 @@ class SerialArm:
         params = np.array([values[name] for name in model.param_names], dtype=np.float64)
         params.setflags(write=False)
         object.__setattr__(self, "_params", params)
+        # Each parameter is an attribute (arm.l1), stored in the instance: a __getattr__ hook would slow every
+        # attribute lookup of the arm, its compiled methods' included, by about 60 ns (a quarter of a 2-R call).
+        for name, value in values.items():
+            if not hasattr(type(self), name):
+                self.__dict__[name] = float(value)
         self._check_moves()
         if model.compiled:
             # Each method becomes one C call: the compiled function bound to these parameters, which falls back
@@ -152,11 +164,9 @@ class SerialArm:
         """Whether the compiled extension (the generated C) evaluates this arm; else the NumPy path does."""
         return self._model.compiled
 
-    def __getattr__(self, name: str) -> float:
-        values = self.__dict__.get("_values")
-        if values is not None and name in values:
-            return float(values[name])
-        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
+    if TYPE_CHECKING:  # the parameters are instance attributes (see _setup); to a type checker, floats
+
+        def __getattr__(self, name: str) -> float: ...
 
     def __setattr__(self, name: str, value: Any) -> None:
         if name in self.__dict__.get("_values", {}):
@@ -176,7 +186,7 @@ class SerialArm:
         return (
             isinstance(other, SerialArm)
             and type(other) is type(self)
-            and self._model is other._model
+            and self._model.identity == other._model.identity
             and self._values == other._values
         )
 
@@ -187,7 +197,7 @@ class SerialArm:
     def _call(self, name: str, *values: Any) -> np.ndarray:
         """The validated path: check every input, broadcast, then evaluate (compiled when available)."""
         if name not in self._model.functions:
-            raise TypeError(f"{name} is not defined for {self.name} (it is for planar arms only)")
+            raise InvalidTypeError(f"{name} is not defined for {self.name} (it is for planar arms only)")
         inputs = self._model.function_inputs[name][:-1]  # the state inputs; params is last
         arrays = [(n, as_array(n, v, self.n)) for n, v in zip(inputs, values)]
         shape = batch_shape(arrays)
@@ -196,7 +206,14 @@ class SerialArm:
             packed = [np.ascontiguousarray(np.broadcast_to(a, (*shape, self.n))) for _, a in arrays]
             out = getattr(self._model.fast, name)(*packed, self._params)
         if out is NotImplemented:
-            out = getattr(self._model.numpy, name)(*(a for _, a in arrays), self._params)
+            with np.errstate(all="ignore"):  # an overflow is named below, not left to NumPy's warnings
+                out = getattr(self._model.numpy, name)(*(a for _, a in arrays), self._params)
+        if isinstance(out, np.ndarray) and not np.isfinite(out).all():
+            biggest = max((float(np.abs(a).max()) for _, a in arrays if a.size), default=0.0)
+            raise NonFiniteInputError(
+                f"{name}: the result overflowed (it is not finite) although every input is finite: an input is too "
+                f"large for double precision (largest |value| {biggest:.3g}; rad, m, rad/s, ... in SI units)"
+            )
         return out[()] if np.ndim(out) == 0 and isinstance(out, np.ndarray) else out
 
     def fk(self, q: Any) -> np.ndarray:
@@ -351,11 +368,13 @@ class SerialArm:
                 + f", got {getattr(raw, 'shape', type(target).__name__)}"
             )
         goal = as_array("target", raw, raw.shape[-1])
+        if goal.shape == (4, 4):
+            check_rigid_transform("target", goal)
         for name, value, low in (("seeds", seeds, 1), ("max_iter", max_iter, 1)):
             if not isinstance(value, int) or isinstance(value, bool) or value < low or value > 10_000:
-                raise ValueError(f"{name} = {value!r} must be an integer from {low} to 10000")
+                raise InvalidArgumentError(f"{name} = {value!r} must be an integer from {low} to 10000")
         if not isinstance(tol, (int, float)) or not 1e-15 <= tol <= 1.0:
-            raise ValueError(f"tol = {tol!r} must be a number from 1e-15 to 1")
+            raise InvalidArgumentError(f"tol = {tol!r} must be a number from 1e-15 to 1")
         lo, hi = (np.array(v, dtype=float) for v in zip(*self.joint_limits))
         box_lo, box_hi = self.sampling_box
         rng = np.random.default_rng(seed)

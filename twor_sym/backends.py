@@ -11,6 +11,7 @@ import functools
 import importlib
 import importlib.machinery
 import importlib.util
+import json
 import sys
 import sysconfig
 import warnings
@@ -18,6 +19,9 @@ from importlib import resources
 from pathlib import Path
 from types import ModuleType
 from typing import Any
+
+from twor_sym import _manifest
+from twor_sym.errors import GeneratedCodeError, InvalidArgumentError
 
 try:
     from twor_sym._generated import twor_numpy as _twor_numpy
@@ -41,8 +45,8 @@ class NotCompiled:
         return lambda *args: NotImplemented
 
 
-def _warn_not_compiled(model: str, reason: str) -> None:
-    if model in _FAST_WARNED:
+def _warn_not_compiled(model: str, reason: str, force: bool = False) -> None:
+    if model in _FAST_WARNED and not force:
         return
     _FAST_WARNED.add(model)
     warnings.warn(
@@ -103,6 +107,8 @@ class GeneratedModel:
         self.functions: tuple[str, ...] = tuple(numpy.FUNCTIONS)
         self.function_inputs: dict[str, tuple[str, ...]] = dict(numpy.FUNCTION_INPUTS)
         self.output_shapes: dict[str, tuple[int, ...]] = dict(numpy.OUTPUT_SHAPES)
+        # What makes two loads the same model: a shipped one's name, or a directory and its manifest.
+        self.identity: tuple[str, ...] = ("shipped", self.name)
 
     @functools.cached_property
     def casadi(self) -> ModuleType:
@@ -113,7 +119,7 @@ class GeneratedModel:
     def casadi_function(self, name: str) -> Any:
         """The generated ``casadi.Function`` called ``name`` (named inputs, ``params`` last)."""
         if name not in self.casadi.BUILDERS:
-            raise ValueError(f"unknown function {name!r}; allowed: {', '.join(self.casadi.BUILDERS)}")
+            raise InvalidArgumentError(f"unknown function {name!r}; allowed: {', '.join(self.casadi.BUILDERS)}")
         return _casadi_build(self.casadi, name)
 
     @classmethod
@@ -128,50 +134,146 @@ class GeneratedModel:
 
     @classmethod
     def from_directory(cls, directory: str | Path) -> GeneratedModel:
-        """The model that ``twor-sym derive`` generated into ``directory`` (loaded once per directory)."""
-        return _from_directory(Path(directory).resolve())
+        """The model that ``twor-sym derive`` generated into ``directory``, checked against its manifest.
+
+        Loaded once per directory and manifest: a directory derived again (a changed arm) is loaded anew. Every
+        module must be the bytes its manifest records (else a ``GeneratedCodeError`` naming the file); a compiled
+        extension that is not the one the manifest records (copied in from another derivation, truncated) is
+        never loaded: the arm then runs on its NumPy path, with a warning.
+        """
+        root = Path(directory).resolve()
+        if not root.is_dir():
+            raise GeneratedCodeError(f"{root} is not a directory; give the --out directory of `twor-sym derive`")
+        try:
+            manifest_bytes = (root / _manifest.MANIFEST).read_bytes()
+        except OSError:
+            raise GeneratedCodeError(
+                f"{root} has no {_manifest.MANIFEST}: it was not written by `twor-sym derive` (or by a twor-sym "
+                "older than the manifest); derive it again"
+            ) from None
+        try:
+            listed = sorted(json.loads(manifest_bytes.decode("ascii")).get("files", {}))
+        except (UnicodeDecodeError, ValueError, AttributeError):
+            listed = []  # malformed: _load_directory names the problem
+        # Loaded once per state of the directory: its manifest and the identity of every file it lists (a file
+        # replaced by a re-derive, even with the same bytes, or a damaged one, is loaded and checked anew).
+        state = tuple(_identity(root / rel) for rel in listed)
+        return _from_directory(root, _manifest.digest(manifest_bytes), state)
 
     @classmethod
     def _load_directory(cls, root: Path) -> GeneratedModel:
-        if not root.is_dir():
-            raise FileNotFoundError(f"{root} is not a directory; give the --out directory of `twor-sym derive`")
-        found = sorted(root.glob("*_numpy.py"))
+        try:
+            manifest = _manifest.read(root)
+        except _manifest.ManifestError as exc:
+            raise GeneratedCodeError(str(exc)) from None
+        assert manifest is not None  # from_directory read it
+        listed: dict[str, str] = manifest["files"]
+        found = sorted(rel for rel in listed if rel.endswith("_numpy.py") and "/" not in rel)
         if len(found) != 1:
-            raise FileNotFoundError(
-                f"{root} holds {len(found)} generated NumPy modules (*_numpy.py); a directory written by "
-                "`twor-sym derive ARM.toml --out DIR` holds exactly one"
+            raise GeneratedCodeError(
+                f"{root}: its manifest lists {len(found)} generated NumPy modules (*_numpy.py); a directory written "
+                "by `twor-sym derive ARM.toml --out DIR` holds exactly one"
             )
-        name = found[0].name[: -len("_numpy.py")]
-        numpy = _load_source(f"twor_sym_user_{name}_numpy", found[0])
+        name = found[0][: -len("_numpy.py")]
+        numpy = _load_verified(f"twor_sym_user_{name}_numpy", root, f"{name}_numpy.py", listed)
+        casadi_rel = f"{name}_casadi.py"
+        _verified_bytes(root, casadi_rel, listed)  # checked now, so that a missing module is said at load
         suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
-        binary = root / f"_fast_{name}{suffix}"
+        binary_rel = f"_fast_{name}{suffix}"
+        binary = root / binary_rel
         fast: ModuleType | None = None
-        if binary.exists():
-            loader = importlib.machinery.ExtensionFileLoader(f"_fast_{name}", str(binary))
-            spec = importlib.util.spec_from_file_location(f"_fast_{name}", binary, loader=loader)
-            if spec is not None:
-                fast = importlib.util.module_from_spec(spec)
-                loader.exec_module(fast)
+        if binary_rel not in listed:
+            reason = f"{binary_rel} was not built in {root}" + (
+                " (the file there is not the one derived with these modules, so it is not used)"
+                if binary.exists()
+                else ""
+            )
+            _warn_not_compiled(name, reason, force=binary.exists())
+        elif not binary.is_file() or _manifest.file_digest(binary) != listed[binary_rel]:
+            _warn_not_compiled(
+                name,
+                f"{binary} is not the extension built from this derivation (missing, changed or copied in from "
+                "another one), so it is not loaded; derive again to rebuild it",
+                force=True,
+            )
         else:
-            _warn_not_compiled(name, f"{binary.name} was not built in {root}")
-        casadi = root / f"{name}_casadi.py"
-        return cls(numpy, lambda: _load_source(f"twor_sym_user_{name}_casadi", casadi), fast, root)
+            fast = _load_extension(name, binary, listed[binary_rel])
+        model = cls(numpy, lambda: _load_verified(f"twor_sym_user_{name}_casadi", root, casadi_rel, listed), fast, root)
+        model.identity = ("directory", str(root), _manifest.file_digest(root / _manifest.MANIFEST))
+        return model
 
 
 @functools.cache
-def _from_directory(root: Path) -> GeneratedModel:
+def _from_directory(root: Path, manifest_digest: str, state: tuple[tuple[int, ...], ...]) -> GeneratedModel:
     return GeneratedModel._load_directory(root)
 
 
-def _load_source(module_name: str, path: Path) -> ModuleType:
-    """Import the generated Python file ``path`` (written by the derivation) under ``module_name``."""
-    spec = importlib.util.spec_from_file_location(module_name, path)
-    if spec is None or spec.loader is None:
-        raise ImportError(f"cannot import {path}")
-    module = importlib.util.module_from_spec(spec)
+def _identity(path: Path) -> tuple[int, ...]:
+    """A file's identity: device, inode, size and modification time; ``()`` when it is missing."""
+    try:
+        st = path.stat()
+    except OSError:
+        return ()
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _verified_bytes(root: Path, rel: str, listed: dict[str, str]) -> bytes:
+    """The bytes of ``root/rel`` if they are the ones the manifest records; else a ``GeneratedCodeError``."""
+    path = root / rel
+    if rel not in listed:
+        raise GeneratedCodeError(f"{path}: not listed in {_manifest.MANIFEST}; derive the arm again")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise GeneratedCodeError(f"{path}: cannot be read ({exc.strerror}); derive the arm again") from None
+    if _manifest.digest(data) != listed[rel]:
+        raise GeneratedCodeError(
+            f"{path}: changed since it was derived (truncated, edited, or copied in from another derivation: its "
+            "SHA-256 is not the manifest's); derive the arm again"
+        )
+    return data
+
+
+def _load_verified(module_name: str, root: Path, rel: str, listed: dict[str, str]) -> ModuleType:
+    """Run the generated Python file ``root/rel`` from the very bytes checked against the manifest.
+
+    The source is compiled from those bytes, not through the import system, so no stale ``__pycache__`` of an
+    earlier derivation can stand in for it.
+    """
+    data = _verified_bytes(root, rel, listed)
+    module = ModuleType(module_name)
+    module.__file__ = str(root / rel)
+    code = compile(data, str(root / rel), "exec", dont_inherit=True)
     sys.modules[module_name] = module
-    spec.loader.exec_module(module)
+    exec(code, module.__dict__)  # the derivation's own output, checked above against its manifest
     return module
+
+
+# The extension files loaded in this process, by path: their digest. A re-derived extension at the same path is
+# loaded from a copy under another name, since the dynamic loader would hand back the library already mapped.
+_LOADED_EXTENSIONS: dict[Path, str] = {}
+
+
+def _load_extension(name: str, binary: Path, expected: str) -> ModuleType:
+    import shutil
+    import tempfile
+
+    path = binary
+    if _LOADED_EXTENSIONS.get(binary, expected) != expected:
+        copy_dir = Path(tempfile.mkdtemp(prefix="twor-sym-ext-"))
+        path = copy_dir / f"{binary.stem.split('.')[0]}-{expected[:16]}{binary.suffix}"
+        shutil.copyfile(binary, path)
+        if _manifest.file_digest(path) != expected:
+            raise GeneratedCodeError(f"{binary}: changed while it was being loaded; load it again")
+    else:
+        _LOADED_EXTENSIONS[binary] = expected
+    loader = importlib.machinery.ExtensionFileLoader(f"_fast_{name}", str(path))
+    spec = importlib.util.spec_from_file_location(f"_fast_{name}", path, loader=loader)
+    if spec is None:  # pragma: no cover - an extension path always has a spec
+        raise GeneratedCodeError(f"{binary}: cannot be imported")
+    fast = importlib.util.module_from_spec(spec)
+    loader.exec_module(fast)
+    return fast
 
 
 @functools.cache

@@ -150,6 +150,20 @@ def _parameters_comment(arm: SerialArm) -> str:
     return f" Parameters: {', '.join(f'{k}={_f(v)}' for k, v in arm.named_params().items()) or 'none (all fixed)'} "
 
 
+def _comment(text: str) -> ET.Element[Any]:
+    """An XML comment holding ``text`` (a user's title): ElementTree does not escape comments, so this does.
+
+    A comment may not contain ``--`` nor end in ``-``, and XML 1.0 admits no control characters but tab and
+    newlines; each such sequence is broken up or replaced, so no title can end the comment or make the file invalid.
+    """
+    clean = "".join(ch if ch in "\t\n\r" or (ch >= " " and ch not in "\x7f\ufffe\uffff") else " " for ch in text)
+    while "--" in clean:
+        clean = clean.replace("--", "- -")
+    if clean.endswith("-"):
+        clean += " "
+    return ET.Comment(clean)
+
+
 def _xml(root: ET.Element) -> str:
     ET.indent(root, space="  ")
     return ET.tostring(root, encoding="unicode") + "\n"
@@ -159,7 +173,7 @@ def export_urdf(arm: SerialArm) -> str:
     """The arm as a URDF document (a string). Set gravity (written in a comment) in the consumer."""
     c = chain(arm)
     robot = ET.Element("robot", name=arm.name)
-    robot.append(ET.Comment(f" {arm.model.title}, exported by twor-sym. "))
+    robot.append(_comment(f" {arm.model.title}, exported by twor-sym. "))
     robot.append(
         ET.Comment(f" Gravity is not part of URDF: set it to ({_vec(c['gravity'])}) m/s^2 in the base frame. ")
     )
@@ -222,7 +236,7 @@ def export_mjcf(arm: SerialArm, timestep: float = 0.001, integrator: str = "RK4"
     """
     c = chain(arm)
     root = ET.Element("mujoco", model=arm.name)
-    root.append(ET.Comment(f" {arm.model.title}, exported by twor-sym. "))
+    root.append(_comment(f" {arm.model.title}, exported by twor-sym. "))
     root.append(ET.Comment(_parameters_comment(arm)))
     ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false")
     option = ET.SubElement(root, "option", gravity=_vec(c["gravity"]), timestep=_f(timestep), integrator=integrator)

@@ -13,6 +13,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from twor_sym._validate import as_array, batch_shape, positive_number
+from twor_sym.errors import BudgetExceededError, InvalidArgumentError
 
 
 class Dynamics(Protocol):
@@ -78,6 +79,10 @@ def _torque_function(torque: TorqueLaw | Any | None, shape: tuple[int, ...], n: 
     return lambda t, q, dq: constant
 
 
+MAX_STEPS = 100_000  # integrator steps a simulate call may take by default
+MAX_SAMPLES = 10_000_000  # output samples (times the batch) a simulate call may hold by default
+
+
 def simulate(
     arm: Dynamics,
     q0: Any,
@@ -89,6 +94,9 @@ def simulate(
     method: str = "dopri5",
     rtol: float = 1e-10,
     atol: float = 1e-12,
+    max_steps: int | None = None,
+    max_samples: int | None = None,
+    progress: Callable[[float, float], None] | None = None,
 ) -> Trajectory:
     """Integrate ``ddq = forward_dynamics(q, dq, tau(t, q, dq))`` from ``(q0, dq0)`` for ``duration`` seconds.
 
@@ -107,13 +115,22 @@ def simulate(
     method : "dopri5" or "rk4"
     rtol, atol : float
         Error tolerances of ``"dopri5"`` (relative, and absolute in rad and rad/s).
+    max_steps : int, optional
+        The budget of integrator steps, tried ones included (default ``MAX_STEPS``, 10^5: seconds of work on
+        the compiled path): a motion that needs more (huge torques, a stiff arm) is refused with a
+        ``BudgetExceededError`` at the time it reached, instead of running on for minutes.
+    max_samples : int, optional
+        The budget of output samples, times the batch (default ``MAX_SAMPLES``, 10^7, about 2.3 GB for a 7-joint
+        arm): a ``duration / dt`` past it is refused before any memory is taken.
+    progress : callable ``progress(t, duration)``, optional
+        Called after each output sample, to show how far the integration got.
 
     Returns
     -------
     Trajectory
     """
     if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; allowed: {', '.join(repr(m) for m in METHODS)}")
+        raise InvalidArgumentError(f"unknown method {method!r}; allowed: {', '.join(repr(m) for m in METHODS)}")
     duration, dt, rtol, atol = (
         positive_number(name, value)
         for name, value in (("duration", duration), ("dt", dt), ("rtol", rtol), ("atol", atol))
@@ -132,9 +149,22 @@ def simulate(
         tau = law(t, q, dq)
         return np.concatenate([dq, forward(q, dq, tau)], axis=-1), tau
 
-    count = int(round(duration / dt))
+    max_steps = MAX_STEPS if max_steps is None else max_steps
+    max_samples = MAX_SAMPLES if max_samples is None else max_samples
+    for name, value in (("max_steps", max_steps), ("max_samples", max_samples)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise InvalidArgumentError(f"{name} must be a positive integer, got {value!r}")
+    ratio = duration / dt
+    batch = int(np.prod(shape, dtype=np.int64)) if shape else 1
+    if ratio * batch > max_samples:
+        raise BudgetExceededError(
+            f"duration {duration:g} s at dt = {dt:g} s is {ratio:.4g} output samples x {batch} in the batch, over "
+            f"the budget max_samples = {max_samples} (about {max_samples * 8 * (4 * n + 1) / 1e9:.2g} GB); raise "
+            "max_samples, or use a larger dt"
+        )
+    count = int(round(ratio))
     if abs(count * dt - duration) > 1e-9 * duration:
-        raise ValueError(f"duration {duration} s is not a whole number of output steps dt = {dt} s")
+        raise InvalidArgumentError(f"duration {duration} s is not a whole number of output steps dt = {dt} s")
     times = np.linspace(0.0, duration, count + 1)
     ys = np.empty((count + 1, *shape, 2 * n))
     taus = np.empty((count + 1, *shape, n))
@@ -164,10 +194,14 @@ def simulate(
             ys[i] = y
             f, taus[i] = rhs(t, y)
         else:
-            t, y, h, taken, (f, taus[i]) = _dopri5_to(rhs, t, y, t_out, h, rtol, atol, (f, taus[i - 1]))
+            t, y, h, taken, (f, taus[i]) = _dopri5_to(
+                rhs, t, y, t_out, h, rtol, atol, (f, taus[i - 1]), max_steps - steps
+            )
             steps += taken
             ys[i] = y
         ddqs[i] = f[..., n:]
+        if progress is not None:
+            progress(t_out, duration)
     return Trajectory(t=times, q=ys[..., :n], dq=ys[..., n:], ddq=ddqs, tau=taus, steps=steps)
 
 
@@ -180,6 +214,7 @@ def _dopri5_to(
     rtol: float,
     atol: float,
     first: tuple[np.ndarray, np.ndarray],
+    budget: int = 10**18,
 ) -> tuple[float, np.ndarray, float, int, tuple[np.ndarray, np.ndarray]]:
     """Adaptive Dormand-Prince steps from ``t`` to exactly ``t_end``; returns ``(t_end, y, next h, steps, rhs)``.
 
@@ -187,7 +222,14 @@ def _dopri5_to(
     the new state (first same as last), so an accepted step's seventh evaluation starts the next step.
     """
     taken = 0
+    tried = 0
     while t_end - t > 1e-15 * max(1.0, abs(t_end)):
+        tried += 1
+        if tried > budget:
+            raise BudgetExceededError(
+                f"the integration used its budget of max_steps steps by t = {t:.6g} s (step {h:.3g} s): the motion "
+                "is too fast or too stiff for the tolerances (huge torques?); raise max_steps, or loosen rtol and atol"
+            )
         step = min(h, t_end - t)
         k = [first[0]]
         for stage in range(1, 6):

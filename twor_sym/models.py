@@ -16,6 +16,7 @@ from typing import Any
 from twor_sym._generated import MODELS as GENERATED_MODELS
 from twor_sym.arm import SerialArm
 from twor_sym.backends import GeneratedModel
+from twor_sym.errors import InvalidArgumentError
 from twor_sym.twor import TwoR
 
 SHIPPED: tuple[str, ...] = tuple(GENERATED_MODELS)
@@ -50,7 +51,7 @@ def by_name(name: str, **params: Any) -> SerialArm:
     """The shipped arm called ``name`` (one of ``SHIPPED``)."""
     makers = {"twor": twor, "threer": threer, "puma560": puma560, "stanford": stanford, "panda": panda}
     if name not in makers:
-        raise ValueError(f"unknown model {name!r}; shipped: {', '.join(SHIPPED)}")
+        raise InvalidArgumentError(f"unknown model {name!r}; shipped: {', '.join(SHIPPED)}")
     return makers[name](**params)
 
 

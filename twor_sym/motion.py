@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from twor_sym._validate import as_array
+from twor_sym.errors import InvalidArgumentError
 
 
 @dataclass(frozen=True)
@@ -28,9 +29,11 @@ class JointPolynomials:
     def __post_init__(self) -> None:
         c = as_array("coeffs", self.coeffs, None)
         if c.ndim != 2 or c.shape[0] < 1 or c.shape[1] < 1:
-            raise ValueError(f"coeffs must have shape (n, K) with n, K >= 1 (one row per joint), got {c.shape}")
+            raise InvalidArgumentError(
+                f"coeffs must have shape (n, K) with n, K >= 1 (one row per joint), got {c.shape}"
+            )
         if not np.isfinite(self.duration) or self.duration <= 0:
-            raise ValueError(f"duration = {self.duration} must be a finite number > 0 s")
+            raise InvalidArgumentError(f"duration = {self.duration} must be a finite number > 0 s")
         object.__setattr__(self, "coeffs", c)
 
     @classmethod
@@ -78,12 +81,12 @@ def quintic_rest_to_rest(q_start: Any, q_end: Any, duration: float, label: str =
     """
     q0, q1 = as_array("q_start", q_start, None), as_array("q_end", q_end, None)
     if q0.ndim != 1 or q0.size < 1 or q1.shape != q0.shape:
-        raise ValueError(
+        raise InvalidArgumentError(
             f"q_start and q_end must be two vectors of the same length, one value per joint; got shapes {q0.shape} "
             f"and {q1.shape}"
         )
     if not np.isfinite(duration) or duration <= 0:
-        raise ValueError(f"duration = {duration} must be a finite number > 0 s")
+        raise InvalidArgumentError(f"duration = {duration} must be a finite number > 0 s")
     d = q1 - q0
     scale = np.array([0, 0, 0, 10 / duration**3, -15 / duration**4, 6 / duration**5])
     coeffs = d[:, None] * scale[None, :]
@@ -111,7 +114,7 @@ PAPER_TRAJECTORIES_DEG: dict[str, dict[str, list[list[float]]]] = {
 def paper_trajectory(study: str, posture: str) -> JointPolynomials:
     """One of the paper's trajectories: ``study`` "section_5_1" or "appendix", ``posture`` "elbow_up"/"elbow_down"."""
     if study not in PAPER_TRAJECTORIES_DEG:
-        raise ValueError(f"unknown study {study!r}; allowed: {', '.join(PAPER_TRAJECTORIES_DEG)}")
+        raise InvalidArgumentError(f"unknown study {study!r}; allowed: {', '.join(PAPER_TRAJECTORIES_DEG)}")
     if posture not in ("elbow_up", "elbow_down"):
-        raise ValueError(f"unknown posture {posture!r}; allowed: 'elbow_up', 'elbow_down'")
+        raise InvalidArgumentError(f"unknown posture {posture!r}; allowed: 'elbow_up', 'elbow_down'")
     return JointPolynomials.from_degrees(PAPER_TRAJECTORIES_DEG[study][posture], 1.0, f"{study} {posture}")

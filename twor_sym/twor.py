@@ -16,7 +16,7 @@ import numpy as np
 from twor_sym._validate import as_array
 from twor_sym.arm import SerialArm
 from twor_sym.backends import DEFAULT_PARAMS, GeneratedModel
-from twor_sym.errors import UnreachableTargetError
+from twor_sym.errors import InvalidArgumentError, UnreachableTargetError
 
 ELBOWS = ("up", "down")
 
@@ -122,7 +122,7 @@ class TwoR(SerialArm):
         """
         kernel = self._ik_kernels.get(elbow) if isinstance(elbow, str) else None
         if kernel is None:
-            raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up' (theta2 <= 0) or 'down' (theta2 >= 0)")
+            raise InvalidArgumentError(f"unknown elbow {elbow!r}; allowed: 'up' (theta2 <= 0) or 'down' (theta2 >= 0)")
         return kernel(p)
 
     def _ik_validated(self, elbow: str, p: Any) -> np.ndarray:
@@ -144,7 +144,7 @@ class TwoR(SerialArm):
     def ik_with_mask(self, p: Any, elbow: str = "up") -> tuple[np.ndarray, np.ndarray]:
         """Like ``ik``, but unreachable targets give NaN rows: returns ``(q, reachable)``, shapes (..., 2), (...)."""
         if not isinstance(elbow, str) or elbow not in ELBOWS:
-            raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up' (theta2 <= 0) or 'down' (theta2 >= 0)")
+            raise InvalidArgumentError(f"unknown elbow {elbow!r}; allowed: 'up' (theta2 <= 0) or 'down' (theta2 >= 0)")
         target = as_array("p", p, 2)
         ok = self.reachable(target)
         name = f"ik_elbow_{elbow}"

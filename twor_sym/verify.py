@@ -155,6 +155,28 @@ def mujoco_inverse(arm: SerialArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarra
     return out
 
 
+def mjcf_change_bound(arm: SerialArm, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> tuple[float, float]:
+    """Bounds on how far the MJCF's dynamics may differ from the arm's: (mass-matrix entry, torque), absolute.
+
+    The MJCF adds ``d = MJCF_MIN_INERTIA`` to each link's principal moments and floors each mass at ``d``
+    (``twor_sym.export``). An isotropic ``d I`` on link ``i`` adds ``d J_w,i^T J_w,i`` to ``M`` (entries at most
+    ``d``: the columns of ``J_w`` are unit axes or zero) and ``d J_w,i^T w_dot_i`` to the torques, with
+    ``|w_dot_i| <= sum |ddq| + (sum |dq|)^2``; a mass ``d`` at distance at most ``R`` from the base adds at most
+    ``d R^2`` to each entry of ``M``, ``d R^2`` times the same accelerations and ``d |g| R`` to the torques.
+    Summed over the ``n`` links, both are what the MuJoCo comparison must allow on top of rounding.
+    """
+    from twor_sym.export import MJCF_MIN_INERTIA
+
+    d, n = MJCF_MIN_INERTIA, arm.n
+    origins = np.linalg.norm(arm.link_poses(q)[..., :3, 3], axis=-1)
+    coms = np.linalg.norm(arm.com_positions(q), axis=-1)
+    reach = float(max(origins.max(), coms.max())) + 1.0
+    gravity = float(np.linalg.norm(arm.model.numpy.model_table(arm.params)["gravity"]))
+    accel = float((np.abs(ddq).sum(axis=-1) + np.abs(dq).sum(axis=-1) ** 2).max())
+    per_link = d * (1.0 + reach**2)
+    return n * per_link, n * (per_link * accel + d * gravity * reach)
+
+
 def mujoco_checks(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[Check]:
     """mj_inverse, mj_fullM and body positions (centres of mass, tool) of the MJCF in MuJoCo, against twor-sym."""
     mujoco = _import("mujoco")
@@ -172,17 +194,27 @@ def mujoco_checks(arm: SerialArm, samples: int = 100, seed: int = 0) -> list[Che
         coms.append(data.xipos[1:, :k].copy())
         tool.append(data.site_xpos[0, :k].copy())
     what = f"{samples} random states, seed {seed}"
+    bound_m, bound_tau = mjcf_change_bound(arm, q, dq, ddq)
+    ref_tau = mujoco_inverse(arm, q, dq, ddq)
+    tol_tau = MUJOCO_TOL + bound_tau / max(float(np.abs(ref_tau).max()), 1e-300)
+    tol_m = MUJOCO_TOL + bound_m / max(float(np.abs(np.array(mass)).max()), 1e-300)
     positions_ours = np.concatenate([arm.com_positions(q).reshape(samples, -1), arm.fk(q)], axis=1)
     positions_mj = np.concatenate([np.array(coms).reshape(samples, -1), np.array(tool)], axis=1)
     return [
         Check(
             "inverse dynamics (mj_inverse)",
             "MuJoCo",
-            _relative(arm.inverse_dynamics(q, dq, ddq), mujoco_inverse(arm, q, dq, ddq)),
-            MUJOCO_TOL,
+            _relative(arm.inverse_dynamics(q, dq, ddq), ref_tau),
+            tol_tau,
             what,
         ),
-        Check("mass matrix (mj_fullM)", "MuJoCo", _relative(arm.mass_matrix(q), mass), MUJOCO_TOL, what),
+        Check(
+            "mass matrix (mj_fullM)",
+            "MuJoCo",
+            _relative(arm.mass_matrix(q), mass),
+            tol_m,
+            what,
+        ),
         Check(
             "body positions (centres of mass, tool)",
             "MuJoCo",

@@ -11,17 +11,22 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
+import threading
+import traceback
 from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
 
 from twor_sym._io import write_atomic
+from twor_sym._progress import Progress
 from twor_sym._validate import positive_number
 from twor_sym.arm import SerialArm
 from twor_sym.cli import planning
-from twor_sym.cli.options import add_arm_options, arm_of, bounded_count, paper_arm
+from twor_sym.cli.options import add_arm_options, arm_of, bounded_count, claim_output, paper_arm
+from twor_sym.errors import InvalidArgumentError, TworSymError
 from twor_sym.models import SHIPPED, by_name, load
 from twor_sym.motion import JointPolynomials
 
@@ -33,7 +38,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     if args.output is None:
         sys.stdout.write(text)
     elif not args.output.strip() or Path(args.output).is_dir():
-        raise ValueError(f"-o {args.output!r} must name a file (it is empty or a directory)")
+        raise InvalidArgumentError(f"-o {args.output!r} must name a file (it is empty or a directory)")
     else:
         write_atomic(Path(args.output), text.encode())
         print(f"wrote {args.output}", file=sys.stderr)
@@ -60,10 +65,18 @@ def _cmd_derive(args: argparse.Namespace) -> int:
         raise ImportError(
             f"twor-sym derive needs the derive extra (SymPy, Jinja2, ruff): pip install 'twor-sym[derive]' ({exc})"
         ) from None
-    from twor_sym._compile import build_extension, compiler, extension_path
+    from twor_sym._compile import compile_into_tree, compiler, extension_path
+    from twor_sym._manifest import digest
 
+    progress = Progress("twor-sym derive", quiet=args.quiet)
+    progress.step(f"reading {args.description}")
     arm = load_description(args.description)
+    meta = {"description": Path(args.description).name, "description_sha256": digest(args.description.read_bytes())}
+    if not args.check:
+        claim_output(args.out, frozenset({extension_path(args.out, arm.name).name}))
+    progress.step(f"deriving {arm.name} ({arm.n} joints, {arm.method.replace('_', '-')}) and rendering its code")
     files = render_model(arm)
+    progress.step(f"rendered {len(files)} files")
     extension = extension_path(args.out, arm.name)
     # the compiled extension is built from the generated C, not generated: it takes no part in the comparison
     built = frozenset({extension.name})
@@ -84,21 +97,19 @@ def _cmd_derive(args: argparse.Namespace) -> int:
         if args.no_compile:
             compiled.append("not compiled (--no-compile): the arm runs on its NumPy path")
             return
-        path, log = build_extension(directory, arm.name)
-        compiled.append(
-            f"compiled {path.name}" if path is not None else f"not compiled: {log.strip().splitlines()[-1]}"
-        )
+        compiled.append(compile_into_tree(directory, arm.name, progress))
 
     # A changed arm replaces DIR whole, compiled; an unchanged one is left as it is (its files keep their times),
     # unless its extension is missing and can be built.
-    if not compare_or_update_directory(files, args.out, update=True, built=built, finish=compile_into):
+    if not compare_or_update_directory(files, args.out, update=True, built=built, finish=compile_into, meta=meta):
         if extension.exists() or args.no_compile or compiler() is None:
             state = "compiled" if extension.exists() else "not compiled: the arm runs on its NumPy path"
-            print(f"{arm.name}: {args.out} is up to date ({state}); nothing written", file=sys.stderr)
+            progress.step(f"{arm.name}: {args.out} is up to date ({state}); nothing written")
             return 0
-        write_tree(files, args.out, finish=compile_into)
-    print(f"{arm.name}: wrote {len(files)} files to {args.out}; {compiled[0]}", file=sys.stderr)
-    print(f"load it with: twor_sym.load({str(args.out)!r})", file=sys.stderr)
+        write_tree(files, args.out, finish=compile_into, meta=meta, built=built)
+    progress.step(f"{arm.name}: wrote {len(files)} files to {args.out}; {compiled[0]}")
+    if not args.quiet:
+        print(f"load it with: twor_sym.load({str(args.out)!r})", file=sys.stderr)
     return 0
 
 
@@ -106,7 +117,13 @@ def _add_paper_options(parser: argparse.ArgumentParser) -> None:
     """Options of ``twor-sym paper``."""
     from twor_sym.paper.data import HOME
 
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (replaced whole)")
+    parser.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="output directory: new, empty, or written by twor-sym before (then replaced whole)",
+    )
     parser.add_argument(
         "--step", type=float, default=1e-3, metavar="S", help="sampling step of the trajectories, s (default 0.001)"
     )
@@ -138,6 +155,7 @@ def _add_paper_options(parser: argparse.ArgumentParser) -> None:
         "--duration", type=float, default=1.0, metavar="S", help="duration of the --target move, s (default 1)"
     )
     parser.add_argument("--no-animation", action="store_true", help="skip the GIF animation")
+    parser.add_argument("--quiet", action="store_true", help="print no progress, only the result and errors")
 
 
 def _trajectory_file(path: Path, degrees: bool) -> dict[str, JointPolynomials]:
@@ -147,12 +165,16 @@ def _trajectory_file(path: Path, degrees: bool) -> dict[str, JointPolynomials]:
     try:
         spec = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, RecursionError, json.JSONDecodeError) as exc:
-        raise ValueError(f"--trajectory {path}: cannot read a JSON trajectory file: {exc}") from None
+        raise InvalidArgumentError(f"--trajectory {path}: cannot read a JSON trajectory file: {exc}") from None
     if not isinstance(spec, dict) or not all(p in spec for p in POSTURES):
-        raise ValueError(f"--trajectory {path}: needs keys 'elbow_up' and 'elbow_down', each [[theta1], [theta2]]")
+        raise InvalidArgumentError(
+            f"--trajectory {path}: needs keys 'elbow_up' and 'elbow_down', each [[theta1], [theta2]]"
+        )
     duration = spec.get("duration", 1.0)
     if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not 1e-3 <= duration <= 1e3:
-        raise ValueError(f"--trajectory {path}: duration {duration!r} must be a number of seconds from 0.001 to 1000")
+        raise InvalidArgumentError(
+            f"--trajectory {path}: duration {duration!r} must be a number of seconds from 0.001 to 1000"
+        )
     make = JointPolynomials.from_degrees if degrees else JointPolynomials
     out = {}
     for p in POSTURES:
@@ -163,14 +185,14 @@ def _trajectory_file(path: Path, degrees: bool) -> dict[str, JointPolynomials]:
             and all(isinstance(r, list) and 1 <= len(r) <= 20 for r in coeffs)
             and all(isinstance(c, (int, float)) and not isinstance(c, bool) for r in coeffs for c in r)
         ):
-            raise ValueError(
+            raise InvalidArgumentError(
                 f"--trajectory {path}: '{p}' must be [[theta1 coefficients], [theta2 coefficients]], "
                 "1 to 20 numbers each"
             )
         width = max(len(r) for r in coeffs)
         padded = np.array([list(r) + [0.0] * (width - len(r)) for r in coeffs], dtype=float)
         if not np.isfinite(padded).all():
-            raise ValueError(f"--trajectory {path}: '{p}' holds a coefficient that is not finite")
+            raise InvalidArgumentError(f"--trajectory {path}: '{p}' holds a coefficient that is not finite")
         out[p] = make(padded, float(duration), f"{path.name} {p}")
     return out
 
@@ -181,17 +203,16 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from twor_sym.paper.study import target_trajectories
 
     if args.trajectory is not None and args.target is not None:
-        raise ValueError("give --trajectory or --target, not both")
+        raise InvalidArgumentError("give --trajectory or --target, not both")
     if args.deg and args.trajectory is None:
-        raise ValueError("--deg applies to the --trajectory coefficients only")
+        raise InvalidArgumentError("--deg applies to the --trajectory coefficients only")
     positive_number("--step", args.step, 0.05)
     duration = args.duration if args.target is not None else 1.0
     if duration / args.step > 1_000_000:
-        raise ValueError(
+        raise InvalidArgumentError(
             f"--step {args.step:g} s over --duration {duration:g} s is {duration / args.step:.3g} samples; at most 1e6"
         )
-    if args.out.exists() and not args.out.is_dir():
-        raise ValueError(f"--out {args.out} exists and is not a directory")
+    claim_output(args.out)
     arm = paper_arm(args)
     trajectories = None
     if args.trajectory is not None:
@@ -199,9 +220,12 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     elif args.target is not None:
         positive_number("--duration", args.duration, 1e3)
         if np.allclose(args.start, args.target, rtol=0.0, atol=1e-12):
-            raise ValueError(f"--target {args.target} is the start point: there is no move to compare")
+            raise InvalidArgumentError(f"--target {args.target} is the start point: there is no move to compare")
         trajectories = target_trajectories(arm, args.start, args.target, args.duration)
+    progress = Progress("twor-sym paper", quiet=args.quiet)
+    progress.step("computing the study: inverse kinematics, energies and torques of each posture")
     study = run_paper_study(arm, trajectories, args.step)
+    progress.step(f"drawing the figures{'' if args.no_animation else ' and the animation'} and writing {args.out}")
     names = write_paper_study(study, args.out, animation=not args.no_animation)
     print(f"wrote {len(names)} files to {args.out}/ (open report.html); {conclusion(study.main.comparison)}")
     return 0
@@ -212,7 +236,9 @@ def _named_arm(text: str) -> SerialArm:
     if text in SHIPPED:
         return by_name(text)
     if not Path(text).is_dir():
-        raise ValueError(f"--arm {text!r} is neither a shipped arm ({', '.join(SHIPPED)}) nor a generated directory")
+        raise InvalidArgumentError(
+            f"--arm {text!r} is neither a shipped arm ({', '.join(SHIPPED)}) nor a generated directory"
+        )
     return load(text)
 
 
@@ -220,14 +246,14 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     from twor_sym.identify import read_csv, synthetic_benchmark, write_csv, write_identification
 
     if (args.data is None) == (not args.synthetic):
-        raise ValueError("give a DATA.csv file, or --synthetic for the synthetic benchmark (not both)")
+        raise InvalidArgumentError("give a DATA.csv file, or --synthetic for the synthetic benchmark (not both)")
     if args.window is not None and (args.window % 2 == 0 or not 7 <= args.window <= 10_001):
-        raise ValueError(f"--window {args.window} must be an odd number of samples from 7 to 10001")
-    if args.out.exists() and not args.out.is_dir():
-        raise ValueError(f"--out {args.out} exists and is not a directory")
+        raise InvalidArgumentError(f"--window {args.window} must be an odd number of samples from 7 to 10001")
+    claim_output(args.out)
     arm = _named_arm(args.arm)
+    progress = Progress("twor-sym identify", quiet=args.quiet)
     if args.synthetic:
-        bench = synthetic_benchmark(arm, seed=args.seed)
+        bench = synthetic_benchmark(arm, seed=args.seed, progress=progress.step)
         result = bench.identification
         extra = {
             "benchmark.json": (json.dumps(bench.to_json(), indent=2, allow_nan=False) + "\n").encode(),
@@ -242,9 +268,12 @@ def _cmd_identify(args: argparse.Namespace) -> int:
         return 0
     from twor_sym.identify import identify
 
-    data = read_csv(args.data, arm.n)
-    validation = read_csv(args.validate, arm.n) if args.validate is not None else None
+    revolute = [kind == "revolute" for kind in arm.joint_types]
+    data = read_csv(args.data, arm.n, revolute)
+    validation = read_csv(args.validate, arm.n, revolute) if args.validate is not None else None
+    progress.step(f"identifying from {data.t.size} samples of {args.data}")
     result = identify(arm, data, validation, window=args.window, consistent=not args.no_consistent)
+    progress.step(f"writing {args.out}")
     names = write_identification(result, args.out)
     print(
         f"wrote {len(names)} files to {args.out}/: {len(result.wls.names)} base parameters, validation torque error "
@@ -271,13 +300,21 @@ def build_parser() -> argparse.ArgumentParser:
         description="Kinematics and dynamics of serial arms: derive a description file, the paper's study, export, "
         "verification.",
     )
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
     sub = parser.add_subparsers(dest="command", required=True)
 
     derive = sub.add_parser("derive", help="derive a robot description file (TOML) and generate its code into DIR")
     derive.add_argument("description", type=Path, help="the robot description file (TOML; see the README)")
-    derive.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
+    derive.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="output directory: new, empty, or written by twor-sym before (then replaced whole)",
+    )
     derive.add_argument("--no-compile", action="store_true", help="do not compile the generated C")
     derive.add_argument("--check", action="store_true", help="compare DIR with a fresh derivation; exit 1 if stale")
+    derive.add_argument("--quiet", action="store_true", help="print nothing but errors")
     derive.set_defaults(func=_cmd_derive)
 
     paper = sub.add_parser("paper", help="reproduce the paper's elbow-up/elbow-down study and write a report")
@@ -311,7 +348,13 @@ def build_parser() -> argparse.ArgumentParser:
     ident.add_argument(
         "--arm", default="twor", metavar="ARM", help=f"a shipped arm ({', '.join(SHIPPED)}) or a generated DIR"
     )
-    ident.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
+    ident.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="output directory: new, empty, or written by twor-sym before (then replaced whole)",
+    )
     ident.add_argument("--validate", type=Path, metavar="FILE", help="validation measurements (default: last 30 %%)")
     ident.add_argument(
         "--window",
@@ -325,25 +368,51 @@ def build_parser() -> argparse.ArgumentParser:
         "--synthetic", action="store_true", help="the synthetic benchmark: simulate, measure, estimate, validate"
     )
     ident.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the synthetic benchmark (default 0)")
+    ident.add_argument("--quiet", action="store_true", help="print no progress, only the result and errors")
     ident.set_defaults(func=_cmd_identify)
     return parser
 
 
+def _terminate(signum: int, frame: object) -> None:
+    """SIGTERM ends a run as Ctrl-C does, so that its temporary files are removed on the way out."""
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script; returns the exit code."""
+    """Entry point of the console script; returns the exit code.
+
+    Bad input (a ``TworSymError``: a malformed file, an option out of range, a directory that is not ours) and a
+    missing extra are one line and exit 2; a failure of the machine (``OSError``: a full disk, a permission) one
+    line and exit 1; anything else is a failure of twor-sym itself: exit 1, with the traceback under ``--debug``.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = (
+        signal.signal(signal.SIGTERM, _terminate) if threading.current_thread() is threading.main_thread() else None
+    )
     try:
         return int(args.func(args))
-    except (ValueError, TypeError, ImportError) as exc:  # bad input or a missing extra; TworSymError is a ValueError
+    except (TworSymError, ImportError) as exc:  # bad input, or a missing extra
         print(f"twor-sym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
-    except (OSError, ArithmeticError) as exc:  # a failure while computing or writing
+    except OSError as exc:  # a failure of the machine while reading or writing
         print(f"twor-sym {args.command}: failed: {_one_line(exc)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"twor-sym {args.command}: interrupted; nothing was left half written", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: say so, and show where under --debug
+        if args.debug:
+            traceback.print_exc()
+        print(
+            f"twor-sym {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} (this is a bug in "
+            "twor-sym or in a tool it runs, not in your input; run again with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

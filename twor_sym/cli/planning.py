@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from twor_sym._progress import Progress
 from twor_sym._validate import positive_number
-from twor_sym.cli.options import add_arm_options, bounded_count, paper_arm
+from twor_sym.cli.options import add_arm_options, bounded_count, claim_output, paper_arm
+from twor_sym.errors import InvalidArgumentError
 
 
 def add_parsers(sub: Any) -> None:
@@ -24,9 +25,23 @@ def add_parsers(sub: Any) -> None:
         "--objective",
         default="positive-work",
         metavar="NAME",
-        help="positive-work (default), absolute-work, regen, bus, effort, time",
+        help="positive-work (default), absolute-work, regen and bus (with --eta), electrical (with --motor-r and "
+        "--motor-k), effort, time",
     )
     plan.add_argument("--tau-max", type=float, nargs=2, metavar=("T1", "T2"), help="torque limits, N m")
+    plan.add_argument(
+        "--eta", type=float, metavar="ETA", help="regen and bus: the fraction of braking energy returned, 0 to 1"
+    )
+    plan.add_argument(
+        "--motor-r", type=float, nargs=2, metavar=("R1", "R2"), help="electrical: each motor's resistance, ohm"
+    )
+    plan.add_argument(
+        "--motor-k",
+        type=float,
+        nargs=2,
+        metavar=("K1", "K2"),
+        help="electrical: each motor's torque constant at the joint (gear ratio included), N m/A",
+    )
     plan.add_argument("--elbow", choices=("up", "down", "all"), default="all", help="which posture (default: all)")
     plan.add_argument(
         "--end-velocity", choices=("paper", "rest"), default="rest", help="boundary states: at rest, or the paper's"
@@ -41,6 +56,7 @@ def add_parsers(sub: Any) -> None:
         help="local processes for the postures (default: the machine's cores)",
     )
     plan.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
+    plan.add_argument("--quiet", action="store_true", help="print no progress, only the result and errors")
     add_arm_options(plan, other_models=False)
     plan.set_defaults(func=_cmd_plan)
 
@@ -65,6 +81,7 @@ def add_parsers(sub: Any) -> None:
     wmap.add_argument("--workers", type=int, metavar="N", help="local processes (default: the machine's cores)")
     wmap.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler, e.g. tcp://host:8786")
     wmap.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory (replaced whole)")
+    wmap.add_argument("--quiet", action="store_true", help="print no progress, only the result and errors")
     add_arm_options(wmap, other_models=False)
     wmap.set_defaults(func=_cmd_map)
 
@@ -75,9 +92,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from twor_sym.plan.postures import ELBOWS, compare_postures
 
     if args.objective not in OBJECTIVES:
-        raise ValueError(f"--objective {args.objective!r}; allowed: {', '.join(OBJECTIVES)}")
+        raise InvalidArgumentError(f"--objective {args.objective!r}; allowed: {', '.join(OBJECTIVES)}")
     if args.free_time and args.duration is not None:
-        raise ValueError("give --duration T or --free-time, not both")
+        raise InvalidArgumentError("give --duration T or --free-time, not both")
     duration = (
         None
         if args.free_time
@@ -85,11 +102,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     )
     start = tuple(HOME) if args.start is None else tuple(args.start)
     if not (np.isfinite(start).all() and np.isfinite(args.target).all()):
-        raise ValueError("--start and --target must be finite numbers (m)")
+        raise InvalidArgumentError("--start and --target must be finite numbers (m)")
     if np.allclose(start, args.target, rtol=0.0, atol=1e-12):
-        raise ValueError(f"--target {args.target} is the start point: there is no move to plan")
-    if args.out.exists() and not args.out.is_dir():
-        raise ValueError(f"--out {args.out} exists and is not a directory")
+        raise InvalidArgumentError(f"--target {args.target} is the start point: there is no move to plan")
+    claim_output(args.out)
     if args.end_velocity == "paper":
         from twor_sym.paper.data import TARGET
 
@@ -98,12 +114,37 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             np.allclose(start, HOME)
             and (np.allclose(args.target, exact, atol=1e-3) or np.allclose(args.target, TARGET))
         ):
-            raise ValueError("--end-velocity paper is the paper's own case: --start 2 0 --target 0.866 1.5")
+            raise InvalidArgumentError("--end-velocity paper is the paper's own case: --start 2 0 --target 0.866 1.5")
     arm = paper_arm(args)
     elbows = ELBOWS if args.elbow == "all" else (args.elbow,)
-    options = {"intervals": args.intervals}
+    options: dict[str, Any] = {"intervals": args.intervals}
     if args.tau_max is not None:
         options["tau_max"] = [positive_number("--tau-max", v) for v in args.tau_max]
+    if args.eta is not None:
+        if args.objective not in ("regen", "bus"):
+            raise InvalidArgumentError(f"--eta applies to the regen and bus objectives, not {args.objective}")
+        if not 0.0 <= args.eta <= 1.0:
+            raise InvalidArgumentError(
+                f"--eta {args.eta:g} must be from 0 to 1 (the fraction of braking energy returned)"
+            )
+        options["eta"] = args.eta
+    if (args.motor_r is None) != (args.motor_k is None):
+        raise InvalidArgumentError("give both --motor-r and --motor-k (the electrical objective's motors), or neither")
+    if args.motor_r is not None:
+        if args.objective != "electrical":
+            raise InvalidArgumentError(
+                f"--motor-r and --motor-k apply to the electrical objective, not {args.objective}"
+            )
+        r = [positive_number("--motor-r", v, 1e6) for v in args.motor_r]
+        k = [positive_number("--motor-k", v, 1e6) for v in args.motor_k]
+        options["motor"] = (tuple(r), tuple(k))
+    elif args.objective == "electrical":
+        raise InvalidArgumentError("--objective electrical needs --motor-r R1 R2 (ohm) and --motor-k K1 K2 (N m/A)")
+    progress = Progress("twor-sym plan", quiet=args.quiet)
+    progress.step(
+        f"solving the {args.objective} move of {', '.join('elbow ' + e for e in elbows)} "
+        f"({args.intervals} intervals; IPOPT's iteration budget bounds each solve), then certifying each"
+    )
     results = compare_postures(
         arm,
         start,
@@ -125,6 +166,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from twor_sym._io import write_directory
     from twor_sym.plan.report import plan_files
 
+    progress.step(f"writing {args.out}")
     files = plan_files(summary, results, arm)
     write_directory(files, args.out)
     ranked = sorted(results.values(), key=lambda r: r.plan.cost)
@@ -135,19 +177,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_map(args: argparse.Namespace) -> int:
     """``twor-sym map``: which elbow costs less over a grid of targets, quintic and optimal; map.json/csv/png."""
-    import time
-
     from twor_sym.plan.report import map_files
     from twor_sym.plan.workspace import posture_map
 
+    claim_output(args.out)
     arm = paper_arm(args)
     duration = positive_number("--duration", 1.0 if args.duration is None else args.duration, 1e4)
     if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be at least 1, got {args.workers}")
-    begun = time.perf_counter()
+        raise InvalidArgumentError(f"--workers must be at least 1, got {args.workers}")
+    lines = Progress("twor-sym map", quiet=args.quiet)
 
     def progress(done: int, total: int) -> None:
-        print(f"twor-sym map: {done}/{total} rows of targets ({time.perf_counter() - begun:.0f} s)", file=sys.stderr)
+        lines.advance(done, total, "rows of targets")
 
     options = {"intervals": args.intervals}
     if args.tau_max is not None:

@@ -24,6 +24,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -116,18 +117,32 @@ def _drives(arm: SerialArm, traj: FourierTrajectory) -> np.ndarray:
 
 
 def synthetic_benchmark(
-    arm: SerialArm, *, seed: int = 0, periods: int = 6, rate: float = 1000.0, max_iterations: int = 100
+    arm: SerialArm,
+    *,
+    seed: int = 0,
+    periods: int = 6,
+    rate: float = 1000.0,
+    max_iterations: int = 100,
+    progress: Callable[[str], None] | None = None,
 ) -> BenchmarkResult:
-    """Run the benchmark on ``arm`` (see the module docstring)."""
+    """Run the benchmark on ``arm`` (see the module docstring); ``progress(message)`` hears of each stage.
+
+    Its budget: ``max_iterations`` of the excitation's optimiser, and ``simulate``'s step budget for the motion.
+    """
+    say = progress if progress is not None else (lambda message: None)
+    say(f"optimising the excitation of {arm.name} (SLSQP, at most {max_iterations} iterations)")
     excitation = optimise_excitation(arm, seed=seed, max_iterations=max_iterations)
     traj = excitation.trajectory
     drives = _drives(arm, traj)
+    say(f"simulating the measured motion: {periods} periods of {traj.period:g} s at {rate:g} Hz")
     data = synthetic_measurements(arm, traj, duration=periods * traj.period, rate=rate, drives=drives, seed=seed + 1)
     # a different motion for the validation: the same offsets, other harmonics, smaller amplitudes
     other = FourierTrajectory(traj.period, traj.offset, traj.a[:, ::-1] * 0.7, traj.b * 0.5)
     check = synthetic_measurements(arm, other, duration=traj.period, rate=rate, drives=drives, seed=seed + 2)
+    say(f"identifying {arm.n * 13} standard parameters from {data.t.size} samples (least squares, consistent)")
     start = time.perf_counter()
     result = identify(arm, data, check)
+    say("checking the estimate against the true parameters")
     seconds = time.perf_counter() - start
     pi = arm.inertial_parameters().reshape(arm.n, -1).copy()
     pi[:, 10:] = drives

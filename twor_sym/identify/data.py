@@ -5,7 +5,8 @@ The file has one header line and one row per sample, uniformly spaced in time, S
     t,q1,...,qn,tau1,...,taun                 (velocities and accelerations estimated from q)
     t,q1,...,qn,dq1,...,dqn,ddq1,...,ddqn,tau1,...,taun
 
-Columns may come in any order; other columns are ignored. ``dq`` and ``ddq``, when absent, are the first and
+Columns are found by name and may come in any order; a column of a joint the arm does not have (``q3`` for a
+2-joint arm) is refused, other columns are ignored. ``dq`` and ``ddq``, when absent, are the first and
 second derivatives of a Savitzky-Golay fit of ``q`` (SciPy's ``savgol_filter``, a local polynomial of degree 4
 over a window of ``window`` samples: a zero-phase low-pass differentiator, as one uses on encoder readings), and
 the samples within half a window of either end are dropped. The default window spans ``DERIVATIVE_WINDOW``
@@ -16,14 +17,26 @@ differentiate faster data over a shorter time and amplify the encoder's quantisa
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
+import re
+import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from twor_sym.errors import InvalidArgumentError
+
 MAX_ROWS = 5_000_000
+MAX_VALUE = 1e9  # the largest |value| read for q, dq, ddq, tau (SI units): past it a square overflows the estimate
+MAX_TIME = 1e12  # the largest |t|, s (time stamps since an epoch fit)
+# A relative spread of the sampling steps this large is timing jitter, not a change of rate; the differentiator
+# assumes uniform steps, and jitter of 1 % of a step changes its estimate of ddq by about 1 %.
+JITTER = 0.01
+_JOINT_COLUMN = re.compile(r"^(q|dq|ddq|tau)\d+$")
 DERIVATIVE_WINDOW = 0.25  # s: the default span of the differentiator's window
 
 
@@ -36,6 +49,7 @@ class Measurements:
     tau: np.ndarray
     dq: np.ndarray | None = None
     ddq: np.ndarray | None = None
+    source: str = dataclasses.field(default="", compare=False)  # the file the samples were read from, for errors
 
     @property
     def n(self) -> int:
@@ -66,55 +80,102 @@ def write_csv(data: Measurements) -> str:
     return buf.getvalue()
 
 
-def read_csv(path: str | Path, n: int) -> Measurements:
-    """The measurements of an ``n``-joint arm in the file ``path`` (format in the module docstring)."""
+def read_csv(path: str | Path, n: int, revolute: Sequence[bool] | None = None) -> Measurements:
+    """The measurements of an ``n``-joint arm in the file ``path`` (format in the module docstring).
+
+    Columns are found by their header names, in any order; a column of a joint the arm does not have (``q3`` for a
+    2-joint arm) is refused, as is any column not of the format. A UTF-8 byte-order mark and blank lines are
+    skipped; a file separated by semicolons or tabs is named as such. ``revolute`` (one flag per joint): joints
+    whose angles are checked for looking like degrees (a ``UserWarning`` when a column spans more than a turn).
+    """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: cannot be read as text ({exc.__class__.__name__}: {exc})") from None
-    rows = list(csv.reader(io.StringIO(text)))
-    if not rows:
-        raise ValueError(f"{path}: empty; expected a header t,q1..q{n},tau1..tau{n}")
-    header = [h.strip() for h in rows[0]]
-    if len(rows) - 1 > MAX_ROWS:
-        raise ValueError(f"{path}: {len(rows) - 1} rows; at most {MAX_ROWS} are read")
+        raise InvalidArgumentError(f"{path}: cannot be read as text ({exc.__class__.__name__}: {exc})") from None
+    numbered = [(i, row) for i, row in enumerate(csv.reader(io.StringIO(text)), start=1) if any(f.strip() for f in row)]
+    if not numbered:
+        raise InvalidArgumentError(f"{path}: empty; expected a header t,q1..q{n},tau1..tau{n}")
+    header_line, raw_header = numbered[0]
+    header = [h.strip() for h in raw_header]
+    rows = numbered[1:]
+    if len(header) == 1:
+        for name, sep in (("semicolons", ";"), ("tabs", "\t"), ("spaces", " ")):
+            if sep in raw_header[0].strip():
+                raise InvalidArgumentError(
+                    f"{path}: the header is separated by {name}, not commas; twor-sym reads comma-separated CSV "
+                    f"(t,q1,...,tau1,...): convert the file, e.g. replace {sep!r} by ','"
+                )
+    if len(rows) > MAX_ROWS:
+        raise InvalidArgumentError(f"{path}: {len(rows)} rows; at most {MAX_ROWS} are read")
     need = ["t", *(f"q{j}" for j in range(1, n + 1)), *(f"tau{j}" for j in range(1, n + 1))]
+    optional = [f"{p}{j}" for p in ("dq", "ddq") for j in range(1, n + 1)]
+    if len(set(header)) != len(header):
+        repeated = sorted({h for h in header if header.count(h) > 1})
+        raise InvalidArgumentError(f"{path}: column {repeated[0]!r} repeats in the header")
+    unknown = [h for h in header if h not in need and h not in optional]
+    if unknown:  # other columns (a motor current, a label) are ignored; one of a joint the arm lacks is not
+        joint = [h for h in unknown if _JOINT_COLUMN.match(h)]
+        if joint:
+            raise InvalidArgumentError(
+                f"{path}: column {joint[0]!r} is for a joint this {n}-joint arm does not have; give the file of "
+                f"this arm, or choose the arm it was measured on"
+            )
     missing = [c for c in need if c not in header]
     if missing:
-        raise ValueError(f"{path}: missing columns {', '.join(missing)}; the header must hold {','.join(need)}")
-    if len(set(header)) != len(header):
-        raise ValueError(f"{path}: a column name repeats in the header")
-    values = np.empty((len(rows) - 1, len(header)))
-    for i, row in enumerate(rows[1:], start=2):
+        raise InvalidArgumentError(
+            f"{path}: missing columns {', '.join(missing)}; the header must hold {','.join(need)}"
+        )
+    values = np.empty((len(rows), len(header)))
+    for k_row, (i, row) in enumerate(rows):
         if len(row) != len(header):
-            raise ValueError(f"{path}, line {i}: {len(row)} fields; the header has {len(header)}")
+            raise InvalidArgumentError(f"{path}, line {i}: {len(row)} fields; the header has {len(header)}")
         for k, field in enumerate(row):
             try:
                 v = float(field)
             except ValueError:
-                raise ValueError(f"{path}, line {i}, column {header[k]}: {field!r} is not a number") from None
+                raise InvalidArgumentError(f"{path}, line {i}, column {header[k]}: {field!r} is not a number") from None
             if not math.isfinite(v):
-                raise ValueError(f"{path}, line {i}, column {header[k]}: {field!r} is not finite")
-            values[i - 2, k] = v
+                raise InvalidArgumentError(f"{path}, line {i}, column {header[k]}: {field!r} is not finite")
+            limit = MAX_TIME if header[k] == "t" else MAX_VALUE
+            if abs(v) > limit:
+                raise InvalidArgumentError(
+                    f"{path}, line {i}, column {header[k]}: {v:g} is outside the supported magnitudes "
+                    f"(|value| <= {limit:g}, SI units)"
+                )
+            values[k_row, k] = v
     if values.shape[0] < 10:
-        raise ValueError(f"{path}: {values.shape[0]} samples; at least 10 are needed")
+        raise InvalidArgumentError(f"{path}: {values.shape[0]} samples; at least 10 are needed")
     col = {h: values[:, k] for k, h in enumerate(header)}
 
     def group(prefix: str) -> np.ndarray | None:
         names = [f"{prefix}{j}" for j in range(1, n + 1)]
         if not all(c in col for c in names):
+            if any(c in col for c in names):
+                raise InvalidArgumentError(f"{path}: give every column {prefix}1..{prefix}{n}, or none of them")
             return None
         return np.stack([col[c] for c in names], axis=1)
 
     t = col["t"]
     steps = np.diff(t)
     if (steps <= 0).any():
-        raise ValueError(f"{path}: the times t must increase strictly (line {int(np.argmax(steps <= 0)) + 3})")
+        bad = int(np.argmax(steps <= 0)) + 1
+        raise InvalidArgumentError(f"{path}, line {rows[bad][0]}: the times t must increase strictly")
     dq, ddq = group("dq"), group("ddq")
     if (dq is None) != (ddq is None):
-        raise ValueError(f"{path}: give both dq1..dq{n} and ddq1..ddq{n}, or neither")
-    return Measurements(t, group("q"), group("tau"), dq, ddq)  # type: ignore[arg-type]
+        raise InvalidArgumentError(f"{path}: give both dq1..dq{n} and ddq1..ddq{n}, or neither")
+    q = group("q")
+    assert q is not None  # every q column is required above
+    for j, rev in enumerate(revolute or ()):
+        span = float(q[:, j].max() - q[:, j].min())
+        if rev and span > 2 * math.pi:
+            warnings.warn(
+                f"{path}: q{j + 1} spans {span:.4g} rad, more than a turn; if the angles are in degrees, convert "
+                "them to radians (twor-sym reads SI units)",
+                UserWarning,
+                stacklevel=2,
+            )
+    return Measurements(t, q, group("tau"), dq, ddq, source=str(path))  # type: ignore[arg-type]
 
 
 def default_window(dt: float) -> int:
@@ -135,14 +196,20 @@ def with_derivatives(data: Measurements, window: int | None = None) -> Measureme
         raise ImportError("estimating dq and ddq from q needs SciPy: pip install 'twor-sym[identify]'") from exc
     steps = np.diff(data.t)
     dt = float(np.median(steps))
-    if np.abs(steps - dt).max() > 1e-6 * dt:
-        raise ValueError("the samples are not uniformly spaced in time; dq and ddq can only be estimated then")
+    worst = int(np.argmax(np.abs(steps - dt)))
+    if abs(steps[worst] - dt) > JITTER * dt:
+        where = f"{data.source}: " if data.source else ""
+        raise InvalidArgumentError(
+            f"{where}the samples are not uniformly spaced in time (step {worst + 1} is {steps[worst]:.6g} s, the "
+            f"median step {dt:.6g} s; allowed: within {100 * JITTER:g} % of it); dq and ddq can only be estimated "
+            "from uniform samples: resample the file, or give dq and ddq columns"
+        )
     if window is None:
         window = default_window(dt)
     if window % 2 == 0 or window < 7:
-        raise ValueError(f"window must be an odd number of samples >= 7, got {window}")
+        raise InvalidArgumentError(f"window must be an odd number of samples >= 7, got {window}")
     if data.t.size < 3 * window:
-        raise ValueError(f"{data.t.size} samples; estimating dq and ddq needs at least {3 * window}")
+        raise InvalidArgumentError(f"{data.t.size} samples; estimating dq and ddq needs at least {3 * window}")
     dq = savgol_filter(data.q, window, 4, deriv=1, delta=dt, axis=0)
     ddq = savgol_filter(data.q, window, 4, deriv=2, delta=dt, axis=0)
     keep = slice(window // 2, data.t.size - window // 2)

@@ -21,7 +21,7 @@ from typing import cast
 
 import numpy as np
 
-from twor_sym.errors import ConvergenceError
+from twor_sym.errors import ConvergenceError, InvalidArgumentError
 
 PER_LINK = 13  # parameters per link: ten inertial, three of the joint's drive
 _BLOCK_ROWS = 4096  # rows per block of the QR reduction (a block of 100 columns is 3 MB)
@@ -49,13 +49,13 @@ class Estimate:
 
 def _check(w: np.ndarray, y: np.ndarray, n: int) -> None:
     if w.ndim != 2 or y.shape != (w.shape[0],):
-        raise ValueError(f"W must be (m, p) and y (m,), got {w.shape} and {y.shape}")
+        raise InvalidArgumentError(f"W must be (m, p) and y (m,), got {w.shape} and {y.shape}")
     if w.shape[0] % n:
-        raise ValueError(f"the rows of W must be whole samples of {n} joints, got {w.shape[0]}")
+        raise InvalidArgumentError(f"the rows of W must be whole samples of {n} joints, got {w.shape[0]}")
     if w.shape[0] <= w.shape[1]:
-        raise ValueError(f"{w.shape[0]} equations for {w.shape[1]} parameters: record more samples")
+        raise InvalidArgumentError(f"{w.shape[0]} equations for {w.shape[1]} parameters: record more samples")
     if not (np.isfinite(w).all() and np.isfinite(y).all()):
-        raise ValueError("the observations hold NaN or infinity")
+        raise InvalidArgumentError("the observations hold NaN or infinity")
 
 
 def _per_joint_rms(residual: np.ndarray, n: int) -> np.ndarray:
@@ -91,7 +91,7 @@ def _solve(
     # the rank threshold lstsq would apply to the scaled W itself (its singular values are R's)
     values, _, rank, sv = np.linalg.lstsq(r, qty, rcond=np.finfo(float).eps * max(m, p))
     if rank < p:
-        raise ValueError(
+        raise InvalidArgumentError(
             f"the observations determine only {rank} of {p} parameters: the motion does not excite them; "
             "use an exciting trajectory (twor_sym.identify.optimise_excitation)"
         )
@@ -159,7 +159,9 @@ def physically_consistent(
         raise ImportError("the physically consistent estimate needs cvxpy: pip install 'twor-sym[identify]'") from exc
     _check(w_full, y, n)
     if w_full.shape[1] != PER_LINK * n:
-        raise ValueError(f"W must have the 13 n = {PER_LINK * n} columns of the full regressor, got {w_full.shape[1]}")
+        raise InvalidArgumentError(
+            f"W must have the 13 n = {PER_LINK * n} columns of the full regressor, got {w_full.shape[1]}"
+        )
     rows = w_full.shape[0] // n
     scale = None if weights is None else np.tile(1.0 / np.asarray(weights, dtype=float), rows)
     p = w_full.shape[1]

@@ -25,7 +25,7 @@ import numpy as np
 
 from twor_sym._validate import positive_number
 from twor_sym.arm import SerialArm
-from twor_sym.errors import ConvergenceError
+from twor_sym.errors import ConvergenceError, InvalidArgumentError
 
 
 @dataclass(frozen=True)
@@ -118,7 +118,7 @@ def _limits(arm: SerialArm, q_limits: Any) -> tuple[np.ndarray, np.ndarray]:
         span = np.where(np.array(arm.joint_types) == "revolute", np.pi, 0.5)
         lo, hi = np.where(np.isfinite(lo), lo, -span), np.where(np.isfinite(hi), hi, span)
     if lo.shape != (arm.n,) or not (lo < hi).all():
-        raise ValueError(f"q_limits must be {arm.n} (lower, upper) pairs with lower < upper")
+        raise InvalidArgumentError(f"q_limits must be {arm.n} (lower, upper) pairs with lower < upper")
     return lo, hi
 
 
@@ -152,17 +152,17 @@ def optimise_excitation(
     start = time.perf_counter()
     n = arm.n
     if int(harmonics) != harmonics or not 1 <= harmonics <= 20:
-        raise ValueError(f"harmonics must be an integer in [1, 20], got {harmonics!r}")
+        raise InvalidArgumentError(f"harmonics must be an integer in [1, 20], got {harmonics!r}")
     if int(starts) != starts or not 1 <= starts <= 100:
-        raise ValueError(f"starts must be an integer in [1, 100], got {starts!r}")
+        raise InvalidArgumentError(f"starts must be an integer in [1, 100], got {starts!r}")
     if int(samples) != samples or not 10 <= samples <= 10_000:
-        raise ValueError(f"samples must be an integer in [10, 10000], got {samples!r}")
+        raise InvalidArgumentError(f"samples must be an integer in [10, 10000], got {samples!r}")
     period = positive_number("period", period)
     lo, hi = _limits(arm, q_limits)
     centre, half = (lo + hi) / 2, (hi - lo) / 2 * 0.95
     vmax = np.broadcast_to(np.asarray(dq_max, dtype=float), (n,))
     if not (np.isfinite(vmax).all() and (vmax > 0).all()):
-        raise ValueError("dq_max must be positive and finite (rad/s or m/s)")
+        raise InvalidArgumentError("dq_max must be positive and finite (rad/s or m/s)")
     t_obs = np.linspace(0.0, period, samples, endpoint=False)
     fine = 4 * samples
     t_fine = np.linspace(0.0, period, fine, endpoint=False)
@@ -191,7 +191,7 @@ def optimise_excitation(
     if tau_max is not None:
         tmax = np.broadcast_to(np.asarray(tau_max, dtype=float), (n,))
         if not (np.isfinite(tmax).all() and (tmax > 0).all()):
-            raise ValueError("tau_max must be positive and finite (N m or N)")
+            raise InvalidArgumentError("tau_max must be positive and finite (N m or N)")
         qf, dqf, ddqf = (ca.mtimes(ca.DM(b), xm).T for b in (fq, fdq, fddq))
         tau = arm.model.casadi_function("inverse_dynamics").map(fine)(qf, dqf, ddqf, ca.repmat(params, 1, fine))
         tvec = ca.vec(tau)  # samples-major: joint fastest
@@ -259,7 +259,7 @@ def optimise_excitation(
                     break
                 x0[:, 1:] *= 0.7
             else:
-                raise ValueError(
+                raise InvalidArgumentError(
                     "no excitation within tau_max was found: the arm cannot hold its posture; raise tau_max"
                 )
         f0 = cond_and_grad(x0.ravel())[0]

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from twor_sym.arm import SerialArm
+from twor_sym.errors import InvalidArgumentError
 
 SMOOTH_VELOCITY = 1e-2  # rad/s (m/s): the width of the Coulomb friction's smoothed sign in the CasADi dynamics
 
@@ -24,7 +25,7 @@ class IdentifiedArm:
     def __init__(self, arm: SerialArm, base_parameters: Any) -> None:
         pi = np.asarray(base_parameters, dtype=float)
         if pi.shape != (len(arm.base_parameter_names),) or not np.isfinite(pi).all():
-            raise ValueError(f"base_parameters must be {len(arm.base_parameter_names)} finite numbers")
+            raise InvalidArgumentError(f"base_parameters must be {len(arm.base_parameter_names)} finite numbers")
         self.arm = arm
         self.base_parameters = pi
         self.n = arm.n

@@ -17,6 +17,7 @@ import numpy as np
 
 from twor_sym._io import write_directory
 from twor_sym.arm import SerialArm
+from twor_sym.errors import InvalidArgumentError
 from twor_sym.identify.data import Measurements, with_derivatives, write_csv
 from twor_sym.identify.estimate import (
     Estimate,
@@ -116,7 +117,9 @@ class Identification:
 def observations(arm: SerialArm, data: Measurements, full: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """``(W, y)``: the base (or ``full``) regressor and the torques stacked over the samples."""
     if data.dq is None or data.ddq is None:
-        raise ValueError("the measurements need dq and ddq (twor_sym.identify.with_derivatives estimates them)")
+        raise InvalidArgumentError(
+            "the measurements need dq and ddq (twor_sym.identify.with_derivatives estimates them)"
+        )
     y_fn = arm.regressor if full else arm.base_regressor
     w = y_fn(data.q, data.dq, data.ddq)
     return w.reshape(-1, w.shape[-1]), data.tau.reshape(-1)
@@ -147,7 +150,7 @@ def identify(
 ) -> Identification:
     """Estimate ``arm``'s parameters from ``data`` and validate them on ``validation`` (see the module doc)."""
     if data.n != arm.n or (validation is not None and validation.n != arm.n):
-        raise ValueError(f"{arm.name} has {arm.n} joints; the measurements have {data.n}")
+        raise InvalidArgumentError(f"{arm.name} has {arm.n} joints; the measurements have {data.n}")
     data = with_derivatives(data, window)
     if validation is None:
         data, validation = _split(data)

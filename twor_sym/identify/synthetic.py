@@ -14,6 +14,7 @@ import numpy as np
 
 from twor_sym._validate import positive_number
 from twor_sym.arm import SerialArm
+from twor_sym.errors import InvalidArgumentError
 from twor_sym.identify.data import Measurements
 from twor_sym.identify.excitation import FourierTrajectory
 
@@ -34,9 +35,9 @@ def synthetic_measurements(
     duration, rate = positive_number("duration", duration), positive_number("rate", rate)
     count = int(round(duration * rate))
     if not 10 <= count <= 5_000_000:
-        raise ValueError(f"duration * rate gives {count} samples; allowed 10 to 5,000,000")
+        raise InvalidArgumentError(f"duration * rate gives {count} samples; allowed 10 to 5,000,000")
     if torque_noise < 0 or not np.isfinite(torque_noise):
-        raise ValueError(f"torque_noise must be a finite fraction >= 0, got {torque_noise}")
+        raise InvalidArgumentError(f"torque_noise must be a finite fraction >= 0, got {torque_noise}")
     rng = np.random.default_rng(seed)
     t = np.arange(count) / rate
     q, dq, ddq = trajectory(t)
@@ -44,7 +45,7 @@ def synthetic_measurements(
     if drives is not None:
         drives = np.asarray(drives, dtype=float)
         if drives.shape != (arm.n, 3) or not np.isfinite(drives).all():
-            raise ValueError(f"drives must be finite, shape ({arm.n}, 3): (Ia, Fv, Fc) per joint")
+            raise InvalidArgumentError(f"drives must be finite, shape ({arm.n}, 3): (Ia, Fv, Fc) per joint")
         tau = tau + drives[:, 0] * ddq + drives[:, 1] * dq + drives[:, 2] * np.sign(dq)
     rms = np.sqrt(np.mean(tau**2, axis=0))
     noisy = tau + torque_noise * rms * rng.standard_normal(tau.shape)

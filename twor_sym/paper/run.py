@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from twor_sym._validate import positive_number
+from twor_sym.errors import InvalidArgumentError
 from twor_sym.motion import JointPolynomials, paper_trajectory
 from twor_sym.paper.comparison import StatedFigure, TableCell, section_5_8, table_2
 from twor_sym.paper.data import HOME, POSTURES, SOLIDWORKS_LINK, TARGET
@@ -82,7 +83,7 @@ def run_paper_study(
     if trajectories is not None:
         missing = [p for p in POSTURES if p not in trajectories]
         if missing:
-            raise ValueError(f"trajectories need both postures {POSTURES}; missing {missing}")
+            raise InvalidArgumentError(f"trajectories need both postures {POSTURES}; missing {missing}")
         main = _section(arm, "custom", "Your study", "your trajectory", "", trajectories, step)
         return PaperStudy(arm, main, None, None, [], step)
     paper = {p: paper_trajectory("section_5_1", p) for p in POSTURES}

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from twor_sym.errors import UnreachableTargetError
+from twor_sym.errors import InvalidArgumentError, UnreachableTargetError
 from twor_sym.motion import JointPolynomials, quintic_rest_to_rest
 from twor_sym.paper.data import POSTURES
 from twor_sym.twor import TwoR
@@ -84,7 +84,7 @@ class Comparison:
     def posture(self, name: str) -> PostureSummary:
         """The summary of posture ``name`` ("elbow_up" or "elbow_down")."""
         if name not in POSTURES:
-            raise ValueError(f"unknown posture {name!r}; allowed: {', '.join(POSTURES)}")
+            raise InvalidArgumentError(f"unknown posture {name!r}; allowed: {', '.join(POSTURES)}")
         summary: PostureSummary = getattr(self, name)
         return summary
 
@@ -103,7 +103,7 @@ class Comparison:
 def run_posture(arm: TwoR, posture: str, trajectory: JointPolynomials, step: float) -> PostureRun:
     """Sample ``trajectory`` every ``step`` s and evaluate kinematics, energies and inverse dynamics."""
     if trajectory.n != arm.n:
-        raise ValueError(f"the {posture} trajectory moves {trajectory.n} joints; the paper's arm has {arm.n}")
+        raise InvalidArgumentError(f"the {posture} trajectory moves {trajectory.n} joints; the paper's arm has {arm.n}")
     count = int(round(trajectory.duration / step))
     t = np.linspace(0.0, trajectory.duration, count + 1)
     q, dq, ddq = trajectory.evaluate(t)

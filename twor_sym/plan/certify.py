@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from twor_sym.errors import InvalidTypeError
 from twor_sym.integrate import simulate
 from twor_sym.plan.objectives import integrand
 from twor_sym.plan.transcription import Plan, plan_motion
@@ -97,7 +98,7 @@ def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
 
     arm = plan.arm
     if not isinstance(arm, SerialArm):
-        raise TypeError(
+        raise InvalidTypeError(
             "certify needs a plan of a SerialArm (its simulation and its energies); for another model re-evaluate "
             "the motion with plan.cost_under(model)"
         )

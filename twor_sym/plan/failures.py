@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from typing import Any, NoReturn
 
-from twor_sym.errors import ConvergenceError
+from twor_sym.errors import ConvergenceError, InvalidArgumentError
 
 
 def raise_failed_solve(exc: RuntimeError, opti: Any, objective: str, total: Any, ipopt_options: Any) -> NoReturn:
@@ -19,10 +19,10 @@ def raise_failed_solve(exc: RuntimeError, opti: Any, objective: str, total: Any,
     except RuntimeError:  # IPOPT never started: CasADi refused an option (unknown name or wrong type)
         found = re.search(r"(Unknown|No such IPOPT|Invalid) options?[^\n]*", str(exc))
         reason = found.group(0) if found else str(exc)
-        raise ValueError(f"ipopt_options={ipopt_options!r} is not accepted by IPOPT: {reason}") from None
+        raise InvalidArgumentError(f"ipopt_options={ipopt_options!r} is not accepted by IPOPT: {reason}") from None
     status = stats.get("return_status")
     if status == "Invalid_Option":
-        raise ValueError(
+        raise InvalidArgumentError(
             f"ipopt_options={ipopt_options!r} is not accepted by IPOPT (status Invalid_Option: a value out of its "
             "range, or a linear solver this build does not have; IPOPT's list of options names the allowed values)"
         ) from None

@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from twor_sym.errors import InvalidArgumentError
+
 Frozen = tuple[tuple[str, Any], ...]
 LEAVES = (bool, int, float, str)  # what CasADi's options hold, besides dicts and lists of them
 
@@ -22,7 +24,7 @@ def _freeze(where: str, value: Any) -> Any:
     if isinstance(value, np.generic) and value.ndim == 0:  # a NumPy scalar (np.int64(5)) as the Python number
         value = value.item()
     if value is None or not isinstance(value, LEAVES):
-        raise ValueError(
+        raise InvalidArgumentError(
             f"{where} = {value!r}: an option's value must be a number, a string, a bool, or a list or dict of them"
         )
     return ("value", value)
@@ -42,10 +44,10 @@ def freeze_options(options: Any, where: str = "ipopt_options") -> Frozen:
     if options is None:
         return ()
     if not isinstance(options, dict):
-        raise ValueError(f"{where} must be a dict of solver options, got {type(options).__name__}")
+        raise InvalidArgumentError(f"{where} must be a dict of solver options, got {type(options).__name__}")
     for key in options:
         if not isinstance(key, str):
-            raise ValueError(f"{where}: option names must be strings, got {key!r}")
+            raise InvalidArgumentError(f"{where}: option names must be strings, got {key!r}")
     return tuple(sorted((key, _freeze(f"{where}[{key!r}]", value)) for key, value in options.items()))
 
 

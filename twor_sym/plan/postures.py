@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from twor_sym.errors import InvalidArgumentError, UnreachableTargetError
 from twor_sym.motion import JointPolynomials, paper_trajectory, quintic_rest_to_rest
 from twor_sym.plan.certify import FINE_STEP, Certificate, certified_plan
 from twor_sym.plan.objectives import exact_cost
@@ -80,17 +81,20 @@ def compare_postures(
     ``intervals``, ...).
     """
     if end_velocity not in ("rest", "paper"):
-        raise ValueError(f"end_velocity must be 'rest' or 'paper', got {end_velocity!r}")
+        raise InvalidArgumentError(f"end_velocity must be 'rest' or 'paper', got {end_velocity!r}")
     for elbow in elbows:
         if elbow not in ELBOWS:
-            raise ValueError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
+            raise InvalidArgumentError(f"unknown elbow {elbow!r}; allowed: 'up', 'down'")
     if end_velocity == "rest":  # an unreachable point is refused here, before any process starts
-        for elbow in elbows:
-            arm.ik(start, elbow)
-            arm.ik(target, elbow)
+        for name, point in (("start", start), ("target", target)):
+            for elbow in elbows:
+                try:
+                    arm.ik(point, elbow)
+                except UnreachableTargetError as exc:
+                    raise UnreachableTargetError(f"the {name} point {str(exc).removeprefix('target ')}") from None
     count = min(len(elbows), workers if workers is not None else (os.cpu_count() or 1))
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+        raise InvalidArgumentError(f"workers must be a positive integer, got {workers!r}")
     jobs = [(arm, start, target, elbow, duration, objective, end_velocity, options) for elbow in elbows]
     if count == 1:
         return {job[3]: _posture(*job) for job in jobs}

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from twor_sym._validate import positive_number
+from twor_sym.errors import ConvergenceError, InvalidArgumentError
 from twor_sym.plan.failures import raise_failed_solve
 from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, exact_cost, parts
 from twor_sym.plan.options import Frozen, freeze_options, thaw_options
@@ -104,7 +105,7 @@ class Plan:
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         if t.ndim != 1 or not np.isfinite(t).all() or (t < 0).any() or (t > self.duration * (1 + 1e-12)).any():
-            raise ValueError(f"t must be finite times in [0, {self.duration:g}] s")
+            raise InvalidArgumentError(f"t must be finite times in [0, {self.duration:g}] s")
         h = self.t[1] - self.t[0]
         k = np.clip((t / h).astype(int), 0, len(self.t) - 2)
         tau = self.tau[k // self.substeps]
@@ -128,7 +129,7 @@ class Plan:
 def _as_state(name: str, value: Any, n: int) -> np.ndarray:
     v = np.asarray(value, dtype=float)
     if v.shape != (n,) or not np.isfinite(v).all():
-        raise ValueError(f"{name} must be {n} finite numbers, got {np.asarray(value).tolist()!r}")
+        raise InvalidArgumentError(f"{name} must be {n} finite numbers, got {np.asarray(value).tolist()!r}")
     return v
 
 
@@ -136,7 +137,7 @@ def _within_joint_limits(name: str, q: np.ndarray, limits: Any) -> None:
     """Refuse a boundary configuration outside the arm's joint limits (no motion could start or end there)."""
     for i, (value, (lo, hi)) in enumerate(zip(q, limits)):
         if not lo <= value <= hi:
-            raise ValueError(
+            raise InvalidArgumentError(
                 f"{name}[{i}] = {value!r} is outside joint {i + 1}'s limits [{lo!r}, {hi!r}] (rad, or m if prismatic)"
             )
 
@@ -146,7 +147,7 @@ def _limit(name: str, value: Any, n: int) -> np.ndarray | None:
         return None
     v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
     if not (np.isfinite(v).all() and (v > 0).all()):
-        raise ValueError(f"{name} must be positive and finite, one value or {n}")
+        raise InvalidArgumentError(f"{name} must be positive and finite, one value or {n}")
     return v
 
 
@@ -188,32 +189,45 @@ def plan_motion(
     start = time.perf_counter()
     freeze_options(ipopt_options)  # refuse a malformed one before any solve
     if objective not in OBJECTIVES:
-        raise ValueError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
+        raise InvalidArgumentError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
     if objective == "time" and (duration is not None or tau_max is None):
-        raise ValueError(
+        raise InvalidArgumentError(
             "the time objective needs a free duration (duration=None)"
             if duration is not None
             else "the time objective needs tau_max: without torque limits the time has no minimum"
         )
     if objective == "electrical" and motor is None:
-        raise ValueError("the electrical objective needs motor = (R, k): resistance (ohm) and torque constant (N m/A)")
+        raise InvalidArgumentError(
+            "the electrical objective needs motor = (R, k): resistance (ohm) and torque constant (N m/A)"
+        )
     if initial is None and objective != "effort":
         # the other objectives start from the least-effort motion (of the same duration, or 1 s when it is free)
         guess = duration if duration is not None else min(1.0, float(max_duration))
-        initial = plan_motion(
-            arm,
-            q0,
-            qf,
-            duration=guess,
-            dq0=dq0,
-            dqf=dqf,
-            objective="effort",
-            tau_max=tau_max,
-            dq_max=dq_max,
-            intervals=intervals,
-            substeps=substeps,
-            ipopt_options=ipopt_options,
-        )
+        try:
+            initial = plan_motion(
+                arm,
+                q0,
+                qf,
+                duration=guess,
+                dq0=dq0,
+                dqf=dqf,
+                objective="effort",
+                tau_max=tau_max,
+                dq_max=dq_max,
+                intervals=intervals,
+                substeps=substeps,
+                ipopt_options=ipopt_options,
+            )
+        except ConvergenceError as exc:
+            hint = (
+                f"; the torque limits tau_max = {np.round(np.atleast_1d(tau_max), 6).tolist()} N m may be below what "
+                f"this move needs in {guess:g} s: raise them or lengthen the move"
+                if tau_max is not None
+                else ""
+            )
+            raise ConvergenceError(
+                f"the {objective} plan starts from the least-effort motion, which could not be found ({exc}){hint}"
+            ) from None
     return _solve(
         arm,
         q0,
@@ -402,11 +416,11 @@ def _solve(
     dq0 = np.zeros(n) if dq0 is None else _as_state("dq0", dq0, n)
     dqf = np.zeros(n) if dqf is None else _as_state("dqf", dqf, n)
     if int(intervals) != intervals or not 2 <= intervals <= MAX_INTERVALS:
-        raise ValueError(f"intervals must be an integer in [2, {MAX_INTERVALS}], got {intervals!r}")
+        raise InvalidArgumentError(f"intervals must be an integer in [2, {MAX_INTERVALS}], got {intervals!r}")
     if int(substeps) != substeps or not 1 <= substeps <= 50:
-        raise ValueError(f"substeps must be an integer in [1, 50], got {substeps!r}")
+        raise InvalidArgumentError(f"substeps must be an integer in [1, 50], got {substeps!r}")
     if not 0.0 <= eta <= 1.0:
-        raise ValueError(f"eta must lie in [0, 1], got {eta!r}")
+        raise InvalidArgumentError(f"eta must lie in [0, 1], got {eta!r}")
     tmax, vmax = _limit("tau_max", tau_max, n), _limit("dq_max", dq_max, n)
     if objective == "electrical":  # plan_motion checked that motor is given
         motor = (_limit("motor R", motor[0], n), _limit("motor k", motor[1], n))

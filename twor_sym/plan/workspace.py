@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from twor_sym.errors import ConvergenceError, UnreachableTargetError
+from twor_sym.errors import ConvergenceError, InvalidArgumentError, UnreachableTargetError
 from twor_sym.motion import quintic_rest_to_rest
 from twor_sym.paper.data import HOME
 from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certified_plan
@@ -95,7 +95,7 @@ class PostureMap:
 def target_grid(arm: TwoR, points: int) -> np.ndarray:
     """``points`` x ``points`` targets on the square around the reachable disc, shape (points^2, 2), row by row."""
     if isinstance(points, bool) or not isinstance(points, int) or not 2 <= points <= 200:
-        raise ValueError(f"points must be an integer in [2, 200], got {points!r}")
+        raise InvalidArgumentError(f"points must be an integer in [2, 200], got {points!r}")
     reach = arm.l1 + arm.l2
     axis = np.linspace(-reach, reach, points)
     return np.array([(x, y) for y in axis[::-1] for x in axis])
@@ -187,7 +187,7 @@ def posture_map(
     begun = time.perf_counter()
     if objective not in OBJECTIVES or objective in ("time", "electrical"):
         allowed = ", ".join(o for o in OBJECTIVES if o not in ("time", "electrical"))
-        raise ValueError(f"objective {objective!r} is not one the map compares; allowed: {allowed}")
+        raise InvalidArgumentError(f"objective {objective!r} is not one the map compares; allowed: {allowed}")
     start_xy = (float(start[0]), float(start[1]))
     try:
         arm.ik(np.array(start_xy), "up")
@@ -195,10 +195,10 @@ def posture_map(
         raise UnreachableTargetError(f"the start of the map: {exc}") from None
     grid = target_grid(arm, points) if targets is None else np.asarray(targets, dtype=float)
     if grid.ndim != 2 or grid.shape[1] != 2 or not np.isfinite(grid).all() or len(grid) == 0:
-        raise ValueError(f"targets must be a finite array of shape (K, 2), m; got shape {grid.shape}")
+        raise InvalidArgumentError(f"targets must be a finite array of shape (K, 2), m; got shape {grid.shape}")
     duration = float(duration)
     if not math.isfinite(duration) or duration <= 0:
-        raise ValueError(f"duration must be a finite number > 0 s, got {duration!r}")
+        raise InvalidArgumentError(f"duration must be a finite number > 0 s, got {duration!r}")
     row = points if targets is None else max(1, int(math.sqrt(len(grid))))
     rows = [grid[i : i + row] for i in range(0, len(grid), row)]
     jobs = [(arm, start_xy, r, duration, objective, optimal, options) for r in rows]
@@ -228,7 +228,7 @@ def posture_map(
     else:
         count = workers if workers is not None else (os.cpu_count() or 1)
         if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-            raise ValueError(f"workers must be a positive integer, got {workers!r}")
+            raise InvalidArgumentError(f"workers must be a positive integer, got {workers!r}")
         engine = f"{count} local processes"
         with ProcessPoolExecutor(max_workers=count) as pool:
             pending = {pool.submit(_row, *job): i for i, job in enumerate(jobs)}
