@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.run import time_call
+from benchmarks.timing import time_call
 
 
 def _regressor_single(arm: Any, quick: bool) -> dict[str, Any]:

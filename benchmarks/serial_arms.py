@@ -21,7 +21,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from benchmarks.run import time_call  # noqa: E402
+from benchmarks.timing import time_call  # noqa: E402
 
 # Published operation counts of 6-joint inverse dynamics (multiplications, additions), from the Robotics
 # Toolbox manual's table, for comparison with the PUMA 560 figures.
@@ -36,10 +36,10 @@ def derivation() -> dict[str, Any]:
     """Derivation and rendering time of every shipped model, and the operation counts of its functions."""
     from derive.codegen import render_model
     from derive.functions import function_specs
-    from derive.model import shipped_models
     from derive.newton_euler import recursion
     from derive.program import arithmetic_count, operation_count, prune
     from derive.regressor import base_inverse_dynamics
+    from derive.shipped import shipped_models
 
     out: dict[str, Any] = {}
     total = 0.0

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from derive.codegen import REPO, compare_or_update_directory, render_package
-from derive.model import shipped_models
+from derive.shipped import shipped_models
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -21,7 +21,6 @@ cache on them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Literal
 
 import sympy as sp
@@ -284,22 +283,3 @@ def planar_3r() -> ArmModel:
         "g": 9.81,
     }
     return planar_nr(3, "threer", "planar 3-R arm", defaults)
-
-
-LIBRARY = Path(__file__).parent / "library"
-"""The shipped robot description files (TOML)."""
-
-
-def shipped_models() -> list[ArmModel]:
-    """Every model whose generated code is shipped in ``generated/``, in a fixed order.
-
-    The paper's 2-R (derived from its Lagrangian), the planar 3-R with symbolic parameters, and the arms of
-    ``derive/library/*.toml`` (PUMA 560, Stanford arm, Franka Panda), all by Newton-Euler.
-    """
-    from dataclasses import replace
-
-    from derive.description import load_description
-
-    models = [planar_2r(), replace(planar_3r(), method="newton_euler")]
-    models += [load_description(LIBRARY / f"{name}.toml") for name in ("puma560", "stanford", "panda")]
-    return models

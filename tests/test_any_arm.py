@@ -569,8 +569,8 @@ def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():
     """The PUMA 560's generated inverse dynamics (the Robotics Toolbox's numeric parameters) in multiplications +
     additions, counted as a compiler executes the pruned program, against the ARM package's simplified Newton-Euler
     (224 + 174 = 398, the Robotics Toolbox manual's table): a change of the derivation that grows it fails here."""
-    from derive.model import shipped_models
     from derive.program import arithmetic_count, prune
+    from derive.shipped import shipped_models
 
     arm = next(a for a in shipped_models() if a.name == "puma560")
     spec = next(s for s in function_specs(arm) if s.name == "inverse_dynamics")
@@ -584,10 +584,10 @@ def test_puma_inverse_dynamics_costs_no_more_than_the_arm_packages():
 def test_puma_base_parameter_form_costs_no_more_than_500_operations():
     """The PUMA 560's inverse dynamics with its 36 base inertial parameters as inputs (no drives), counted as
     above: the issue's figure for the customised form (the regrouping is what makes it small)."""
-    from derive.model import shipped_models
     from derive.newton_euler import recursion
     from derive.program import arithmetic_count, prune
     from derive.regressor import base_inverse_dynamics
+    from derive.shipped import shipped_models
 
     arm = next(a for a in shipped_models() if a.name == "puma560")
     symbols, torques = base_inverse_dynamics(arm)

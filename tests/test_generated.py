@@ -11,7 +11,8 @@ from numpy.testing import assert_allclose
 from reference import newton_euler_planar
 
 from derive import codegen, dynamics, newton_euler, regressor
-from derive.model import planar_2r, planar_3r, shipped_models
+from derive.model import planar_2r, planar_3r
+from derive.shipped import shipped_models
 
 GENERATED = codegen.REPO / "generated"
 

@@ -156,9 +156,9 @@ def test_inverse_dynamics_with_the_base_parameters_as_inputs_is_pinocchios(name)
     import sympy as sp
 
     from derive import regressor as reg
-    from derive.model import shipped_models
     from derive.newton_euler import recursion
     from derive.program import prune
+    from derive.shipped import shipped_models
 
     model_arm = next(a for a in shipped_models() if a.name == name)
     reg.clear_caches()
