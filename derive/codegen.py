@@ -333,6 +333,11 @@ def _check_parameter_names(arm: ArmModel, specs: Sequence[FunctionSpec]) -> None
         )
 
 
+def _float_tuple(values: Sequence[float]) -> str:
+    """A tuple of floats as Python source, ``float("inf")`` for an infinite one."""
+    return repr(tuple(float(v) for v in values)).replace("inf", 'float("inf")')
+
+
 def render_model(arm: ArmModel) -> dict[str, str]:
     """Every generated file of ``arm``: ``{path relative to the output directory: text}``.
 
@@ -354,6 +359,8 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         "joint_limits": repr(tuple((float(lo), float(hi)) for lo, hi in arm.joint_limits)).replace(
             "inf", 'float("inf")'
         ),
+        "velocity_limits": _float_tuple(arm.velocity_limits),
+        "effort_limits": _float_tuple(arm.effort_limits),
         "paragraph": _docstring_paragraph,
         "max_batch_dims": MAX_BATCH_DIMS,
     }

@@ -45,7 +45,7 @@ RESERVED = re.compile(
     r"and|or|not|in|is|lambda|def|class|import|from|as|with|try|except|finally|raise|pass|yield|del|"
     r"global|nonlocal|assert|None|True|False|count|base|m|i)$"
 )
-JOINT_KEYS = {"type", "a", "alpha", "d", "theta", "mass", "com", "inertia", "limits"}
+JOINT_KEYS = {"type", "a", "alpha", "d", "theta", "mass", "com", "inertia", "limits", "velocity_limit", "effort_limit"}
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 TOP_KEYS = {"name", "title", "convention", "gravity", "joint", "method", "inertia_check"}
 
@@ -209,6 +209,8 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
         raise r.fail("method", '"lagrange" grows exponentially with the joints; it is allowed up to 4 joints')
     q = [sp.Symbol(f"q{i}", real=True) for i in range(1, len(joints) + 1)]
     rows, links, limits = [], [], []
+    velocity: list[float] = []
+    effort: list[float] = []
     for i, joint in enumerate(joints):
         key = f"joint[{i + 1}]"
         extra = set(joint) - JOINT_KEYS
@@ -250,6 +252,9 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
         _check_inertia(r, key, tensor, triangle=inertia_check == "physical")
         links.append(LinkInertia(mass=mass, com=sp.ImmutableMatrix(com), inertia=tensor))
         limits.append(_limits(r, f"{key}.limits", joint.get("limits"), kind))
+        rate, force = ("rad/s", "N m") if kind == "revolute" else ("m/s", "N")
+        velocity.append(_positive_limit(r, f"{key}.velocity_limit", joint.get("velocity_limit"), rate))
+        effort.append(_positive_limit(r, f"{key}.effort_limit", joint.get("effort_limit"), force))
     params = tuple(sym for sym, _, _, _ in r.symbols.values())
     return ArmModel(
         name=name,
@@ -262,6 +267,8 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
         param_docs=tuple((n, r.docs[n]) for n in r.symbols),
         param_bounds=tuple((n, b) for n, (_, _, _, b) in r.symbols.items()),
         joint_limits=tuple(limits),
+        velocity_limits=tuple(velocity),
+        effort_limits=tuple(effort),
         convention=convention,
         method=method,
     )
@@ -285,6 +292,16 @@ def _check_inertia(r: _Reader, key: str, tensor: sp.ImmutableMatrix, triangle: b
             f"violates the triangle inequality (principal moments {a:.6g}, {b:.6g}, {c:.6g}: the largest must not "
             'exceed the sum of the other two); set inertia_check = "psd" at the top to accept such a model',
         )
+
+
+def _positive_limit(r: _Reader, key: str, raw: Any, unit: str) -> float:
+    """A joint's velocity or effort limit: a positive number in ``unit``; infinite (no limit) when absent."""
+    if raw is None:
+        return math.inf
+    value = r._real(key, raw)
+    if value <= 0:
+        raise r.fail(key, f"{value} must be > 0 ({unit}); leave it out for no limit")
+    return value
 
 
 def _limits(r: _Reader, key: str, raw: Any, kind: str) -> tuple[float, float]:

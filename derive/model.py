@@ -80,7 +80,9 @@ class ArmModel:
     ``method`` chooses the derivation of the dynamics: ``"lagrange"`` (energies, the Lagrangian and the
     Euler-Lagrange equations, expanded and simplified: the paper's method, for small arms) or
     ``"newton_euler"`` (a customised recursive Newton-Euler, linear in the number of joints).
-    ``joint_limits`` holds ``(lower, upper)`` per joint (rad or m; infinite when unlimited).
+    ``joint_limits`` holds ``(lower, upper)`` per joint (rad or m; infinite when unlimited); ``velocity_limits``
+    (rad/s or m/s) and ``effort_limits`` (N m or N) one positive value per joint (infinite when unlimited), as a
+    URDF's ``<limit velocity effort>``.
     """
 
     name: str
@@ -96,6 +98,8 @@ class ArmModel:
     method: Method = "lagrange"
     param_bounds: tuple[tuple[str, Bound], ...] = ()
     joint_limits: tuple[tuple[float, float], ...] = ()
+    velocity_limits: tuple[float, ...] = ()
+    effort_limits: tuple[float, ...] = ()
     q: tuple[sp.Symbol, ...] = field(init=False)
     dq: tuple[sp.Symbol, ...] = field(init=False)
     ddq: tuple[sp.Symbol, ...] = field(init=False)
@@ -148,6 +152,12 @@ class ArmModel:
             raise InvalidArgumentError(
                 "invalid model: joint_limits needs one (lower, upper) pair per joint with lower < upper"
             )
+        for kind in ("velocity_limits", "effort_limits"):
+            if not getattr(self, kind):
+                object.__setattr__(self, kind, tuple(float("inf") for _ in range(n)))
+            values = getattr(self, kind)
+            if len(values) != n or any(not (isinstance(v, float) and v > 0) for v in values):
+                raise InvalidArgumentError(f"invalid model: {kind} needs one positive float per joint (inf: none)")
         if self.convention not in ("standard", "modified"):
             raise InvalidArgumentError(
                 f"invalid model: convention {self.convention!r}; allowed: 'standard', 'modified'"

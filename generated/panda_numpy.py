@@ -28,6 +28,8 @@ JOINT_LIMITS = (
     (-0.0175, 3.7525),
     (-2.8973, 2.8973),
 )
+VELOCITY_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
+EFFORT_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
 PLANAR = False
 MAX_BATCH_DIMS = 24
 FUNCTIONS = (

@@ -27,6 +27,8 @@ JOINT_LIMITS = (
     (-1.7453292519943295, 1.7453292519943295),
     (-4.642575810304916, 4.642575810304916),
 )
+VELOCITY_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
+EFFORT_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
 PLANAR = False
 MAX_BATCH_DIMS = 24
 FUNCTIONS = (

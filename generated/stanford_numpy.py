@@ -27,6 +27,8 @@ JOINT_LIMITS = (
     (-1.5707963267948966, 1.5707963267948966),
     (-2.9670597283903604, 2.9670597283903604),
 )
+VELOCITY_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
+EFFORT_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
 PLANAR = False
 MAX_BATCH_DIMS = 24
 FUNCTIONS = (

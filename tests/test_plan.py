@@ -87,7 +87,14 @@ def test_the_papers_case_positive_work(arm):
     [
         ({"objective": "fastest"}, ValueError, "unknown objective"),
         ({"objective": "time"}, ValueError, "free duration"),
-        ({"objective": "time", "duration": None}, ValueError, "needs tau_max"),
+        ({"objective": "time", "duration": None}, ValueError, "needs a finite tau_max"),
+        (
+            {"objective": "time", "duration": None, "tau_max": [50.0, float("inf")]},
+            ValueError,
+            "needs a finite tau_max on every joint",
+        ),
+        ({"tau_max": float("nan")}, ValueError, r"tau_max must be positive \(inf: no limit on that joint\)"),
+        ({"dq_max": [1.0, 2.0, 3.0]}, ValueError, "dq_max must be one positive number or 2 of them"),
         ({"objective": "electrical"}, ValueError, "motor"),
         ({"intervals": 1}, ValueError, "intervals"),
         ({"eta": 2.0}, ValueError, "eta"),

@@ -145,6 +145,20 @@ class SerialArm:
         return self._model.joint_limits
 
     @property
+    def velocity_limits(self) -> np.ndarray:
+        """Each joint's largest speed, rad/s or m/s, shape (n,) (``inf`` where unlimited); read-only."""
+        out = np.array(self._model.velocity_limits, dtype=float)
+        out.setflags(write=False)
+        return out
+
+    @property
+    def effort_limits(self) -> np.ndarray:
+        """Each joint's largest torque (N m) or force (N), shape (n,) (``inf`` where unlimited); read-only."""
+        out = np.array(self._model.effort_limits, dtype=float)
+        out.setflags(write=False)
+        return out
+
+    @property
     def sampling_box(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)``, shape (n,) each: the joint limits, with (-pi, pi) where a joint is unlimited."""
         lo, hi = (np.array(v, dtype=float) for v in zip(*self.joint_limits))

@@ -80,7 +80,8 @@ class GeneratedModel:
     """One model's generated code and metadata (read from its NumPy module, as ``derive`` wrote it).
 
     Attributes: ``name``, ``title``, ``n`` (joints), ``param_names``, ``defaults``, ``param_docs``,
-    ``param_bounds`` ("positive", "nonnegative" or "finite"), ``joint_types``, ``joint_limits``, ``planar``,
+    ``param_bounds`` ("positive", "nonnegative" or "finite"), ``joint_types``, ``joint_limits``, ``velocity_limits``,
+    ``effort_limits``, ``planar``,
     ``functions`` and ``function_inputs`` (the inputs of each generated function, ``params`` last),
     ``numpy`` (the module), ``fast`` (the compiled extension, or a stand-in that declines everything).
     """
@@ -102,6 +103,8 @@ class GeneratedModel:
         self.param_bounds: dict[str, str] = dict(numpy.PARAM_BOUNDS)
         self.joint_types: tuple[str, ...] = tuple(numpy.JOINT_TYPES)
         self.joint_limits: tuple[tuple[float, float], ...] = tuple(numpy.JOINT_LIMITS)
+        self.velocity_limits: tuple[float, ...] = tuple(numpy.VELOCITY_LIMITS)
+        self.effort_limits: tuple[float, ...] = tuple(numpy.EFFORT_LIMITS)
         self.planar: bool = bool(numpy.PLANAR)
         self.convention: str = numpy.CONVENTION
         self.functions: tuple[str, ...] = tuple(numpy.FUNCTIONS)

@@ -19,7 +19,8 @@ the same axis, which change no joint torque. Any other link that breaks it canno
 ``export_mjcf`` says which (``InvalidModelError``).
 
 Joint limits: the URDF writes each joint's ``<limit>`` (an unlimited revolute joint gets (-pi, pi), since a URDF
-revolute joint needs one; its dynamics do not depend on it). The MJCF writes ``limited="true" range="lo hi"`` on
+revolute joint needs one; its dynamics do not depend on it), with the joint's effort and velocity limits (or
+``UNLIMITED_EFFORT`` and ``UNLIMITED_VELOCITY`` where it has none). The MJCF writes ``limited="true" range="lo hi"`` on
 each joint with finite limits (MuJoCo then stops the joint there, with its soft constraint), and leaves unlimited
 joints free; ``export_mjcf(arm, limits=False)`` writes none, for comparing the dynamics alone at any state.
 """
@@ -37,6 +38,9 @@ if TYPE_CHECKING:
     from twor_sym.arm import SerialArm
 
 MJCF_MIN_INERTIA = 1e-10
+# What the URDF writes for a joint without an effort or velocity limit (URDF requires both attributes).
+UNLIMITED_EFFORT = "10000"
+UNLIMITED_VELOCITY = "100"
 
 
 def _f(x: float) -> str:
@@ -188,7 +192,15 @@ def export_urdf(arm: SerialArm) -> str:
         _origin(joint, c["placements"][i])
         ET.SubElement(joint, "axis", xyz="0 0 1")
         lo, hi = _limits(arm, i)
-        ET.SubElement(joint, "limit", lower=_f(lo), upper=_f(hi), effort="10000", velocity="100")
+        effort, velocity = arm.effort_limits[i], arm.velocity_limits[i]
+        ET.SubElement(
+            joint,
+            "limit",
+            lower=_f(lo),
+            upper=_f(hi),
+            effort=_f(effort) if np.isfinite(effort) else UNLIMITED_EFFORT,
+            velocity=_f(velocity) if np.isfinite(velocity) else UNLIMITED_VELOCITY,
+        )
         link = ET.SubElement(robot, "link", name=f"link{i + 1}")
         inertial = ET.SubElement(link, "inertial")
         ET.SubElement(inertial, "origin", xyz=_vec(c["coms"][i]), rpy="0 0 0")

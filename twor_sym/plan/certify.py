@@ -93,7 +93,9 @@ class Certificate:
 
 
 def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
-    """The certificate of ``plan`` (limits as the plan was solved with)."""
+    """The certificate of ``plan`` (limits as the plan was solved with: by default those it records)."""
+    tau_max = plan.tau_max if tau_max is None else tau_max
+    dq_max = plan.dq_max if dq_max is None else dq_max
     from twor_sym.arm import SerialArm
 
     arm = plan.arm

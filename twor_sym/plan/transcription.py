@@ -71,6 +71,8 @@ class Plan:
     eta: float = 0.0
     motor: tuple[np.ndarray, np.ndarray] | None = None
     solution: Any = field(default=None, repr=False)  # primal and dual values, to warm-start a neighbour
+    tau_max: tuple[float, ...] | None = None  # the torque limits it was solved under (inf: none on that joint)
+    dq_max: tuple[float, ...] | None = None  # the velocity limits it was solved under
 
     def torque(self, t: Any) -> np.ndarray:
         """The held torque at the times ``t`` (s), shape (len(t), n)."""
@@ -143,12 +145,25 @@ def _within_joint_limits(name: str, q: np.ndarray, limits: Any) -> None:
 
 
 def _limit(name: str, value: Any, n: int) -> np.ndarray | None:
+    """A positive limit per joint (``inf``: no limit on that joint); ``None`` when there is none on any joint."""
     if value is None:
         return None
-    v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    if not (np.isfinite(v).all() and (v > 0).all()):
-        raise InvalidArgumentError(f"{name} must be positive and finite, one value or {n}")
-    return v
+    try:
+        v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(f"{name} must be one positive number or {n} of them, got {value!r}") from None
+    if np.isnan(v).any() or not (v > 0).all():
+        raise InvalidArgumentError(f"{name} must be positive (inf: no limit on that joint), one value or {n}")
+    return None if np.isinf(v).all() else v
+
+
+def _arm_limits(arm: Any, kind: str) -> np.ndarray | None:
+    """The arm's own ``effort_limits`` or ``velocity_limits`` (from its description), or ``None`` without any."""
+    values = getattr(arm, kind, None)
+    if values is None:
+        return None
+    v = np.asarray(values, dtype=float)
+    return None if np.isinf(v).all() else v
 
 
 def plan_motion(
@@ -176,8 +191,11 @@ def plan_motion(
     and ``casadi_forward_dynamics`` (``twor_sym.identify.IdentifiedArm``: an identified arm's base parameters).
 
     ``duration`` in s, or ``None`` for a free duration in (0, ``max_duration``]; ``tau_max`` (N m or N) and
-    ``dq_max`` (rad/s or m/s), one value or one per joint; the arm's joint limits always hold. ``eta`` in [0, 1]
-    for ``regen`` and ``bus``; ``motor = (R, k)`` (ohm, N m/A at the joint; per joint) for ``electrical``.
+    ``dq_max`` (rad/s or m/s), one value or one per joint (``inf``: none on that joint), by default the arm's own
+    ``effort_limits`` and ``velocity_limits`` (its description's); the arm's joint limits always hold. The plan
+    records the limits it was solved under (``plan.tau_max``, ``plan.dq_max``), and its certificate checks them.
+    ``eta`` in [0, 1] for ``regen`` and ``bus``; ``motor = (R, k)`` (ohm, N m/A at the joint; per joint) for
+    ``electrical``.
     ``initial`` warm-starts from a neighbouring plan (primal and dual values). A failed solve raises
     ``ConvergenceError`` with IPOPT's status and the best point's figures. ``ipopt_options`` are the options of
     CasADi's IPOPT interface: IPOPT's own as ``"ipopt.<name>"``, and CasADi's, nested ones too (for example
@@ -188,13 +206,18 @@ def plan_motion(
     """
     start = time.perf_counter()
     freeze_options(ipopt_options)  # refuse a malformed one before any solve
+    # the limits of the arm's description, unless the caller gives others
+    tau_max = _arm_limits(arm, "effort_limits") if tau_max is None else tau_max
+    dq_max = _arm_limits(arm, "velocity_limits") if dq_max is None else dq_max
     if objective not in OBJECTIVES:
         raise InvalidArgumentError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
-    if objective == "time" and (duration is not None or tau_max is None):
+    if objective == "time" and (
+        duration is not None or tau_max is None or not np.isfinite(np.asarray(tau_max, dtype=float)).all()
+    ):
         raise InvalidArgumentError(
             "the time objective needs a free duration (duration=None)"
             if duration is not None
-            else "the time objective needs tau_max: without torque limits the time has no minimum"
+            else "the time objective needs a finite tau_max on every joint: without them the time has no minimum"
         )
     if objective == "electrical" and motor is None:
         raise InvalidArgumentError(
@@ -362,9 +385,9 @@ def _problem(
             opti.subject_to(qs[i, :] >= lo[i])
         if np.isfinite(hi[i]):
             opti.subject_to(qs[i, :] <= hi[i])
-        if vmax is not None:
+        if vmax is not None and np.isfinite(vmax[i]):
             opti.subject_to(opti.bounded(-vmax[i], vs[i, :], vmax[i]))
-        if tmax is not None:
+        if tmax is not None and np.isfinite(tmax[i]):
             opti.subject_to(opti.bounded(-tmax[i], big_u[i, :], tmax[i]))
     if free:
         opti.subject_to(opti.bounded(1e-3, big_t, max_duration))
@@ -422,6 +445,8 @@ def _solve(
     if not 0.0 <= eta <= 1.0:
         raise InvalidArgumentError(f"eta must lie in [0, 1], got {eta!r}")
     tmax, vmax = _limit("tau_max", tau_max, n), _limit("dq_max", dq_max, n)
+    tmax_used = None if tmax is None else tuple(map(float, tmax))
+    vmax_used = None if vmax is None else tuple(map(float, vmax))
     if objective == "electrical":  # plan_motion checked that motor is given
         motor = (_limit("motor R", motor[0], n), _limit("motor k", motor[1], n))
     free = duration is None
@@ -438,8 +463,8 @@ def _solve(
         free,
         float(eta),
         None if motor is None else (tuple(map(float, motor[0])), tuple(map(float, motor[1]))),
-        None if tmax is None else tuple(map(float, tmax)),
-        None if vmax is None else tuple(map(float, vmax)),
+        tmax_used,
+        vmax_used,
         float(max_duration),
         freeze_options(ipopt_options),
     )
@@ -523,4 +548,6 @@ def _solve(
         eta,
         motor,
         (xv, uv, lam),
+        tau_max=tmax_used,
+        dq_max=vmax_used,
     )
