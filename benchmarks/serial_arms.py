@@ -80,6 +80,10 @@ def puma(quick: bool = False) -> dict[str, Any]:
     q, dq, x = rng.uniform(-1, 1, (3, 6))
     tau = arm.inverse_dynamics(q, dq, x)
     np.testing.assert_allclose(pin.rnea(model, data, q, dq, x), tau, rtol=1e-10, atol=1e-10)
+    d_q, d_dq, _ = (np.array(m) for m in pin.computeRNEADerivatives(model, data, q, dq, x))
+    ours = arm.inverse_dynamics_partials(q, dq, x)
+    np.testing.assert_allclose(ours[0], d_q, rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(ours[1], d_dq, rtol=1e-10, atol=1e-9)
     repeats = 5 if quick else 15
     single = {
         "inverse_dynamics": {
@@ -93,6 +97,22 @@ def puma(quick: bool = False) -> dict[str, Any]:
         "mass_matrix": {
             "twor-sym": time_call(lambda: arm.mass_matrix(q), repeats),
             "Pinocchio crba": time_call(lambda: pin.crba(model, data, q), repeats),
+        },
+        # the generated partials d tau/d q, d tau/d dq (one call), and the three matrices Pinocchio returns
+        "inverse_dynamics_partials": {
+            "twor-sym": time_call(lambda: arm.inverse_dynamics_partials(q, dq, x), repeats),
+            "twor-sym, (d/dq, d/d dq, M) as a tuple": time_call(
+                lambda: arm.inverse_dynamics_derivatives(q, dq, x), repeats
+            ),
+            "Pinocchio computeRNEADerivatives": time_call(
+                lambda: pin.computeRNEADerivatives(model, data, q, dq, x), repeats
+            ),
+        },
+        "forward_dynamics_derivatives": {
+            "twor-sym": time_call(lambda: arm.forward_dynamics_derivatives(q, dq, tau), repeats),
+            "Pinocchio computeABADerivatives": time_call(
+                lambda: pin.computeABADerivatives(model, data, q, dq, tau), repeats
+            ),
         },
     }
     n = 100_000 if quick else 1_000_000

@@ -76,6 +76,18 @@ def euler_lagrange_torques(arm: ArmModel) -> sp.ImmutableMatrix:
 
 
 @cache
+def inverse_dynamics_partials(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``d tau / d q`` and ``d tau / d dq`` of the Euler-Lagrange torques, flattened from shape (2, n, n).
+
+    Entry ``[0, i, j]`` is ``d tau_i / d q_j``, entry ``[1, i, j]`` is ``d tau_i / d dq_j`` (``d tau / d ddq`` is
+    ``M``); each is differentiated from the closed form and simplified as the torques are.
+    """
+    tau = euler_lagrange_torques(arm)
+    n = arm.n
+    return tuple(simplify_trig(sp.diff(tau[i], var[j])) for var in (arm.q, arm.dq) for i in range(n) for j in range(n))
+
+
+@cache
 def mass_matrix(arm: ArmModel) -> sp.ImmutableMatrix:
     """Joint-space inertia ``M(q) = d^2 K / d dq^2``, shape (n, n), symmetric positive definite, kg m^2."""
     k = kinetic_energy(arm)
@@ -142,6 +154,7 @@ def clear_caches() -> None:
         kinetic_energies,
         potential_energies,
         euler_lagrange_torques,
+        inverse_dynamics_partials,
         mass_matrix,
         coriolis_matrix,
         gravity_vector,

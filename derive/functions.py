@@ -100,6 +100,9 @@ def _lagrange_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> di
         "coriolis": _Derived(_flat(dynamics.coriolis_matrix(arm)), dynamics.coriolis_matrix),
         "gravity": _Derived(_flat(dynamics.gravity_vector(arm)), dynamics.gravity_vector),
         "inverse_dynamics": _Derived(_flat(dynamics.euler_lagrange_torques(arm)), dynamics.euler_lagrange_torques),
+        "inverse_dynamics_partials": _Derived(
+            dynamics.inverse_dynamics_partials(arm), dynamics.inverse_dynamics_partials
+        ),
         "forward_dynamics": _Derived(_flat(dynamics.forward_dynamics(arm)), dynamics.forward_dynamics),
         "kinetic_energy": _Derived((dynamics.kinetic_energy(arm),), dynamics.kinetic_energies),
         "potential_energy": _Derived((dynamics.potential_energy(arm),), dynamics.potential_energies),
@@ -138,6 +141,7 @@ def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> d
         "coriolis": _Derived(_flat(ne.coriolis_matrix(arm)), ne.coriolis_matrix),
         "gravity": _Derived(ne.gravity_torques(arm), ne.gravity_torques),
         "inverse_dynamics": _Derived(ne.inverse_dynamics(arm), ne.rnea),
+        "inverse_dynamics_partials": _Derived(ne.inverse_dynamics_partials(arm), ne.inverse_dynamics_partials),
         "forward_dynamics": _Derived(ne.forward_dynamics(arm), ne.forward_dynamics),
         "kinetic_energy": _Derived((ne.kinetic_energy(arm),), ne.kinetic_energy),
         "potential_energy": _Derived((ne.potential_energy(arm),), ne.potential_energy),
@@ -258,6 +262,14 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
         spec("gravity", "Gravity torques G(q) = dV/dq, N m.", (q, params), "G", "torques, N m", (n,)),
         spec(
             "inverse_dynamics", f"Joint torques from the {how}, N m.", (q, dq, ddq, params), "tau", "torques, N m", (n,)
+        ),
+        spec(
+            "inverse_dynamics_partials",
+            "Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M.",
+            (q, dq, ddq, params),
+            "dtau",
+            "[d tau_i/d q_j, d tau_i/d dq_j], N m/rad and N m s/rad",
+            (2, n, n),
         ),
         spec(
             "forward_dynamics",

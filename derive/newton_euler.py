@@ -353,6 +353,24 @@ def inverse_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
 
 
 @cache
+def inverse_dynamics_partials(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``d tau / d q`` and ``d tau / d dq`` by forward-mode differentiation of the Newton-Euler program.
+
+    Flattened from shape (2, n, n): entry ``[0, i, j]`` is ``d tau_i / d q_j``, entry ``[1, i, j]`` is
+    ``d tau_i / d dq_j`` (``d tau / d ddq`` is ``M``). Each column is one forward direction (``2 n``
+    directions, taken in one walk over the program: ``Program.derivatives``), reusing the sines and cosines the
+    program already holds (``Recursion.known``).
+    """
+    rec = recursion(arm)
+    prog = rec.program
+    tau = inverse_dynamics(arm)
+    n = arm.n
+    columns = prog.derivatives(tau, [*arm.q, *arm.dq], rec.known)
+    by_q, by_dq = columns[:n], columns[n:]
+    return tuple(col[j][i] for col in (by_q, by_dq) for i in range(n) for j in range(n))
+
+
+@cache
 def gravity_torques(arm: ArmModel) -> tuple[sp.Expr, ...]:
     """``G(q)``: Newton-Euler at rest with no acceleration, shape (n,), N m."""
     zero = [sp.S.Zero] * arm.n
@@ -455,6 +473,7 @@ _CACHED = (
     kinetic_energy,
     potential_energy,
     inverse_dynamics,
+    inverse_dynamics_partials,
     gravity_torques,
     bias_torques,
     mass_matrix,

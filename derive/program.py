@@ -98,6 +98,46 @@ class Program:
                 tangent[sym] = value
         return [self.let(_forward(sp.sympify(e), tangent, known)) for e in outputs]
 
+    def derivatives(
+        self, outputs: Sequence[sp.Expr], variables: Sequence[sp.Symbol], known: dict[sp.Expr, sp.Expr]
+    ) -> list[list[sp.Expr]]:
+        """``d outputs / d v`` for every ``v`` of ``variables`` (forward mode, all directions in one pass).
+
+        The same derivatives as one ``derivative`` per variable, but each assignment is visited once for all of
+        them (its free symbols, the costly part of a visit in SymPy, found once): a Jacobian of ``k`` columns
+        costs one walk over the program, not ``k``. Only the assignments the outputs read are differentiated.
+        """
+        outputs = [sp.sympify(e) for e in outputs]
+        free: dict[sp.Basic, frozenset[sp.Basic]] = {}
+        cone: set[sp.Basic] = set()  # the temporaries the outputs read, directly or through others
+        stack = [s for e in outputs for s in e.free_symbols]
+        while stack:
+            s = stack.pop()
+            if s in cone:
+                continue
+            cone.add(s)
+            d = self._defs.get(s)
+            if d is not None:
+                free[s] = frozenset(d.free_symbols)
+                stack.extend(free[s])
+        tangents: list[dict[sp.Basic, sp.Expr]] = [{v: sp.S.One} for v in variables]
+        depends: dict[sp.Basic, tuple[int, ...]] = {v: (k,) for k, v in enumerate(variables)}
+        for sym, expr in list(self.assignments):
+            if sym not in cone:
+                continue  # the outputs do not read it: its derivative would be dead code
+            directions = sorted({k for s in free[sym] for k in depends.get(s, ())})
+            if not directions:
+                continue
+            nonzero = []
+            for k in directions:
+                value = self.let(_forward(expr, tangents[k], known))
+                if value != 0:
+                    tangents[k][sym] = value
+                    nonzero.append(k)
+            if nonzero:
+                depends[sym] = tuple(nonzero)
+        return [[self.let(_forward(e, tangent, known)) for e in outputs] for tangent in tangents]
+
 
 def _forward(expr: sp.Expr, tangent: dict[sp.Basic, sp.Expr], known: dict[sp.Expr, sp.Expr]) -> sp.Expr:
     """The directional derivative of one small expression, given the tangents of its atoms (chain rule).

@@ -609,6 +609,66 @@ static PyObject *py_inverse_dynamics(PyObject *self, PyObject *const *args, Py_s
   return PyArray_Return((PyArrayObject *)out);
 }
 
+static PyObject *py_inverse_dynamics_partials(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+  (void)self;
+  if (nargs != 4) {
+    PyErr_SetString(PyExc_TypeError, "inverse_dynamics_partials() takes 4 arguments (q, dq, ddq, params)");
+    return NULL;
+  }
+  PyArrayObject *q_a = fast_array(args[0], 7);
+  if (q_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *dq_a = fast_array(args[1], 7);
+  if (dq_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *ddq_a = fast_array(args[2], 7);
+  if (ddq_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *params_a = fast_array(args[3], 0);
+  if (params_a == NULL || PyArray_NDIM(params_a) != 1) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, dq_a)) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, ddq_a)) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp count = PyArray_SIZE(q_a) / 7;
+  const double *q = (const double *)PyArray_DATA(q_a);
+  const double *dq = (const double *)PyArray_DATA(dq_a);
+  const double *ddq = (const double *)PyArray_DATA(ddq_a);
+  const double *params = (const double *)PyArray_DATA(params_a);
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(ddq, PyArray_SIZE(ddq_a)))) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp tail[3] = { 2, 7, 7 };
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
+  if (out == NULL) return NULL;
+  double *dtau = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
+  if (count == 1) {
+    panda_inverse_dynamics_partials(q, dq, ddq, params, dtau);
+    if (!all_finite(dtau, 98)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 7, m * 7) || !all_finite(dq + base * 7, m * 7) || !all_finite(ddq + base * 7, m * 7)) {
+      finite = 0;
+      break;
+    }
+    panda_inverse_dynamics_partials_packed((size_t)m, q + base * 7, dq + base * 7, ddq + base * 7, params, dtau + base * 98);
+    if (!all_finite(dtau + base * 98, m * 98)) {
+      finite = 0;
+      break;
+    }
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
+  }
+  return PyArray_Return((PyArrayObject *)out);
+}
+
 static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
   (void)self;
   if (nargs != 4) {
@@ -942,6 +1002,7 @@ static const struct {
     {"coriolis", py_coriolis, 2, { 7, 7 }},
     {"gravity", py_gravity, 1, { 7 }},
     {"inverse_dynamics", py_inverse_dynamics, 3, { 7, 7, 7 }},
+    {"inverse_dynamics_partials", py_inverse_dynamics_partials, 3, { 7, 7, 7 }},
     {"forward_dynamics", py_forward_dynamics, 3, { 7, 7, 7 }},
     {"kinetic_energy", py_kinetic_energy, 2, { 7, 7 }},
     {"potential_energy", py_potential_energy, 1, { 7 }},
@@ -1105,6 +1166,7 @@ static PyMethodDef methods[] = {
     {"coriolis", (PyCFunction)(void (*)(void))py_coriolis, METH_FASTCALL, "Coriolis matrix C(q, dq) from the Christoffel symbols: tau = M ddq + C dq + G."},
     {"gravity", (PyCFunction)(void (*)(void))py_gravity, METH_FASTCALL, "Gravity torques G(q) = dV/dq, N m."},
     {"inverse_dynamics", (PyCFunction)(void (*)(void))py_inverse_dynamics, METH_FASTCALL, "Joint torques from the Newton-Euler, N m."},
+    {"inverse_dynamics_partials", (PyCFunction)(void (*)(void))py_inverse_dynamics_partials, METH_FASTCALL, "Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M."},
     {"forward_dynamics", (PyCFunction)(void (*)(void))py_forward_dynamics, METH_FASTCALL, "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2."},
     {"kinetic_energy", (PyCFunction)(void (*)(void))py_kinetic_energy, METH_FASTCALL, "Total kinetic energy K = sum K_i, J."},
     {"potential_energy", (PyCFunction)(void (*)(void))py_potential_energy, METH_FASTCALL, "Total potential energy V = -sum m_i g . p_ci (zero at the base origin), J."},

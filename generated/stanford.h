@@ -82,6 +82,11 @@ void stanford_inverse_dynamics(const double *q, const double *dq, const double *
 void stanford_inverse_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *tau);
 void stanford_inverse_dynamics_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict tau);
 
+// Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M. Output dtau: 72 doubles, shape (2, 6, 6).
+void stanford_inverse_dynamics_partials(const double *q, const double *dq, const double *ddq, const double *params, double *dtau);
+void stanford_inverse_dynamics_partials_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *dtau);
+void stanford_inverse_dynamics_partials_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict dtau);
+
 // Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2. Output ddq: 6 doubles, shape (6,).
 void stanford_forward_dynamics(const double *q, const double *dq, const double *tau, const double *params, double *ddq);
 void stanford_forward_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *tau, size_t tau_stride, const double *params, size_t params_stride, double *ddq);

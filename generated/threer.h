@@ -87,6 +87,11 @@ void threer_inverse_dynamics(const double *q, const double *dq, const double *dd
 void threer_inverse_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *tau);
 void threer_inverse_dynamics_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict tau);
 
+// Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M. Output dtau: 18 doubles, shape (2, 3, 3).
+void threer_inverse_dynamics_partials(const double *q, const double *dq, const double *ddq, const double *params, double *dtau);
+void threer_inverse_dynamics_partials_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *dtau);
+void threer_inverse_dynamics_partials_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict dtau);
+
 // Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2. Output ddq: 3 doubles, shape (3,).
 void threer_forward_dynamics(const double *q, const double *dq, const double *tau, const double *params, double *ddq);
 void threer_forward_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *tau, size_t tau_stride, const double *params, size_t params_stride, double *ddq);

@@ -78,6 +78,7 @@ FUNCTIONS = (
     "coriolis",
     "gravity",
     "inverse_dynamics",
+    "inverse_dynamics_partials",
     "forward_dynamics",
     "kinetic_energy",
     "potential_energy",
@@ -96,6 +97,7 @@ FUNCTION_INPUTS = {
     "coriolis": ("q", "dq", "params"),
     "gravity": ("q", "params"),
     "inverse_dynamics": ("q", "dq", "ddq", "params"),
+    "inverse_dynamics_partials": ("q", "dq", "ddq", "params"),
     "forward_dynamics": ("q", "dq", "tau", "params"),
     "kinetic_energy": ("q", "dq", "params"),
     "potential_energy": ("q", "params"),
@@ -114,6 +116,7 @@ OUTPUT_SHAPES = {
     "coriolis": (3, 3),
     "gravity": (3,),
     "inverse_dynamics": (3,),
+    "inverse_dynamics_partials": (2, 3, 3),
     "forward_dynamics": (3,),
     "kinetic_energy": (),
     "potential_energy": (),
@@ -1154,6 +1157,186 @@ def inverse_dynamics(q, dq, ddq, params):
     return out
 
 
+def inverse_dynamics_partials(q, dq, ddq, params):
+    """Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M.
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 3)
+        joint positions, rad
+    dq : ndarray, shape (..., 3)
+        joint velocities, rad/s
+    ddq : ndarray, shape (..., 3)
+        joint accelerations, rad/s^2
+    params : ndarray, shape (..., 13)
+        physical parameters l1, l2, l3, m1, m2, m3, lc1, lc2, lc3, I1, I2, I3, g
+
+    Returns
+    -------
+    dtau : ndarray, shape (..., 2, 3, 3)
+        [d tau_i/d q_j, d tau_i/d dq_j], N m/rad and N m s/rad
+
+    Derivation: derive.newton_euler.inverse_dynamics_partials: ``d tau / d q`` and ``d tau / d dq`` by forward-mode differentiation of the Newton-Euler program.
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    q3 = q[..., 2]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    dq3 = dq[..., 2]
+    ddq1 = ddq[..., 0]
+    ddq2 = ddq[..., 1]
+    ddq3 = ddq[..., 2]
+    l1 = params[..., 0]
+    l2 = params[..., 1]
+    l3 = params[..., 2]
+    m1 = params[..., 3]
+    m2 = params[..., 4]
+    m3 = params[..., 5]
+    lc1 = params[..., 6]
+    lc2 = params[..., 7]
+    lc3 = params[..., 8]
+    g = params[..., 12]
+    t0 = np.sin(q1)
+    t1 = np.cos(q1)
+    t4 = np.sin(q2)
+    t5 = np.cos(q2)
+    t12 = np.sin(q3)
+    t13 = np.cos(q3)
+    t156 = t0 * g
+    t157 = t1 * g
+    t158 = t156 * t5 + t157 * t4
+    t159 = t157 * t5 - t156 * t4
+    t160 = t12 * t159 + t13 * t158
+    t161 = t13 * t159 - t12 * t158
+    t162 = t156 * m1
+    t164 = t158 * m2
+    t165 = t159 * m2
+    t166 = t160 * m3
+    t167 = t161 * m3
+    t169 = t13 * t166 - t12 * t167
+    t170 = t12 * t166 + t13 * t167
+    t171 = t164 + t169
+    t172 = t165 + t170
+    t174 = t171 * t5 - t172 * t4
+    t179 = dq1**2
+    t180 = t0 * g - t179 * l1
+    t181 = t1 * g + ddq1 * l1
+    t182 = dq1 + dq2
+    t183 = ddq1 + ddq2
+    t184 = t182**2
+    t185 = t180 * t5 + t181 * t4 - t184 * l2
+    t186 = t181 * t5 + t183 * l2 - t180 * t4
+    t187 = t182 + dq3
+    t188 = t183 + ddq3
+    t189 = t187**2
+    t190 = t12 * t186 + t13 * t185 - t189 * l3
+    t191 = t13 * t186 + t188 * l3 - t12 * t185
+    t197 = t185 - t184 * (lc2 - l2)
+    t198 = t186 + t183 * (lc2 - l2)
+    t199 = t197 * m2
+    t200 = t198 * m2
+    t202 = t190 - t189 * (lc3 - l3)
+    t203 = t191 + t188 * (lc3 - l3)
+    t204 = t202 * m3
+    t205 = t203 * m3
+    t208 = t13 * t204 - t12 * t205
+    t209 = t12 * t204 + t13 * t205
+    t210 = t199 + t208
+    t211 = t200 + t209
+    t218 = -2 * dq1 * l1
+    t219 = t181 * t5 - t180 * t4
+    t220 = t218 * t5 - 2 * t182 * l2
+    t221 = -2 * t182 * l2
+    t222 = -t180 * t5 - t181 * t4
+    t223 = t218 * t4
+    t224 = t12 * t222 + t13 * t219
+    t225 = t13 * t186 - t12 * t185
+    t226 = t13 * t220 - t12 * t223 - 2 * t187 * l3
+    t227 = t13 * t221 - 2 * t187 * l3
+    t228 = -2 * t187 * l3
+    t229 = t13 * t222 - t12 * t219
+    t230 = -t12 * t186 - t13 * t185
+    t231 = -t12 * t220 - t13 * t223
+    t232 = t12 * t221
+    t233 = t220 - 2 * t182 * (lc2 - l2)
+    t234 = t221 - 2 * t182 * (lc2 - l2)
+    t235 = t219 * m2
+    t236 = t233 * m2
+    t237 = t234 * m2
+    t238 = t222 * m2
+    t239 = t223 * m2
+    t240 = t226 - 2 * t187 * (lc3 - l3)
+    t241 = t227 - 2 * t187 * (lc3 - l3)
+    t242 = t228 - 2 * t187 * (lc3 - l3)
+    t243 = t224 * m3
+    t244 = t225 * m3
+    t245 = t240 * m3
+    t246 = t241 * m3
+    t247 = t242 * m3
+    t248 = t229 * m3
+    t249 = t230 * m3
+    t250 = t231 * m3
+    t251 = t232 * m3
+    t252 = t166 * lc3
+    t253 = t248 * lc3
+    t254 = t249 * lc3
+    t255 = t250 * lc3
+    t256 = t251 * lc3
+    t257 = t13 * t243 - t12 * t248
+    t258 = t13 * t244 - t12 * t204 - t12 * t249 - t13 * t205
+    t259 = t13 * t245 - t12 * t250
+    t260 = t12 * t251 + t13 * t246
+    t261 = t13 * t247
+    t262 = t12 * t243 + t13 * t248
+    t263 = t12 * t244 + t13 * t204 + t13 * t249 - t12 * t205
+    t264 = t12 * t245 + t13 * t250
+    t265 = t12 * t246 - t13 * t251
+    t266 = t12 * t247
+    t267 = t235 + t257
+    t268 = t236 + t259
+    t269 = t237 + t260
+    t270 = t238 + t262
+    t271 = t264 - t239
+    t272 = -t252 - t164 * lc2 - t169 * l2
+    t273 = t253 + t238 * lc2 + t262 * l2
+    t274 = t254 + t263 * l2
+    t275 = t255 + t264 * l2 - t239 * lc2
+    t276 = -t256 + t265 * l2
+    t277 = t266 * l2
+    t278 = t210 * t5 + t267 * t4 + t270 * t5 - t211 * t4
+    t279 = t258 * t4 + t263 * t5
+    t280 = t268 * t4 + t271 * t5
+    t281 = t265 * t5 + t269 * t4
+    t282 = t261 * t4 + t266 * t5
+    t283 = t272 - t162 * lc1 - t174 * l1
+    t284 = t273 + t278 * l1
+    t285 = t274 + t279 * l1
+    t286 = t275 + t280 * l1
+    t287 = t276 + t281 * l1
+    t288 = t277 + t282 * l1
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 3, 3))
+    out[..., 0, 0, 0] = t283
+    out[..., 0, 0, 1] = t284
+    out[..., 0, 0, 2] = t285
+    out[..., 0, 1, 0] = t272
+    out[..., 0, 1, 1] = t273
+    out[..., 0, 1, 2] = t274
+    out[..., 0, 2, 0] = -t252
+    out[..., 0, 2, 1] = t253
+    out[..., 0, 2, 2] = t254
+    out[..., 1, 0, 0] = t286
+    out[..., 1, 0, 1] = t287
+    out[..., 1, 0, 2] = t288
+    out[..., 1, 1, 0] = t275
+    out[..., 1, 1, 1] = t276
+    out[..., 1, 1, 2] = t277
+    out[..., 1, 2, 0] = t255
+    out[..., 1, 2, 1] = -t256
+    out[..., 1, 2, 2] = 0
+    return out
+
+
 def forward_dynamics(q, dq, tau, params):
     """Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2.
 
@@ -1250,43 +1433,43 @@ def forward_dynamics(q, dq, tau, params):
     t184 = t182**2
     t187 = t182 + dq3
     t189 = t187**2
-    t218 = t157 * t4 + t180 * t5 - t184 * l2
-    t219 = t157 * t5 - t180 * t4
-    t220 = t12 * t219 + t13 * t218 - t189 * l3
-    t221 = t13 * t219 - t12 * t218
-    t222 = t218 - t184 * (lc2 - l2)
-    t223 = t222 * m2
-    t224 = t219 * m2
-    t225 = t220 - t189 * (lc3 - l3)
-    t226 = t225 * m3
-    t227 = t221 * m3
-    t228 = t227 * lc3
-    t229 = t13 * t226 - t12 * t227
-    t230 = t12 * t226 + t13 * t227
-    t231 = t223 + t229
-    t232 = t224 + t230
-    t233 = t228 + t224 * lc2 + t230 * l2
-    t235 = t231 * t4 + t232 * t5
-    t238 = t233 + t163 * lc1 + t235 * l1
-    t239 = tau1 - t238
-    t240 = tau2 - t233
-    t241 = tau3 - t228
-    t242 = t62 ** (-1.0)
-    t243 = t242 * t76
-    t244 = t242 * t84
-    t245 = t73 - t62 * t243**2
-    t246 = t245 ** (-1.0)
-    t247 = t246 * (t81 - t243 * t244 * t62)
-    t248 = t78 - t245 * t247**2 - t62 * t244**2
-    t250 = t240 - t239 * t243
-    t251 = t241 - t239 * t244 - t247 * t250
-    t252 = t251 / t248
-    t253 = t250 / t245 - t247 * t252
-    t254 = t239 / t62 - t243 * t253 - t244 * t252
+    t289 = t157 * t4 + t180 * t5 - t184 * l2
+    t290 = t157 * t5 - t180 * t4
+    t291 = t12 * t290 + t13 * t289 - t189 * l3
+    t292 = t13 * t290 - t12 * t289
+    t293 = t289 - t184 * (lc2 - l2)
+    t294 = t293 * m2
+    t295 = t290 * m2
+    t296 = t291 - t189 * (lc3 - l3)
+    t297 = t296 * m3
+    t298 = t292 * m3
+    t299 = t298 * lc3
+    t300 = t13 * t297 - t12 * t298
+    t301 = t12 * t297 + t13 * t298
+    t302 = t294 + t300
+    t303 = t295 + t301
+    t304 = t299 + t295 * lc2 + t301 * l2
+    t306 = t302 * t4 + t303 * t5
+    t309 = t304 + t163 * lc1 + t306 * l1
+    t310 = tau1 - t309
+    t311 = tau2 - t304
+    t312 = tau3 - t299
+    t313 = t62 ** (-1.0)
+    t314 = t313 * t76
+    t315 = t313 * t84
+    t316 = t73 - t62 * t314**2
+    t317 = t316 ** (-1.0)
+    t318 = t317 * (t81 - t314 * t315 * t62)
+    t319 = t78 - t316 * t318**2 - t62 * t315**2
+    t321 = t311 - t310 * t314
+    t322 = t312 - t310 * t315 - t318 * t321
+    t323 = t322 / t319
+    t324 = t321 / t316 - t318 * t323
+    t325 = t310 / t62 - t314 * t324 - t315 * t323
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], tau.shape[:-1], params.shape[:-1]) + (3,))
-    out[..., 0] = t254
-    out[..., 1] = t253
-    out[..., 2] = t252
+    out[..., 0] = t325
+    out[..., 1] = t324
+    out[..., 2] = t323
     return out
 
 
@@ -1367,15 +1550,15 @@ def kinetic_energy(q, dq, params):
     t41 = t28 * dq1 + t37 * dq2 + t39 * dq3
     t182 = dq1 + dq2
     t187 = t182 + dq3
-    t255 = (1 / 2) * m1 * (t30**2 + t31**2)
-    t256 = (1 / 2) * I1 * dq1**2
-    t257 = (1 / 2) * m2 * (t34**2 + t35**2)
-    t258 = (1 / 2) * I2 * t182**2
-    t259 = (1 / 2) * m3 * (t40**2 + t41**2)
-    t260 = (1 / 2) * I3 * t187**2
-    t261 = t255 + t256 + t257 + t258 + t259 + t260
+    t326 = (1 / 2) * m1 * (t30**2 + t31**2)
+    t327 = (1 / 2) * I1 * dq1**2
+    t328 = (1 / 2) * m2 * (t34**2 + t35**2)
+    t329 = (1 / 2) * I2 * t182**2
+    t330 = (1 / 2) * m3 * (t40**2 + t41**2)
+    t331 = (1 / 2) * I3 * t187**2
+    t332 = t326 + t327 + t328 + t329 + t330 + t331
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], params.shape[:-1]) + ())
-    out[...] = t261
+    out[...] = t332
     return out
 
 
@@ -1428,9 +1611,9 @@ def potential_energy(q, params):
     t25 = t3 + t0 * (lc1 - l1)
     t27 = t11 - t9 * (lc2 - l2)
     t29 = t19 - t17 * (lc3 - l3)
-    t262 = t25 * g * m1 + t27 * g * m2 + t29 * g * m3
+    t333 = t25 * g * m1 + t27 * g * m2 + t29 * g * m3
     out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + ())
-    out[...] = t262
+    out[...] = t333
     return out
 
 
@@ -1487,37 +1670,37 @@ def regressor(q, dq, ddq, params):
     t189 = t187**2
     t190 = t12 * t186 + t13 * t185 - t189 * l3
     t191 = t13 * t186 + t188 * l3 - t12 * t185
-    t263 = t181 + ddq1 * l1
-    t264 = -t180 - t179 * l1
-    t265 = t181 * l1
-    t266 = np.sign(dq1)
-    t267 = t183 * t5 - t184 * t4
-    t268 = t183 * t4 + t184 * t5
-    t269 = t186 + t183 * l2
-    t270 = t269 + t267 * l1
-    t271 = -t185 - t184 * l2
-    t272 = t271 - t268 * l1
-    t273 = -t185 * t4 - t186 * t5
-    t275 = t186 * l2
-    t276 = t275 - t273 * l1
-    t277 = np.sign(dq2)
-    t278 = t13 * t188 - t12 * t189
-    t279 = t12 * t188 + t13 * t189
-    t280 = t278 * t5 - t279 * t4
-    t281 = t278 * t4 + t279 * t5
-    t282 = t191 + t188 * l3
-    t283 = t282 + t278 * l2
-    t284 = t283 + t280 * l1
-    t285 = -t190 - t189 * l3
-    t286 = t285 - t279 * l2
-    t287 = t286 - t281 * l1
-    t288 = -t12 * t190 - t13 * t191
-    t289 = t13 * t190 - t12 * t191
-    t290 = t288 * t5 - t289 * t4
-    t292 = t191 * l3
-    t293 = t292 - t288 * l2
-    t294 = t293 - t290 * l1
-    t295 = np.sign(dq3)
+    t334 = t181 + ddq1 * l1
+    t335 = -t180 - t179 * l1
+    t336 = t181 * l1
+    t337 = np.sign(dq1)
+    t338 = t183 * t5 - t184 * t4
+    t339 = t183 * t4 + t184 * t5
+    t340 = t186 + t183 * l2
+    t341 = t340 + t338 * l1
+    t342 = -t185 - t184 * l2
+    t343 = t342 - t339 * l1
+    t344 = -t185 * t4 - t186 * t5
+    t346 = t186 * l2
+    t347 = t346 - t344 * l1
+    t348 = np.sign(dq2)
+    t349 = t13 * t188 - t12 * t189
+    t350 = t12 * t188 + t13 * t189
+    t351 = t349 * t5 - t350 * t4
+    t352 = t349 * t4 + t350 * t5
+    t353 = t191 + t188 * l3
+    t354 = t353 + t349 * l2
+    t355 = t354 + t351 * l1
+    t356 = -t190 - t189 * l3
+    t357 = t356 - t350 * l2
+    t358 = t357 - t352 * l1
+    t359 = -t12 * t190 - t13 * t191
+    t360 = t13 * t190 - t12 * t191
+    t361 = t359 * t5 - t360 * t4
+    t363 = t191 * l3
+    t364 = t363 - t359 * l2
+    t365 = t364 - t361 * l1
+    t366 = np.sign(dq3)
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (3, 39))
     out[..., 0, 0] = 0
     out[..., 0, 1] = 0
@@ -1525,23 +1708,23 @@ def regressor(q, dq, ddq, params):
     out[..., 0, 3] = 0
     out[..., 0, 4] = 0
     out[..., 0, 5] = ddq1
-    out[..., 0, 6] = t263
-    out[..., 0, 7] = t264
+    out[..., 0, 6] = t334
+    out[..., 0, 7] = t335
     out[..., 0, 8] = 0
-    out[..., 0, 9] = t265
+    out[..., 0, 9] = t336
     out[..., 0, 10] = ddq1
     out[..., 0, 11] = dq1
-    out[..., 0, 12] = t266
+    out[..., 0, 12] = t337
     out[..., 0, 13] = 0
     out[..., 0, 14] = 0
     out[..., 0, 15] = 0
     out[..., 0, 16] = 0
     out[..., 0, 17] = 0
     out[..., 0, 18] = t183
-    out[..., 0, 19] = t270
-    out[..., 0, 20] = t272
+    out[..., 0, 19] = t341
+    out[..., 0, 20] = t343
     out[..., 0, 21] = 0
-    out[..., 0, 22] = t276
+    out[..., 0, 22] = t347
     out[..., 0, 23] = 0
     out[..., 0, 24] = 0
     out[..., 0, 25] = 0
@@ -1551,10 +1734,10 @@ def regressor(q, dq, ddq, params):
     out[..., 0, 29] = 0
     out[..., 0, 30] = 0
     out[..., 0, 31] = t188
-    out[..., 0, 32] = t284
-    out[..., 0, 33] = t287
+    out[..., 0, 32] = t355
+    out[..., 0, 33] = t358
     out[..., 0, 34] = 0
-    out[..., 0, 35] = t294
+    out[..., 0, 35] = t365
     out[..., 0, 36] = 0
     out[..., 0, 37] = 0
     out[..., 0, 38] = 0
@@ -1577,23 +1760,23 @@ def regressor(q, dq, ddq, params):
     out[..., 1, 16] = 0
     out[..., 1, 17] = 0
     out[..., 1, 18] = t183
-    out[..., 1, 19] = t269
-    out[..., 1, 20] = t271
+    out[..., 1, 19] = t340
+    out[..., 1, 20] = t342
     out[..., 1, 21] = 0
-    out[..., 1, 22] = t275
+    out[..., 1, 22] = t346
     out[..., 1, 23] = ddq2
     out[..., 1, 24] = dq2
-    out[..., 1, 25] = t277
+    out[..., 1, 25] = t348
     out[..., 1, 26] = 0
     out[..., 1, 27] = 0
     out[..., 1, 28] = 0
     out[..., 1, 29] = 0
     out[..., 1, 30] = 0
     out[..., 1, 31] = t188
-    out[..., 1, 32] = t283
-    out[..., 1, 33] = t286
+    out[..., 1, 32] = t354
+    out[..., 1, 33] = t357
     out[..., 1, 34] = 0
-    out[..., 1, 35] = t293
+    out[..., 1, 35] = t364
     out[..., 1, 36] = 0
     out[..., 1, 37] = 0
     out[..., 1, 38] = 0
@@ -1629,13 +1812,13 @@ def regressor(q, dq, ddq, params):
     out[..., 2, 29] = 0
     out[..., 2, 30] = 0
     out[..., 2, 31] = t188
-    out[..., 2, 32] = t282
-    out[..., 2, 33] = t285
+    out[..., 2, 32] = t353
+    out[..., 2, 33] = t356
     out[..., 2, 34] = 0
-    out[..., 2, 35] = t292
+    out[..., 2, 35] = t363
     out[..., 2, 36] = ddq3
     out[..., 2, 37] = dq3
-    out[..., 2, 38] = t295
+    out[..., 2, 38] = t366
     return out
 
 
@@ -1692,42 +1875,42 @@ def base_regressor(q, dq, ddq, params):
     t189 = t187**2
     t190 = t12 * t186 + t13 * t185 - t189 * l3
     t191 = t13 * t186 + t188 * l3 - t12 * t185
-    t263 = t181 + ddq1 * l1
-    t264 = -t180 - t179 * l1
-    t266 = np.sign(dq1)
-    t267 = t183 * t5 - t184 * t4
-    t268 = t183 * t4 + t184 * t5
-    t269 = t186 + t183 * l2
-    t270 = t269 + t267 * l1
-    t271 = -t185 - t184 * l2
-    t272 = t271 - t268 * l1
-    t277 = np.sign(dq2)
-    t278 = t13 * t188 - t12 * t189
-    t279 = t12 * t188 + t13 * t189
-    t280 = t278 * t5 - t279 * t4
-    t281 = t278 * t4 + t279 * t5
-    t282 = t191 + t188 * l3
-    t283 = t282 + t278 * l2
-    t284 = t283 + t280 * l1
-    t285 = -t190 - t189 * l3
-    t286 = t285 - t279 * l2
-    t287 = t286 - t281 * l1
-    t295 = np.sign(dq3)
+    t334 = t181 + ddq1 * l1
+    t335 = -t180 - t179 * l1
+    t337 = np.sign(dq1)
+    t338 = t183 * t5 - t184 * t4
+    t339 = t183 * t4 + t184 * t5
+    t340 = t186 + t183 * l2
+    t341 = t340 + t338 * l1
+    t342 = -t185 - t184 * l2
+    t343 = t342 - t339 * l1
+    t348 = np.sign(dq2)
+    t349 = t13 * t188 - t12 * t189
+    t350 = t12 * t188 + t13 * t189
+    t351 = t349 * t5 - t350 * t4
+    t352 = t349 * t4 + t350 * t5
+    t353 = t191 + t188 * l3
+    t354 = t353 + t349 * l2
+    t355 = t354 + t351 * l1
+    t356 = -t190 - t189 * l3
+    t357 = t356 - t350 * l2
+    t358 = t357 - t352 * l1
+    t366 = np.sign(dq3)
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (3, 17))
     out[..., 0, 0] = ddq1
-    out[..., 0, 1] = t263
-    out[..., 0, 2] = t264
+    out[..., 0, 1] = t334
+    out[..., 0, 2] = t335
     out[..., 0, 3] = dq1
-    out[..., 0, 4] = t266
+    out[..., 0, 4] = t337
     out[..., 0, 5] = t183
-    out[..., 0, 6] = t270
-    out[..., 0, 7] = t272
+    out[..., 0, 6] = t341
+    out[..., 0, 7] = t343
     out[..., 0, 8] = 0
     out[..., 0, 9] = 0
     out[..., 0, 10] = 0
     out[..., 0, 11] = t188
-    out[..., 0, 12] = t284
-    out[..., 0, 13] = t287
+    out[..., 0, 12] = t355
+    out[..., 0, 13] = t358
     out[..., 0, 14] = 0
     out[..., 0, 15] = 0
     out[..., 0, 16] = 0
@@ -1737,14 +1920,14 @@ def base_regressor(q, dq, ddq, params):
     out[..., 1, 3] = 0
     out[..., 1, 4] = 0
     out[..., 1, 5] = t183
-    out[..., 1, 6] = t269
-    out[..., 1, 7] = t271
+    out[..., 1, 6] = t340
+    out[..., 1, 7] = t342
     out[..., 1, 8] = ddq2
     out[..., 1, 9] = dq2
-    out[..., 1, 10] = t277
+    out[..., 1, 10] = t348
     out[..., 1, 11] = t188
-    out[..., 1, 12] = t283
-    out[..., 1, 13] = t286
+    out[..., 1, 12] = t354
+    out[..., 1, 13] = t357
     out[..., 1, 14] = 0
     out[..., 1, 15] = 0
     out[..., 1, 16] = 0
@@ -1760,9 +1943,9 @@ def base_regressor(q, dq, ddq, params):
     out[..., 2, 9] = 0
     out[..., 2, 10] = 0
     out[..., 2, 11] = t188
-    out[..., 2, 12] = t282
-    out[..., 2, 13] = t285
+    out[..., 2, 12] = t353
+    out[..., 2, 13] = t356
     out[..., 2, 14] = ddq3
     out[..., 2, 15] = dq3
-    out[..., 2, 16] = t295
+    out[..., 2, 16] = t366
     return out

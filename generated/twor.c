@@ -311,6 +311,48 @@ void twor_inverse_dynamics_batch(size_t count, const double *q, size_t q_stride,
   }
 }
 
+// Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M.
+// Derivation: derive.dynamics.inverse_dynamics_partials: ``d tau / d q`` and ``d tau / d dq`` of the Euler-Lagrange torques, flattened from shape (2, n, n).
+void twor_inverse_dynamics_partials(const double *q, const double *dq, const double *ddq, const double *params, double *dtau) {
+  const double q1 = q[0];
+  const double q2 = q[1];
+  const double dq1 = dq[0];
+  const double dq2 = dq[1];
+  const double ddq1 = ddq[0];
+  const double ddq2 = ddq[1];
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double g = params[8];
+  const double x0 = g*sin(q1);
+  const double x1 = lc2*m2;
+  const double x2 = g*x1*sin(q1 + q2);
+  const double x3 = l1*x1;
+  const double x4 = x3*sin(q2);
+  const double x5 = ddq1*x4;
+  const double x6 = cos(q2);
+  const double x7 = x3*x6;
+  const double x8 = 2*x4;
+  const double x9 = dq2*x8;
+  const double x10 = dq1*x8;
+  dtau[0] = -l1*m2*x0 - lc1*m1*x0 - x2;
+  dtau[1] = -ddq2*x4 - 2*dq1*dq2*x7 - (dq2*dq2)*x7 - x2 - 2*x5;
+  dtau[2] = -x2;
+  dtau[3] = (dq1*dq1)*l1*lc2*m2*x6 - x2 - x5;
+  dtau[4] = -x9;
+  dtau[5] = -x10 - x9;
+  dtau[6] = x10;
+  dtau[7] = 0;
+}
+
+void twor_inverse_dynamics_partials_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *dtau) {
+  for (size_t i = 0; i < count; ++i) {
+    twor_inverse_dynamics_partials(q + i * q_stride, dq + i * dq_stride, ddq + i * ddq_stride, params + i * params_stride, dtau + i * 8);
+  }
+}
+
 // Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2.
 // Derivation: derive.dynamics.forward_dynamics: Joint accelerations ``ddq = M^-1 (tau - C dq - G)``, shape (n, 1), rad/s^2.
 void twor_forward_dynamics(const double *q, const double *dq, const double *tau, const double *params, double *ddq) {
@@ -1095,6 +1137,69 @@ void twor_inverse_dynamics_packed(size_t count, const double *restrict q, const 
       const double x8 = I2*ddq1 + I2*ddq2 + g*tr3*x4 + x0*x7 + x2*x7;
       tau[(base + i) * 2 + 0] = I1*ddq1 + ddq1*(lc1*lc1)*m1 - 2*dq1*dq2*x5 - (dq2*dq2)*x5 + (l1*l1)*x0 + l1*m2*x1 + lc1*m1*x1 + x2*x3 + 2*x6 + x8;
       tau[(base + i) * 2 + 1] = (dq1*dq1)*x5 + x6 + x8;
+    }
+  }
+}
+
+// Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M. Packed samples, one params vector.
+TWOR_CLONES
+void twor_inverse_dynamics_partials_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict dtau) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr2_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr3_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double ddq1 = ddq[(base + i) * 2 + 0];
+      const double ddq2 = ddq[(base + i) * 2 + 1];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double x0 = g*tr0;
+      const double x1 = lc2*m2;
+      const double x2 = g*tr2*x1;
+      const double x3 = l1*x1;
+      const double x4 = tr1*x3;
+      const double x5 = ddq1*x4;
+      const double x6 = tr3*x3;
+      const double x7 = 2*x4;
+      const double x8 = dq2*x7;
+      const double x9 = dq1*x7;
+      dtau[(base + i) * 8 + 0] = -l1*m2*x0 - lc1*m1*x0 - x2;
+      dtau[(base + i) * 8 + 1] = -ddq2*x4 - 2*dq1*dq2*x6 - (dq2*dq2)*x6 - x2 - 2*x5;
+      dtau[(base + i) * 8 + 2] = -x2;
+      dtau[(base + i) * 8 + 3] = (dq1*dq1)*l1*lc2*m2*tr3 - x2 - x5;
+      dtau[(base + i) * 8 + 4] = -x8;
+      dtau[(base + i) * 8 + 5] = -x8 - x9;
+      dtau[(base + i) * 8 + 6] = x9;
+      dtau[(base + i) * 8 + 7] = 0;
     }
   }
 }

@@ -430,6 +430,59 @@ def inverse_dynamics():
     )
 
 
+def inverse_dynamics_partials():
+    """Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M.
+
+    Inputs: q (2: joint positions, rad); dq (2: joint velocities, rad/s); ddq (2: joint accelerations, rad/s^2); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
+    Output: dtau (2, 2, 2) ([d tau_i/d q_j, d tau_i/d dq_j], N m/rad and N m s/rad).
+
+    Derivation: derive.dynamics.inverse_dynamics_partials: ``d tau / d q`` and ``d tau / d dq`` of the Euler-Lagrange torques, flattened from shape (2, n, n).
+    """
+    q = ca.SX.sym("q", 2)
+    dq = ca.SX.sym("dq", 2)
+    ddq = ca.SX.sym("ddq", 2)
+    params = ca.SX.sym("params", 9)
+    q1 = q[0]
+    q2 = q[1]
+    dq1 = dq[0]
+    dq2 = dq[1]
+    ddq1 = ddq[0]
+    ddq2 = ddq[1]
+    l1 = params[0]
+    m1 = params[2]
+    m2 = params[3]
+    lc1 = params[4]
+    lc2 = params[5]
+    g = params[8]
+    x0 = g * ca.sin(q1)
+    x1 = lc2 * m2
+    x2 = g * x1 * ca.sin(q1 + q2)
+    x3 = l1 * x1
+    x4 = x3 * ca.sin(q2)
+    x5 = ddq1 * x4
+    x6 = ca.cos(q2)
+    x7 = x3 * x6
+    x8 = 2 * x4
+    x9 = dq2 * x8
+    x10 = dq1 * x8
+    out = ca.SX.zeros(4, 2)
+    out[0, 0] = -l1 * m2 * x0 - lc1 * m1 * x0 - x2
+    out[0, 1] = -ddq2 * x4 - 2 * dq1 * dq2 * x7 - dq2**2 * x7 - x2 - 2 * x5
+    out[1, 0] = -x2
+    out[1, 1] = dq1**2 * l1 * lc2 * m2 * x6 - x2 - x5
+    out[2, 0] = -x9
+    out[2, 1] = -x10 - x9
+    out[3, 0] = x10
+    out[3, 1] = 0
+    return ca.Function(
+        "inverse_dynamics_partials",
+        [q, dq, ddq, params],
+        [out],
+        ["q", "dq", "ddq", "params"],
+        ["dtau"],
+    )
+
+
 def forward_dynamics():
     """Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2.
 
@@ -860,6 +913,7 @@ BUILDERS = {
     "coriolis": coriolis,
     "gravity": gravity,
     "inverse_dynamics": inverse_dynamics,
+    "inverse_dynamics_partials": inverse_dynamics_partials,
     "forward_dynamics": forward_dynamics,
     "kinetic_energy": kinetic_energy,
     "potential_energy": potential_energy,

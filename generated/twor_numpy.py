@@ -66,6 +66,7 @@ FUNCTIONS = (
     "coriolis",
     "gravity",
     "inverse_dynamics",
+    "inverse_dynamics_partials",
     "forward_dynamics",
     "kinetic_energy",
     "potential_energy",
@@ -87,6 +88,7 @@ FUNCTION_INPUTS = {
     "coriolis": ("q", "dq", "params"),
     "gravity": ("q", "params"),
     "inverse_dynamics": ("q", "dq", "ddq", "params"),
+    "inverse_dynamics_partials": ("q", "dq", "ddq", "params"),
     "forward_dynamics": ("q", "dq", "tau", "params"),
     "kinetic_energy": ("q", "dq", "params"),
     "potential_energy": ("q", "params"),
@@ -108,6 +110,7 @@ OUTPUT_SHAPES = {
     "coriolis": (2, 2),
     "gravity": (2,),
     "inverse_dynamics": (2,),
+    "inverse_dynamics_partials": (2, 2, 2),
     "forward_dynamics": (2,),
     "kinetic_energy": (),
     "potential_energy": (),
@@ -717,6 +720,62 @@ def inverse_dynamics(q, dq, ddq, params):
         + x8
     )
     out[..., 1] = dq1**2 * x5 + x6 + x8
+    return out
+
+
+def inverse_dynamics_partials(q, dq, ddq, params):
+    """Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M.
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 2)
+        joint positions, rad
+    dq : ndarray, shape (..., 2)
+        joint velocities, rad/s
+    ddq : ndarray, shape (..., 2)
+        joint accelerations, rad/s^2
+    params : ndarray, shape (..., 9)
+        physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g
+
+    Returns
+    -------
+    dtau : ndarray, shape (..., 2, 2, 2)
+        [d tau_i/d q_j, d tau_i/d dq_j], N m/rad and N m s/rad
+
+    Derivation: derive.dynamics.inverse_dynamics_partials: ``d tau / d q`` and ``d tau / d dq`` of the Euler-Lagrange torques, flattened from shape (2, n, n).
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    ddq1 = ddq[..., 0]
+    ddq2 = ddq[..., 1]
+    l1 = params[..., 0]
+    m1 = params[..., 2]
+    m2 = params[..., 3]
+    lc1 = params[..., 4]
+    lc2 = params[..., 5]
+    g = params[..., 8]
+    x0 = g * np.sin(q1)
+    x1 = lc2 * m2
+    x2 = g * x1 * np.sin(q1 + q2)
+    x3 = l1 * x1
+    x4 = x3 * np.sin(q2)
+    x5 = ddq1 * x4
+    x6 = np.cos(q2)
+    x7 = x3 * x6
+    x8 = 2 * x4
+    x9 = dq2 * x8
+    x10 = dq1 * x8
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (2, 2, 2))
+    out[..., 0, 0, 0] = -l1 * m2 * x0 - lc1 * m1 * x0 - x2
+    out[..., 0, 0, 1] = -ddq2 * x4 - 2 * dq1 * dq2 * x7 - dq2**2 * x7 - x2 - 2 * x5
+    out[..., 0, 1, 0] = -x2
+    out[..., 0, 1, 1] = dq1**2 * l1 * lc2 * m2 * x6 - x2 - x5
+    out[..., 1, 0, 0] = -x9
+    out[..., 1, 0, 1] = -x10 - x9
+    out[..., 1, 1, 0] = x10
+    out[..., 1, 1, 1] = 0
     return out
 
 

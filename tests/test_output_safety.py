@@ -131,6 +131,19 @@ def test_an_empty_or_absent_directory_is_written_and_a_file_or_root_refused(tmp_
         _io.write_directory({"a": b"1"}, Path("/"))
 
 
+def test_a_link_to_a_directory_is_written_through_and_a_broken_link_refused(tmp_path):
+    real = tmp_path / "real"
+    _io.write_directory({"a": b"1"}, real)
+    os.symlink(real, tmp_path / "link")
+    _io.ownership((tmp_path / "link").absolute())  # the CLI's early check agrees with the writer
+    _io.write_directory({"b": b"2"}, tmp_path / "link")
+    assert (tmp_path / "link").is_symlink() and _manifest.listing(real) == ["b"]
+    os.symlink(tmp_path / "nowhere", tmp_path / "broken")
+    with pytest.raises(_io.OutputDirectoryError, match="broken symbolic link"):
+        _io.write_directory({"b": b"2"}, tmp_path / "broken")
+    assert (tmp_path / "broken").is_symlink()
+
+
 def _siblings(tmp_path: Path) -> list[str]:
     return sorted(os.listdir(tmp_path))
 

@@ -80,9 +80,13 @@ def ownership(dest: Path, ours: frozenset[str] = frozenset()) -> str:
     twor-sym) lists every file in it; ``ours`` names further files a run builds there itself (a compiled
     extension). Anything else is an ``OutputDirectoryError`` naming the files that would be lost.
     """
-    if not dest.exists() and not dest.is_symlink():
+    if dest.is_symlink():
+        if not dest.exists():
+            raise OutputDirectoryError(f"{dest} is a broken symbolic link; remove it or give another directory")
+        dest = dest.resolve()  # a link to a directory is written through, as a link to a file is
+    if not dest.exists():
         return "absent"
-    if dest.is_symlink() or not dest.is_dir():
+    if not dest.is_dir():
         raise OutputDirectoryError(f"{dest} exists and is not a directory; give a directory to write into")
     entries = [e for e in os.listdir(dest) if e not in _manifest.IGNORED_DIRS]
     if not entries:

@@ -41,6 +41,7 @@ METHODS = (
     "coriolis",
     "gravity",
     "inverse_dynamics",
+    "inverse_dynamics_partials",
     "forward_dynamics",
     "kinetic_energy",
     "potential_energy",
@@ -276,6 +277,41 @@ class SerialArm:
     def inverse_dynamics(self, q: Any, dq: Any, ddq: Any) -> np.ndarray:
         """Joint torques (N m) or forces (N) ``tau``, shape (..., n)."""
         return self._call("inverse_dynamics", q, dq, ddq)
+
+    def inverse_dynamics_partials(self, q: Any, dq: Any, ddq: Any) -> np.ndarray:
+        """``d tau / d q`` and ``d tau / d dq`` stacked, shape (..., 2, n, n).
+
+        Entry ``[..., 0, i, j]`` is ``d tau_i / d q_j``, entry ``[..., 1, i, j]`` is ``d tau_i / d dq_j``, generated
+        by differentiating the derivation forward; ``inverse_dynamics_derivatives`` gives the three matrices.
+        """
+        return self._call("inverse_dynamics_partials", q, dq, ddq)
+
+    def inverse_dynamics_derivatives(self, q: Any, dq: Any, ddq: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(d tau/d q, d tau/d dq, d tau/d ddq)``, each (..., n, n), as Pinocchio's ``computeRNEADerivatives``.
+
+        The first two are the generated partials (``inverse_dynamics_partials``); the third is ``M(q)``.
+        """
+        d = self.inverse_dynamics_partials(q, dq, ddq)
+        m = self.mass_matrix(q)
+        if m.shape != d.shape[:-3] + m.shape[-2:]:  # q unbatched, dq or ddq batched
+            m = np.broadcast_to(m, d.shape[:-3] + m.shape[-2:]).copy()
+        return d[..., 0, :, :], d[..., 1, :, :], m
+
+    def forward_dynamics_derivatives(self, q: Any, dq: Any, tau: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(d ddq/d q, d ddq/d dq, d ddq/d tau)``, each (..., n, n), as Pinocchio's ``computeABADerivatives``.
+
+        Differentiating ``ID(q, dq, FD(q, dq, tau)) = tau`` gives ``d FD/d x = -M^-1 d ID/d x`` at
+        ``ddq = FD(q, dq, tau)``, and ``d FD/d tau = M^-1``: one forward dynamics, one set of generated partials,
+        one inverse of ``M`` (NumPy's, for these small symmetric positive definite matrices).
+        """
+        ddq = self.forward_dynamics(q, dq, tau)
+        d = self.inverse_dynamics_partials(q, dq, ddq)
+        minv = np.linalg.inv(self.mass_matrix(q))
+        x = np.matmul(minv[..., None, :, :], d)  # both partials in one product: (..., 2, n, n)
+        np.negative(x, out=x)
+        if minv.shape != x.shape[:-3] + minv.shape[-2:]:  # q unbatched, dq or tau batched
+            minv = np.broadcast_to(minv, x.shape[:-3] + minv.shape[-2:]).copy()
+        return x[..., 0, :, :], x[..., 1, :, :], minv
 
     def forward_dynamics(self, q: Any, dq: Any, tau: Any) -> np.ndarray:
         """Joint accelerations ``ddq = M^-1 (tau - C dq - G)``, shape (..., n), rad/s^2 or m/s^2."""
