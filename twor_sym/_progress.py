@@ -12,7 +12,7 @@ from typing import Any, TextIO
 
 
 class Progress:
-    """Stage lines (``step``) and loop progress (``bar``) for one command, prefixed with its name."""
+    """Stage lines (``step``) and loop progress (``advance``) for one command, prefixed with its name."""
 
     def __init__(self, prefix: str, quiet: bool = False, stream: TextIO | None = None, every: float = 5.0) -> None:
         self.prefix = prefix
