@@ -20,13 +20,19 @@ import jinja2
 import sympy as sp
 
 from derive import regressor
+from derive.escaping import (
+    c_comment_text,
+    c_string_text,
+    python_docstring_text,
+    refuse_user_text,
+    tex_text,
+)
 from derive.functions import FunctionSpec, function_specs
 from derive.model import ArmModel, UserText
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
 from derive.program import prune
 from twor_sym import _manifest
 from twor_sym._io import write_directory
-from twor_sym.errors import InvalidArgumentError
 
 TEMPLATES = Path(__file__).parent / "templates"
 REPO = Path(__file__).resolve().parent.parent
@@ -49,7 +55,7 @@ def environment() -> jinja2.Environment:
         keep_trailing_newline=True,
         undefined=jinja2.StrictUndefined,
         autoescape=False,
-        finalize=_refuse_user_text,
+        finalize=refuse_user_text,
     )
     env.filters["tuple_repr"] = lambda items: repr(tuple(items))
     env.filters["pyrepr"] = lambda value: repr(str(value) if isinstance(value, UserText) else value)
@@ -58,85 +64,6 @@ def environment() -> jinja2.Environment:
     env.filters["c_comment"] = c_comment_text
     env.filters["tex"] = tex_text
     return env
-
-
-def _refuse_user_text(value: Any) -> Any:
-    if isinstance(value, UserText):
-        raise TemplateEscapeError(
-            f"a template prints the user's text {str(value)[:40]!r} without escaping it; pass it through the "
-            "filter of the file's language (pyrepr, pydoc, c_string, c_comment, tex)"
-        )
-    return value
-
-
-class TemplateEscapeError(RuntimeError):
-    """A template printed a user's text without the escaping of its language (a defect of the template)."""
-
-
-def python_docstring_text(text: str) -> str:
-    """Text for inside a Python docstring: backslashes, double quotes and non-ASCII escaped, on one line."""
-    escaped = str(text).encode("unicode_escape").decode("ascii")
-    return escaped.replace('"', '\\"')
-
-
-def c_string_text(text: str) -> str:
-    """Text for inside a C string literal: backslash, double quote and ``?`` (trigraphs) escaped; other bytes octal."""
-    out = []
-    for byte in str(text).encode("utf-8"):
-        ch = chr(byte)
-        if ch in '\\"?':
-            out.append("\\" + ch)
-        elif 0x20 <= byte < 0x7F:
-            out.append(ch)
-        else:
-            out.append(f"\\{byte:03o}")
-    return "".join(out)
-
-
-def c_comment_text(text: str) -> str:
-    """Text for a C ``//`` comment: printable ASCII without backslashes or question marks (no line splicing)."""
-    return "".join(ch if (" " <= ch <= "~" and ch not in "\\?") else "_" for ch in str(text))
-
-
-def tex_text(text: str) -> str:
-    """Plain text (a title, a parameter's documentation) for a LaTeX document or comment.
-
-    Its special characters escaped, ``^2`` raised, control characters as spaces, and characters that pdflatex
-    cannot typeset in text (beyond ASCII and Latin-1 letters) written as their code point, ``[U+6F22]``.
-    """
-    special = {
-        "\\": r"\textbackslash{}",
-        "&": r"\&",
-        "%": r"\%",
-        "#": r"\#",
-        "_": r"\_",
-        "{": r"\{",
-        "}": r"\}",
-        "$": r"\$",
-        "~": r"\textasciitilde{}",
-        "^": r"\textasciicircum{}",
-        "<": r"\textless{}",
-        ">": r"\textgreater{}",
-    }
-    text = str(text)
-    out = []
-    k = 0
-    while k < len(text):
-        if text.startswith("^2", k):
-            out.append(r"$^2$")
-            k += 2
-            continue
-        ch = text[k]
-        if ch in special:
-            out.append(special[ch])
-        elif not ch.isprintable():
-            out.append(" ")
-        elif ord(ch) < 0x80 or 0xC0 <= ord(ch) <= 0xFF:
-            out.append(ch)  # ASCII, and the Latin-1 letters that LaTeX's UTF-8 input sets up in text
-        else:
-            out.append(f"[U+{ord(ch):04X}]")  # a character pdflatex has no glyph for: named, not dropped
-        k += 1
-    return "".join(out)
 
 
 @dataclass(frozen=True)
@@ -322,20 +249,13 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
     }
 
 
-def _check_parameter_names(arm: ArmModel, specs: Sequence[FunctionSpec]) -> None:
-    """Refuse a parameter named like a generated function, input or output (its code would shadow or clash)."""
-    generated = {s.name for s in specs} | {s.output_name for s in specs} | {a.name for s in specs for a in s.inputs}
-    clash = sorted({str(p) for p in arm.params} & generated)
-    if clash:
-        raise InvalidArgumentError(
-            f"{arm.name}: parameter symbol {clash[0]!r} is the name of one of its generated functions, inputs or "
-            "outputs; choose another name"
-        )
+def _float_tuple(values: Sequence[Any]) -> str:
+    """A tuple of floats (or of tuples of floats) as Python source, ``float("inf")`` for an infinite one."""
 
+    def floats(v: Any) -> Any:
+        return tuple(floats(x) for x in v) if isinstance(v, (tuple, list)) else float(v)
 
-def _float_tuple(values: Sequence[float]) -> str:
-    """A tuple of floats as Python source, ``float("inf")`` for an infinite one."""
-    return repr(tuple(float(v) for v in values)).replace("inf", 'float("inf")')
+    return repr(floats(values)).replace("inf", 'float("inf")')
 
 
 def render_model(arm: ArmModel) -> dict[str, str]:
@@ -348,7 +268,6 @@ def render_model(arm: ArmModel) -> dict[str, str]:
 
     env = environment()
     specs = function_specs(arm)
-    _check_parameter_names(arm, specs)
     defaults = [v for _, v in arm.defaults]
     common: dict[str, Any] = {
         "arm": arm,
@@ -356,9 +275,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         "params": [(str(p), doc, value) for p, (_, doc), value in zip(arm.params, arm.param_docs, defaults)],
         "n": arm.n,
         "param_names": tuple(str(p) for p in arm.params),
-        "joint_limits": repr(tuple((float(lo), float(hi)) for lo, hi in arm.joint_limits)).replace(
-            "inf", 'float("inf")'
-        ),
+        "joint_limits": _float_tuple(arm.joint_limits),
         "velocity_limits": _float_tuple(arm.velocity_limits),
         "effort_limits": _float_tuple(arm.effort_limits),
         "paragraph": _docstring_paragraph,
@@ -476,11 +393,11 @@ def diff_trees(expected: Path, actual: Path, built: frozenset[str] = frozenset()
     return "".join(chunks)
 
 
-def manifest_problems(dest: Path, built: frozenset[str] = frozenset()) -> str:
+def manifest_problems(dest: Path) -> str:
     """What is wrong with ``dest``'s manifest (missing, or a file it does not match), one line each; or ``""``.
 
-    A file of ``built`` that is absent and unlisted is no problem (an arm derived without a compiler); one that is
-    present but unlisted, or differs from the manifest (an extension copied in from another derivation), is.
+    A compiled extension that is absent and unlisted is no problem (an arm derived without a compiler); one that
+    is present but unlisted, or differs from the manifest (copied in from another derivation), is.
     """
     try:
         found = _manifest.problems(dest)
@@ -509,7 +426,7 @@ def compare_or_update_directory(
         fresh = Path(tmp) / "fresh"
         _materialise(files, fresh)
         if dest.exists():
-            diff = diff_trees(fresh, dest, built) + manifest_problems(dest, built)
+            diff = diff_trees(fresh, dest, built) + manifest_problems(dest)
         else:
             diff = f"{dest} does not exist; run make derive\n"
         if update and diff:

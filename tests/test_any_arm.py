@@ -234,7 +234,7 @@ def _rodrigues(w):
 @pytest.mark.parametrize("angle", [0.0, 1e-12, 1e-8, 0.3, 2.0, np.pi - 1e-4, np.pi - 1e-7, np.pi])
 def test_the_orientation_error_is_the_rotation_vector_from_the_pose_to_the_goal(angle):
     """``_rotation_error(goal, current)`` = axis x angle of ``goal current^T`` (Rodrigues), through the half turn."""
-    from twor_sym.arm import _rotation_error
+    from twor_sym._ik_numerical import rotation_error as _rotation_error
 
     rng = np.random.default_rng(17)
     for _ in range(6):

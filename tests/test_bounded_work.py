@@ -205,3 +205,20 @@ def test_an_infeasible_torque_limit_is_named_as_such_not_as_the_effort_starts_st
 
     with pytest.raises(ValueError, match=r"least-effort motion, which could not be found .*tau_max = \[0.5, 0.5\] N m"):
         plan_motion(TwoR(), [0.0, 0.0], [0.8, 0.6], duration=1.0, objective="positive-work", tau_max=[0.5, 0.5])
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_plan_and_map_say_what_they_do_unless_quiet(tmp_path, capsys, monkeypatch, quiet):
+    import twor_sym.plan.postures as postures
+
+    def stop(*args, **options):
+        raise KeyboardInterrupt  # the stage line comes before the solve; the solve is not what is tested
+
+    monkeypatch.setattr(postures, "compare_postures", stop)
+    flag = ["--quiet"] if quiet else []
+    assert main(["plan", "--target", "0.8", "1.2", "--out", str(tmp_path / "p"), *flag]) == 130
+    err = capsys.readouterr().err
+    assert ("solving the positive-work move of elbow up, elbow down" in err) != quiet
+    assert main(["map", "--points", "2", "--quintic-only", "--workers", "1", "--out", str(tmp_path / "m"), *flag]) == 0
+    err = capsys.readouterr().err
+    assert ("rows of targets: 2 of 2" in err) != quiet

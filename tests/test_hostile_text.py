@@ -15,8 +15,9 @@ import pytest
 from conftest import REPO, error_lines, require_tool
 
 from derive import names
-from derive.codegen import TemplateEscapeError, environment
+from derive.codegen import environment
 from derive.description import DescriptionError, parse_description
+from derive.escaping import TemplateEscapeError
 from derive.model import UserText
 from twor_sym.cli import main
 from twor_sym.export import export_mjcf, export_urdf

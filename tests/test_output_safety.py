@@ -241,6 +241,24 @@ def test_an_extension_copied_in_from_another_derivation_is_never_loaded(derived,
     np.testing.assert_allclose(rebuilt.inverse_dynamics(Q, DQ, DDQ), reference, rtol=1e-13, atol=1e-13)
 
 
+def test_an_unlisted_extension_in_an_uncompiled_directory_is_rebuilt_not_refused(derived, tmp_path):
+    """Derived without a compiler, then an extension appears there (a copy, a checkout): it is ours to rebuild."""
+    out = tmp_path / "nocc"
+    assert main(["derive", str(derived / "b.toml"), "--out", str(out), "--no-compile", "--quiet"]) == 0
+    shutil.copyfile(next((derived / "a").glob("_fast_safe*")), out / next((derived / "a").glob("_fast_safe*")).name)
+    with pytest.warns(RuntimeWarning, match="not the one derived with these modules"):
+        assert not load(out).compiled
+    assert main(["derive", str(derived / "b.toml"), "--out", str(out), "--quiet"]) == 0
+    arm = load(out)
+    assert arm.compiled
+    np.testing.assert_allclose(
+        arm.inverse_dynamics(Q, DQ, DDQ), load(derived / "b").inverse_dynamics(Q, DQ, DDQ), rtol=1e-13, atol=1e-13
+    )
+    (out / "notes.txt").write_text("mine")  # any other unlisted file is still refused
+    with pytest.raises(_io.OutputDirectoryError, match="notes.txt"):
+        _io.ownership(out, frozenset({next(out.glob("_fast_safe*")).name}))
+
+
 def test_a_truncated_extension_is_not_loaded_and_crashes_nothing(derived, tmp_path):
     b = _copy(derived, "b", tmp_path / "b")
     extension = next(b.glob("_fast_safe*"))

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from twor_sym._ik_numerical import damped_least_squares
 from twor_sym._validate import as_array, batch_shape, check_parameter, check_rigid_transform
 from twor_sym.backends import GeneratedModel
 from twor_sym.errors import (
@@ -432,7 +433,7 @@ class SerialArm:
         starts += [rng.uniform(box_lo, box_hi) for _ in range(seeds - 1)]
         best = (np.inf, starts[0])
         for start in starts:
-            q, err = self._dls(goal, start, lo, hi, tol, max_iter)
+            q, err = damped_least_squares(self._model, self._params, goal, start, lo, hi, tol, max_iter)
             if err <= tol:
                 return q
             if err < best[0]:
@@ -443,62 +444,12 @@ class SerialArm:
             f"{np.round(best[1], 6).tolist()}; the target may be out of reach or outside the joint limits"
         )
 
-    def _dls(
-        self, goal: np.ndarray, q: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float, max_iter: int
-    ) -> tuple[np.ndarray, float]:
-        """Damped least-squares iterations from ``q``; returns the last iterate and its error."""
-        numpy, params = self._model.numpy, self._params
-        orient = goal.shape == (4, 4)
-        damping = 1e-2
-        q = q.copy()
-        err = np.inf
-        for _ in range(max_iter):
-            t = numpy.pose(q, params)
-            if self._model.planar:
-                e = goal - t[:2, 3]
-                jac = numpy.jacobian(q, params)
-            else:
-                e = (goal[:3, 3] if orient else goal) - t[:3, 3]
-                jac = numpy.jacobian(q, params)
-                if orient:
-                    e = np.concatenate([e, _rotation_error(goal[:3, :3], t[:3, :3])])
-                else:
-                    jac = jac[:3]
-            err = float(np.abs(e).max())
-            if err <= tol:
-                break
-            lam = damping * min(1.0, err)
-            step = jac.T @ np.linalg.solve(jac @ jac.T + lam**2 * np.eye(len(e)), e)
-            q = np.clip(q + step, lo, hi)
-        return q, err
-
     # ----------------------------------------------------------------- simulation
     def simulate(self, *args: Any, **kwargs: Any) -> Any:
         """Integrate the forward dynamics; see ``twor_sym.integrate.simulate`` for the arguments."""
         from twor_sym.integrate import simulate
 
         return simulate(self, *args, **kwargs)
-
-
-def _rotation_error(goal: np.ndarray, current: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis times angle, rad, base frame) taking ``current`` to ``goal``.
-
-    The angle is ``atan2(sin, cos)`` of the relative rotation (well conditioned at every angle, where ``arccos``
-    of the trace loses half the digits near a half turn). Within 1e-6 rad of a half turn the axis comes from the
-    symmetric part of the rotation, and its sign from the antisymmetric part.
-    """
-    r = goal @ current.T
-    twice_sin_axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    sin = float(np.linalg.norm(twice_sin_axis)) / 2
-    cos = (float(np.trace(r)) - 1) / 2
-    angle = float(np.arctan2(sin, cos))
-    if cos < 0 and sin < 1e-6:  # near a half turn
-        _, vectors = np.linalg.eigh((r + r.T) / 2)
-        axis = vectors[:, -1]
-        return angle * (-axis if axis @ twice_sin_axis < 0 else axis)
-    if sin < 1e-12:  # no rotation to the digits held: sin(angle) = angle
-        return twice_sin_axis / 2
-    return angle * twice_sin_axis / (2 * sin)
 
 
 def _source_of(model: GeneratedModel) -> tuple[str, str]:

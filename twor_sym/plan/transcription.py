@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import functools
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -36,8 +36,10 @@ import numpy as np
 from twor_sym._validate import positive_number
 from twor_sym.errors import ConvergenceError, InvalidArgumentError
 from twor_sym.plan.failures import raise_failed_solve
-from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, exact_cost, parts
+from twor_sym.plan.limits import arm_limits, as_state, per_joint_limit, within_joint_limits
+from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, parts
 from twor_sym.plan.options import Frozen, freeze_options, thaw_options
+from twor_sym.plan.result import Plan
 
 MAX_INTERVALS = 2000
 # J per N^2 m^2 s: the tie-break of bus and regen. At 1e-8 IPOPT's iterations on bus ranged from 108 to 618 for
@@ -47,123 +49,6 @@ REGULARISATION = 1e-7
 # one), so a planned state could lie 1e-8 beyond a joint limit (seen: the PUMA 560's joint 2 held at its lower
 # limit); the limits are imposed tightened by twice that, which keeps the relaxed bound inside the arm's own.
 LIMIT_MARGIN = 2e-8
-
-
-@dataclass(frozen=True)
-class Plan:
-    """A solved motion: the torques per interval and the states of every Runge-Kutta substep."""
-
-    arm: Any = field(repr=False)  # the model it was solved for (a SerialArm, or an IdentifiedArm)
-    objective: str
-    duration: float
-    intervals: int
-    substeps: int
-    t: np.ndarray  # (intervals * substeps + 1,), s: the substep grid
-    q: np.ndarray  # (len(t), n), rad or m
-    dq: np.ndarray  # (len(t), n)
-    tau: np.ndarray  # (intervals, n), N m or N, held over each interval
-    cost: float  # the solver's value of the objective (exact integrand, the same quadrature), J or N^2 m^2 s or s
-    status: str
-    iterations: int
-    primal_infeasibility: float
-    dual_infeasibility: float
-    seconds: float
-    eta: float = 0.0
-    motor: tuple[np.ndarray, np.ndarray] | None = None
-    solution: Any = field(default=None, repr=False)  # primal and dual values, to warm-start a neighbour
-    tau_max: tuple[float, ...] | None = None  # the torque limits it was solved under (inf: none on that joint)
-    dq_max: tuple[float, ...] | None = None  # the velocity limits it was solved under
-
-    def torque(self, t: Any) -> np.ndarray:
-        """The held torque at the times ``t`` (s), shape (len(t), n)."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        k = np.clip((t / self.duration * self.intervals).astype(int), 0, self.intervals - 1)
-        return self.tau[k]
-
-    def cost_under(self, model: Any, objective: str | None = None, per_interval: int = 40) -> float:
-        """The objective of this motion with the torques of ``model`` (its ``inverse_dynamics``) on it.
-
-        Each interval is integrated on its own (``per_interval`` trapezoids between its ends, where the held torque
-        jumps), so the jumps of the power at the interval ends cost no accuracy.
-        """
-        objective = self.objective if objective is None else objective
-        if objective == "time":
-            return self.duration
-        h = self.duration / self.intervals
-        total = 0.0
-        for k in range(self.intervals):
-            t = np.linspace(k * h, (k + 1) * h, per_interval + 1)
-            t[-1] = np.nextafter(t[-1], t[0])  # the right end as the limit from inside the interval
-            q, dq, ddq, _ = self(t)
-            total += exact_cost(objective, t, model.inverse_dynamics(q, dq, ddq), dq, self.eta, self.motor)
-        return total
-
-    def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(q, dq, ddq, tau)`` at the times ``t`` in [0, duration], each (len(t), n).
-
-        Between two substeps ``q`` is the cubic Hermite interpolant of ``(q, dq)`` and ``dq`` that of
-        ``(dq, ddq)`` (the accelerations from the forward dynamics under the held torque); ``ddq`` is the forward
-        dynamics at the interpolated state.
-        """
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        if t.ndim != 1 or not np.isfinite(t).all() or (t < 0).any() or (t > self.duration * (1 + 1e-12)).any():
-            raise InvalidArgumentError(f"t must be finite times in [0, {self.duration:g}] s")
-        h = self.t[1] - self.t[0]
-        k = np.clip((t / h).astype(int), 0, len(self.t) - 2)
-        tau = self.tau[k // self.substeps]
-        s = ((t - self.t[k]) / h)[:, None]
-        fd = self.arm.forward_dynamics
-        a0, a1 = fd(self.q[k], self.dq[k], tau), fd(self.q[k + 1], self.dq[k + 1], tau)
-
-        def hermite(y0: np.ndarray, d0: np.ndarray, y1: np.ndarray, d1: np.ndarray) -> np.ndarray:
-            return (
-                (2 * s**3 - 3 * s**2 + 1) * y0
-                + (s**3 - 2 * s**2 + s) * h * d0
-                + (-2 * s**3 + 3 * s**2) * y1
-                + (s**3 - s**2) * h * d1
-            )
-
-        q = hermite(self.q[k], self.dq[k], self.q[k + 1], self.dq[k + 1])
-        dq = hermite(self.dq[k], a0, self.dq[k + 1], a1)
-        return q, dq, fd(q, dq, tau), tau
-
-
-def _as_state(name: str, value: Any, n: int) -> np.ndarray:
-    v = np.asarray(value, dtype=float)
-    if v.shape != (n,) or not np.isfinite(v).all():
-        raise InvalidArgumentError(f"{name} must be {n} finite numbers, got {np.asarray(value).tolist()!r}")
-    return v
-
-
-def _within_joint_limits(name: str, q: np.ndarray, limits: Any) -> None:
-    """Refuse a boundary configuration outside the arm's joint limits (no motion could start or end there)."""
-    for i, (value, (lo, hi)) in enumerate(zip(q, limits)):
-        if not lo <= value <= hi:
-            raise InvalidArgumentError(
-                f"{name}[{i}] = {value!r} is outside joint {i + 1}'s limits [{lo!r}, {hi!r}] (rad, or m if prismatic)"
-            )
-
-
-def _limit(name: str, value: Any, n: int) -> np.ndarray | None:
-    """A positive limit per joint (``inf``: no limit on that joint); ``None`` when there is none on any joint."""
-    if value is None:
-        return None
-    try:
-        v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    except (TypeError, ValueError):
-        raise InvalidArgumentError(f"{name} must be one positive number or {n} of them, got {value!r}") from None
-    if np.isnan(v).any() or not (v > 0).all():
-        raise InvalidArgumentError(f"{name} must be positive (inf: no limit on that joint), one value or {n}")
-    return None if np.isinf(v).all() else v
-
-
-def _arm_limits(arm: Any, kind: str) -> np.ndarray | None:
-    """The arm's own ``effort_limits`` or ``velocity_limits`` (from its description), or ``None`` without any."""
-    values = getattr(arm, kind, None)
-    if values is None:
-        return None
-    v = np.asarray(values, dtype=float)
-    return None if np.isinf(v).all() else v
 
 
 def plan_motion(
@@ -207,8 +92,8 @@ def plan_motion(
     start = time.perf_counter()
     freeze_options(ipopt_options)  # refuse a malformed one before any solve
     # the limits of the arm's description, unless the caller gives others
-    tau_max = _arm_limits(arm, "effort_limits") if tau_max is None else tau_max
-    dq_max = _arm_limits(arm, "velocity_limits") if dq_max is None else dq_max
+    tau_max = arm_limits(arm, "effort_limits") if tau_max is None else tau_max
+    dq_max = arm_limits(arm, "velocity_limits") if dq_max is None else dq_max
     if objective not in OBJECTIVES:
         raise InvalidArgumentError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
     if objective == "time" and (
@@ -433,22 +318,22 @@ def _solve(
     start: float,
 ) -> Plan:
     n = arm.n
-    q0, qf = _as_state("q0", q0, n), _as_state("qf", qf, n)
-    _within_joint_limits("q0", q0, arm.joint_limits)
-    _within_joint_limits("qf", qf, arm.joint_limits)
-    dq0 = np.zeros(n) if dq0 is None else _as_state("dq0", dq0, n)
-    dqf = np.zeros(n) if dqf is None else _as_state("dqf", dqf, n)
+    q0, qf = as_state("q0", q0, n), as_state("qf", qf, n)
+    within_joint_limits("q0", q0, arm.joint_limits)
+    within_joint_limits("qf", qf, arm.joint_limits)
+    dq0 = np.zeros(n) if dq0 is None else as_state("dq0", dq0, n)
+    dqf = np.zeros(n) if dqf is None else as_state("dqf", dqf, n)
     if int(intervals) != intervals or not 2 <= intervals <= MAX_INTERVALS:
         raise InvalidArgumentError(f"intervals must be an integer in [2, {MAX_INTERVALS}], got {intervals!r}")
     if int(substeps) != substeps or not 1 <= substeps <= 50:
         raise InvalidArgumentError(f"substeps must be an integer in [1, 50], got {substeps!r}")
     if not 0.0 <= eta <= 1.0:
         raise InvalidArgumentError(f"eta must lie in [0, 1], got {eta!r}")
-    tmax, vmax = _limit("tau_max", tau_max, n), _limit("dq_max", dq_max, n)
+    tmax, vmax = per_joint_limit("tau_max", tau_max, n), per_joint_limit("dq_max", dq_max, n)
     tmax_used = None if tmax is None else tuple(map(float, tmax))
     vmax_used = None if vmax is None else tuple(map(float, vmax))
     if objective == "electrical":  # plan_motion checked that motor is given
-        motor = (_limit("motor R", motor[0], n), _limit("motor k", motor[1], n))
+        motor = (per_joint_limit("motor R", motor[0], n), per_joint_limit("motor k", motor[1], n))
     free = duration is None
     if free:
         max_duration = positive_number("max_duration", max_duration, 1e4)

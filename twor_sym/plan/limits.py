@@ -1,0 +1,48 @@
+"""What a plan's boundary states and limits may be: checked once, before a transcription is built or solved."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from twor_sym.errors import InvalidArgumentError
+
+
+def as_state(name: str, value: Any, n: int) -> np.ndarray:
+    """A boundary state: ``n`` finite numbers, else a clear error."""
+    v = np.asarray(value, dtype=float)
+    if v.shape != (n,) or not np.isfinite(v).all():
+        raise InvalidArgumentError(f"{name} must be {n} finite numbers, got {np.asarray(value).tolist()!r}")
+    return v
+
+
+def within_joint_limits(name: str, q: np.ndarray, limits: Any) -> None:
+    """Refuse a boundary configuration outside the arm's joint limits (no motion could start or end there)."""
+    for i, (value, (lo, hi)) in enumerate(zip(q, limits)):
+        if not lo <= value <= hi:
+            raise InvalidArgumentError(
+                f"{name}[{i}] = {value!r} is outside joint {i + 1}'s limits [{lo!r}, {hi!r}] (rad, or m if prismatic)"
+            )
+
+
+def per_joint_limit(name: str, value: Any, n: int) -> np.ndarray | None:
+    """A positive limit per joint (``inf``: no limit on that joint); ``None`` when there is none on any joint."""
+    if value is None:
+        return None
+    try:
+        v = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(f"{name} must be one positive number or {n} of them, got {value!r}") from None
+    if np.isnan(v).any() or not (v > 0).all():
+        raise InvalidArgumentError(f"{name} must be positive (inf: no limit on that joint), one value or {n}")
+    return None if np.isinf(v).all() else v
+
+
+def arm_limits(arm: Any, kind: str) -> np.ndarray | None:
+    """The arm's own ``effort_limits`` or ``velocity_limits`` (from its description), or ``None`` without any."""
+    values = getattr(arm, kind, None)
+    if values is None:
+        return None
+    v = np.asarray(values, dtype=float)
+    return None if np.isinf(v).all() else v
