@@ -85,4 +85,8 @@ def test_the_planner_keeps_the_descriptions_limits_by_default(limited):
     cert = certify(held)  # the limits it checks are the plan's own, the description's
     assert cert.within_limits and cert.failures() == [] and cert.resimulation_error < 1e-6
     assert not certify(free, tau_max=held.tau_max).within_limits  # and it would catch the free plan's overshoot
+    from dataclasses import replace
+
+    # by default the certificate checks the limits a plan records, not only those it is given
+    assert not certify(replace(free, tau_max=held.tau_max)).within_limits
     assert held.cost > free.cost  # holding a limit costs effort
