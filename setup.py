@@ -5,11 +5,21 @@ cosine loops with glibc's libmvec; the Python glue (``generated/<model>_glue.c``
 finiteness checks stay, and ``-ffast-math`` is never passed to the linker (which would change the floating-point
 mode of the whole process). If the fast build fails, a plain build is tried; if that fails too, the package
 installs without the extension and runs on its NumPy path, saying so once when first used.
+
+Each object file is cached under ``build/`` by a hash of what it is made from (the source, the headers it includes,
+the flags, the compiler, NumPy's and Python's versions), so the C is compiled once per change: a derive that
+changes only the glue recompiles only the glue. The extensions build in parallel, one per core, and each compile
+says what it compiles and how long it took.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+import shutil
 import sys
+import sysconfig
+import time
 from pathlib import Path
 
 from setuptools import Extension, setup
@@ -22,6 +32,40 @@ GLUE = ["-O3"]
 
 class BuildGenerated(build_ext):
     """Compile the kernels and the glue with their own flags, then link; never fail the install."""
+
+    def finalize_options(self) -> None:
+        """Build the extensions in parallel, one per core, unless told otherwise."""
+        super().finalize_options()
+        if self.parallel is None:
+            self.parallel = os.cpu_count() or 1
+
+    def _compile(self, source: str, include: list[str], flags: list[str]) -> str:
+        """The object file of ``source``: from the cache when nothing it is made from has changed."""
+        import numpy
+
+        header = Path(source).with_name(Path(source).name.removesuffix("_glue.c").removesuffix(".c") + ".h")
+        key = hashlib.sha256()
+        for part in (
+            Path(source).read_bytes(),
+            header.read_bytes() if header.exists() else b"",
+            " ".join(flags + include + list(self.compiler.compiler_so)).encode(),
+            f"{numpy.__version__} {sys.version} {sysconfig.get_platform()}".encode(),
+        ):
+            key.update(hashlib.sha256(part).digest())
+        cached = Path(self.build_temp) / "objects" / f"{Path(source).stem}-{key.hexdigest()[:20]}.o"
+        if cached.exists():
+            return str(cached)
+        start = time.perf_counter()
+        print(f"twor-sym: compiling {source} ({' '.join(flags)})", file=sys.stderr, flush=True)
+        scratch = Path(self.build_temp) / f"scratch-{os.getpid()}-{cached.stem}"
+        (objects,) = self.compiler.compile(
+            [source], output_dir=str(scratch), include_dirs=include, extra_postargs=flags
+        )
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(objects, cached)  # whole or not at all: a compile that was interrupted leaves no object
+        shutil.rmtree(scratch, ignore_errors=True)
+        print(f"twor-sym: compiled {source} in {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
+        return str(cached)
 
     def build_extension(self, ext: Extension) -> None:
         """Compile ``ext``: the fast flags first, then plain ones; give up with a message, not an error."""
@@ -36,12 +80,8 @@ class BuildGenerated(build_ext):
         include = [numpy.get_include(), "generated"]
         for flags, libraries in ((FAST, ["m", "mvec"]), (PLAIN, ["m"])):
             try:
-                objects = self.compiler.compile(
-                    kernels, output_dir=self.build_temp, include_dirs=include, extra_postargs=flags
-                )
-                objects += self.compiler.compile(
-                    glue, output_dir=self.build_temp, include_dirs=include, extra_postargs=GLUE
-                )
+                objects = [self._compile(s, include, flags) for s in kernels]
+                objects += [self._compile(s, include, GLUE) for s in glue]
                 self.compiler.link_shared_object(
                     objects, self.get_ext_fullpath(ext.name), libraries=libraries, build_temp=self.build_temp
                 )
@@ -52,6 +92,14 @@ class BuildGenerated(build_ext):
 
 
 MODELS = sorted(p.name[: -len("_glue.c")] for p in Path("generated").glob("*_glue.c"))
+# TWOR_SYM_MODELS=twor,puma560 builds only those (make paper needs the 2-R's alone); TWOR_SYM_MODELS= (empty)
+# builds none, for an editable install whose extensions `make` then builds in place, once, from the object cache.
+_chosen = os.environ.get("TWOR_SYM_MODELS")
+if _chosen is not None:
+    _unknown = sorted(set(filter(None, _chosen.split(","))) - set(MODELS))
+    if _unknown:
+        sys.exit(f"TWOR_SYM_MODELS: no generated model {_unknown[0]!r}; the models are {', '.join(MODELS)}")
+    MODELS = [m for m in MODELS if m in _chosen.split(",")]
 
 setup(
     ext_modules=[

@@ -962,52 +962,134 @@ static PyObject *py_base_regressor(PyObject *self, PyObject *const *args, Py_ssi
 // fallback (the validated Python path) with the same arguments.
 
 typedef PyObject *(*kernel_fn)(PyObject *, PyObject *const *, Py_ssize_t);
+typedef int (*one_fn)(const double *const *, const double *, double *);
 
-// A plain list or tuple of `width` Python floats and ints (no bools, no other types: those take the validated
-// path, which converts or refuses them exactly as for any caller) copied into `data`; 0, with no error set, when
-// the sequence is not such.
-static int fill_sequence(PyObject *seq, double *data, npy_intp width) {
-  if (PySequence_Fast_GET_SIZE(seq) != width) return 0;
-  PyObject **items = PySequence_Fast_ITEMS(seq);
-  for (npy_intp i = 0; i < width; ++i) {
-    PyObject *item = items[i];
-    if (PyFloat_CheckExact(item)) {
-      data[i] = PyFloat_AS_DOUBLE(item);
-    } else if (PyLong_CheckExact(item)) {
-      data[i] = PyLong_AsDouble(item);
-      if (data[i] == -1.0 && PyErr_Occurred()) {
-        PyErr_Clear();
-        return 0;
-      }
-    } else {
-      return 0;
-    }
-  }
+// The widest input of any function: one sample of each state input is gathered into a buffer of this many doubles.
+#define MAX_WIDTH 6
+
+// One sample of pose: 1 when computed into `out`, 0 when it declines.
+static int one_pose(const double *const *in, const double *params, double *out) {
+  stanford_pose(in[0], params, out);
+  return 1;
+}
+
+// One sample of link_poses: 1 when computed into `out`, 0 when it declines.
+static int one_link_poses(const double *const *in, const double *params, double *out) {
+  stanford_link_poses(in[0], params, out);
+  return 1;
+}
+
+// One sample of fk: 1 when computed into `out`, 0 when it declines.
+static int one_fk(const double *const *in, const double *params, double *out) {
+  stanford_fk(in[0], params, out);
+  return 1;
+}
+
+// One sample of jacobian: 1 when computed into `out`, 0 when it declines.
+static int one_jacobian(const double *const *in, const double *params, double *out) {
+  stanford_jacobian(in[0], params, out);
+  return 1;
+}
+
+// One sample of com_positions: 1 when computed into `out`, 0 when it declines.
+static int one_com_positions(const double *const *in, const double *params, double *out) {
+  stanford_com_positions(in[0], params, out);
+  return 1;
+}
+
+// One sample of com_velocities: 1 when computed into `out`, 0 when it declines.
+static int one_com_velocities(const double *const *in, const double *params, double *out) {
+  stanford_com_velocities(in[0], in[1], params, out);
+  return 1;
+}
+
+// One sample of mass_matrix: 1 when computed into `out`, 0 when it declines.
+static int one_mass_matrix(const double *const *in, const double *params, double *out) {
+  stanford_mass_matrix(in[0], params, out);
+  return 1;
+}
+
+// One sample of coriolis: 1 when computed into `out`, 0 when it declines.
+static int one_coriolis(const double *const *in, const double *params, double *out) {
+  stanford_coriolis(in[0], in[1], params, out);
+  return 1;
+}
+
+// One sample of gravity: 1 when computed into `out`, 0 when it declines.
+static int one_gravity(const double *const *in, const double *params, double *out) {
+  stanford_gravity(in[0], params, out);
+  return 1;
+}
+
+// One sample of inverse_dynamics: 1 when computed into `out`, 0 when it declines.
+static int one_inverse_dynamics(const double *const *in, const double *params, double *out) {
+  stanford_inverse_dynamics(in[0], in[1], in[2], params, out);
+  return 1;
+}
+
+// One sample of inverse_dynamics_partials: 1 when computed into `out`, 0 when it declines.
+static int one_inverse_dynamics_partials(const double *const *in, const double *params, double *out) {
+  stanford_inverse_dynamics_partials(in[0], in[1], in[2], params, out);
+  return 1;
+}
+
+// One sample of forward_dynamics: 1 when computed into `out`, 0 when it declines.
+static int one_forward_dynamics(const double *const *in, const double *params, double *out) {
+  stanford_forward_dynamics(in[0], in[1], in[2], params, out);
+  return 1;
+}
+
+// One sample of kinetic_energy: 1 when computed into `out`, 0 when it declines.
+static int one_kinetic_energy(const double *const *in, const double *params, double *out) {
+  stanford_kinetic_energy(in[0], in[1], params, out);
+  return 1;
+}
+
+// One sample of potential_energy: 1 when computed into `out`, 0 when it declines.
+static int one_potential_energy(const double *const *in, const double *params, double *out) {
+  stanford_potential_energy(in[0], params, out);
+  return 1;
+}
+
+// One sample of regressor: 1 when computed into `out`, 0 when it declines.
+static int one_regressor(const double *const *in, const double *params, double *out) {
+  stanford_regressor(in[0], in[1], in[2], params, out);
+  return 1;
+}
+
+// One sample of base_regressor: 1 when computed into `out`, 0 when it declines.
+static int one_base_regressor(const double *const *in, const double *params, double *out) {
+  stanford_base_regressor(in[0], in[1], in[2], params, out);
   return 1;
 }
 
 static const struct {
   const char *name;
   kernel_fn fn;
+  one_fn one;
   Py_ssize_t nstate;
   npy_intp widths[7];
+  int ntail;
+  npy_intp tail[3];
+  npy_intp size;
+  npy_intp nparams;
 } KERNELS[] = {
-    {"pose", py_pose, 1, { 6 }},
-    {"link_poses", py_link_poses, 1, { 6 }},
-    {"fk", py_fk, 1, { 6 }},
-    {"jacobian", py_jacobian, 1, { 6 }},
-    {"com_positions", py_com_positions, 1, { 6 }},
-    {"com_velocities", py_com_velocities, 2, { 6, 6 }},
-    {"mass_matrix", py_mass_matrix, 1, { 6 }},
-    {"coriolis", py_coriolis, 2, { 6, 6 }},
-    {"gravity", py_gravity, 1, { 6 }},
-    {"inverse_dynamics", py_inverse_dynamics, 3, { 6, 6, 6 }},
-    {"inverse_dynamics_partials", py_inverse_dynamics_partials, 3, { 6, 6, 6 }},
-    {"forward_dynamics", py_forward_dynamics, 3, { 6, 6, 6 }},
-    {"kinetic_energy", py_kinetic_energy, 2, { 6, 6 }},
-    {"potential_energy", py_potential_energy, 1, { 6 }},
-    {"regressor", py_regressor, 3, { 6, 6, 6 }},
-    {"base_regressor", py_base_regressor, 3, { 6, 6, 6 }},
+    {"pose", py_pose, one_pose, 1, { 6 }, 2, { 4, 4 }, 16, 0},
+    {"link_poses", py_link_poses, one_link_poses, 1, { 6 }, 3, { 6, 4, 4 }, 96, 0},
+    {"fk", py_fk, one_fk, 1, { 6 }, 1, { 3 }, 3, 0},
+    {"jacobian", py_jacobian, one_jacobian, 1, { 6 }, 2, { 6, 6 }, 36, 0},
+    {"com_positions", py_com_positions, one_com_positions, 1, { 6 }, 2, { 6, 3 }, 18, 0},
+    {"com_velocities", py_com_velocities, one_com_velocities, 2, { 6, 6 }, 2, { 6, 3 }, 18, 0},
+    {"mass_matrix", py_mass_matrix, one_mass_matrix, 1, { 6 }, 2, { 6, 6 }, 36, 0},
+    {"coriolis", py_coriolis, one_coriolis, 2, { 6, 6 }, 2, { 6, 6 }, 36, 0},
+    {"gravity", py_gravity, one_gravity, 1, { 6 }, 1, { 6 }, 6, 0},
+    {"inverse_dynamics", py_inverse_dynamics, one_inverse_dynamics, 3, { 6, 6, 6 }, 1, { 6 }, 6, 0},
+    {"inverse_dynamics_partials", py_inverse_dynamics_partials, one_inverse_dynamics_partials, 3, { 6, 6, 6 }, 3, { 2, 6, 6 }, 72, 0},
+    {"forward_dynamics", py_forward_dynamics, one_forward_dynamics, 3, { 6, 6, 6 }, 1, { 6 }, 6, 0},
+    {"kinetic_energy", py_kinetic_energy, one_kinetic_energy, 2, { 6, 6 }, 0, { 0 }, 1, 0},
+    {"potential_energy", py_potential_energy, one_potential_energy, 1, { 6 }, 0, { 0 }, 1, 0},
+    {"regressor", py_regressor, one_regressor, 3, { 6, 6, 6 }, 2, { 6, 78 }, 468, 0},
+    {"base_regressor", py_base_regressor, one_base_regressor, 3, { 6, 6, 6 }, 2, { 6, 49 }, 294, 0},
 };
 
 typedef struct {
@@ -1015,39 +1097,88 @@ typedef struct {
   vectorcallfunc vectorcall;
   Py_ssize_t index;
   PyObject *params;
+  const double *params_data;  // the params array's data: checked at bind time (float64, finite, read-only)
   PyObject *fallback;
-  // One 1-D input array per state input, filled from a list or tuple argument: inputs only (a result is always a
-  // new array), used with the GIL held from filling to the kernel's return, so reusing them is invisible.
-  PyObject *scratch[7];
 } Bound;
+
+// One sample's state input as `width` doubles: the data of an exact, 1-D, native float64, C-contiguous, aligned
+// ndarray of that length, or a plain list or tuple of `width` Python floats and ints copied into `buffer` (no
+// bools, no other types: those take the validated path, which converts or refuses them exactly as for any
+// caller). NULL, with no error set, for anything else (a batch included: it takes the batch kernel).
+static const double *one_sample(PyObject *obj, npy_intp width, double *buffer) {
+  if (PyArray_CheckExact(obj)) {
+    PyArrayObject *a = (PyArrayObject *)obj;
+    if (PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != width || PyArray_TYPE(a) != NPY_DOUBLE ||
+        !PyArray_ISNOTSWAPPED(a) || !PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISALIGNED(a))
+      return NULL;
+    return (const double *)PyArray_DATA(a);
+  }
+  if (!PyList_CheckExact(obj) && !PyTuple_CheckExact(obj)) return NULL;
+  if (PySequence_Fast_GET_SIZE(obj) != width) return NULL;
+  PyObject **items = PySequence_Fast_ITEMS(obj);
+  for (npy_intp i = 0; i < width; ++i) {
+    PyObject *item = items[i];
+    if (PyFloat_CheckExact(item)) {
+      buffer[i] = PyFloat_AS_DOUBLE(item);
+    } else if (PyLong_CheckExact(item)) {
+      buffer[i] = PyLong_AsDouble(item);
+      if (buffer[i] == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        return NULL;
+      }
+    } else {
+      return NULL;
+    }
+  }
+  return buffer;
+}
+
+// The float64 descriptor, looked up once: a one-sample result is allocated from it directly.
+static PyArray_Descr *float64;
+
+// One sample, computed with no Python-level work but the result's allocation; NotImplemented (a new reference)
+// when it declines: a non-finite input, a failed guard, a result that overflowed.
+static PyObject *bound_one(const Bound *b, PyObject *const *args, Py_ssize_t nstate, int *gathered) {
+  double buffers[7][MAX_WIDTH];
+  const double *in[7];
+  *gathered = 0;
+  for (Py_ssize_t k = 0; k < nstate; ++k) {
+    in[k] = one_sample(args[k], KERNELS[b->index].widths[k], buffers[k]);
+    if (in[k] == NULL) return NULL;
+  }
+  *gathered = 1;
+  for (Py_ssize_t k = 0; k < nstate; ++k) {
+    if (!all_finite(in[k], KERNELS[b->index].widths[k])) Py_RETURN_NOTIMPLEMENTED;
+  }
+  Py_INCREF(float64);  // PyArray_NewFromDescr steals it
+  PyObject *out = PyArray_NewFromDescr(&PyArray_Type, float64, KERNELS[b->index].ntail, KERNELS[b->index].tail, NULL,
+                                       NULL, 0, NULL);
+  if (out == NULL) return NULL;
+  double *data = (double *)PyArray_DATA((PyArrayObject *)out);
+  if (!KERNELS[b->index].one(in, b->params_data, data) || !all_finite(data, KERNELS[b->index].size)) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
+  }
+  return PyArray_Return((PyArrayObject *)out);
+}
 
 static PyObject *bound_vectorcall(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   Bound *b = (Bound *)obj;
   const Py_ssize_t nargs = PyVectorcall_NARGS(nargsf);
   const Py_ssize_t nstate = KERNELS[b->index].nstate;
   if (kwnames == NULL && nargs == nstate) {
-    PyObject *argv[8];
-    int fast = 1;
-    for (Py_ssize_t k = 0; k < nstate && fast; ++k) {
-      argv[k] = args[k];
-      if (!PyArray_CheckExact(args[k]) && (PyList_CheckExact(args[k]) || PyTuple_CheckExact(args[k]))) {
-        const npy_intp width = KERNELS[b->index].widths[k];
-        if (b->scratch[k] == NULL) {
-          npy_intp dims[1] = {width};
-          b->scratch[k] = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
-          if (b->scratch[k] == NULL) PyErr_Clear();
-        }
-        fast = b->scratch[k] != NULL &&
-               fill_sequence(args[k], (double *)PyArray_DATA((PyArrayObject *)b->scratch[k]), width);
-        argv[k] = b->scratch[k];
-      }
-    }
-    if (fast) {
+    int gathered;
+    PyObject *out = bound_one(b, args, nstate, &gathered);
+    if (!gathered) {
+      // Not one sample of arrays, lists or tuples: a batch of arrays takes the batch kernel.
+      PyObject *argv[8];
+      for (Py_ssize_t k = 0; k < nstate; ++k) argv[k] = args[k];
       argv[nstate] = b->params;
-      PyObject *out = KERNELS[b->index].fn(NULL, argv, nstate + 1);
-      if (out != Py_NotImplemented) return out;
-      Py_DECREF(out);
+      out = KERNELS[b->index].fn(NULL, argv, nstate + 1);
     }
+    if (out == NULL) return NULL;
+    if (out != Py_NotImplemented) return out;
+    Py_DECREF(out);
   }
   return PyObject_Vectorcall(b->fallback, args, nargsf, kwnames);
 }
@@ -1057,7 +1188,6 @@ static void bound_dealloc(PyObject *obj) {
   PyObject_GC_UnTrack(obj);
   Py_CLEAR(b->params);
   Py_CLEAR(b->fallback);
-  for (int k = 0; k < 7; ++k) Py_CLEAR(b->scratch[k]);
   PyObject_GC_Del(obj);
 }
 
@@ -1136,15 +1266,30 @@ static PyObject *py_bind(PyObject *self, PyObject *const *args, Py_ssize_t nargs
   }
   const char *name = PyUnicode_AsUTF8(args[0]);
   if (name == NULL) return NULL;
+  // The params are read once, here: a read-only, finite float64 vector of the right length, so no call needs to
+  // check them again.
+  PyArrayObject *params = PyArray_CheckExact(args[1]) && PyArray_NDIM((PyArrayObject *)args[1]) == 1
+                              ? fast_array(args[1], PyArray_DIM((PyArrayObject *)args[1], 0))
+                              : NULL;
+  if (params == NULL || PyArray_ISWRITEABLE(params) ||
+      !all_finite((const double *)PyArray_DATA(params), PyArray_SIZE(params))) {
+    PyErr_SetString(PyExc_ValueError, "bind: params must be a read-only, finite, C-contiguous float64 vector");
+    return NULL;
+  }
   for (Py_ssize_t k = 0; k < (Py_ssize_t)(sizeof KERNELS / sizeof KERNELS[0]); ++k) {
     if (strcmp(KERNELS[k].name, name) == 0) {
+      if (PyArray_DIM(params, 0) != KERNELS[k].nparams) {
+        PyErr_Format(PyExc_ValueError, "bind: %s takes %zd params, not %zd", name, (Py_ssize_t)KERNELS[k].nparams,
+                     (Py_ssize_t)PyArray_DIM(params, 0));
+        return NULL;
+      }
       Bound *b = PyObject_GC_New(Bound, &BoundType);
       if (b == NULL) return NULL;
       b->vectorcall = bound_vectorcall;
       b->index = k;
-      for (int j = 0; j < 7; ++j) b->scratch[j] = NULL;
       Py_INCREF(args[1]);
       b->params = args[1];
+      b->params_data = (const double *)PyArray_DATA(params);
       Py_INCREF(args[2]);
       b->fallback = args[2];
       PyObject_GC_Track((PyObject *)b);
@@ -1184,6 +1329,7 @@ static struct PyModuleDef module = {
 
 PyMODINIT_FUNC PyInit__fast_stanford(void) {
   import_array();
-  if (PyType_Ready(&BoundType) < 0) return NULL;
+  float64 = PyArray_DescrFromType(NPY_DOUBLE);
+  if (float64 == NULL || PyType_Ready(&BoundType) < 0) return NULL;
   return PyModule_Create(&module);
 }

@@ -156,6 +156,9 @@ def test_valid_inputs_are_computed_compiled_without_a_numpy_fallback(monkeypatch
         lambda: arm.inverse_dynamics(q, [0.1, 0.2], np.zeros((1, 2))),  # shapes that broadcast
         lambda: arm.forward_dynamics(q[0], q, q),
         lambda: arm.mass_matrix(q.tolist()),
+        lambda: arm.inverse_dynamics((0.3, 1), [0.1, 0.2], np.array([0.5, 0.1])),  # one sample, mixed kinds
+        lambda: arm.ik((0.5, 1), "up"),
+        lambda: puma.inverse_dynamics_partials(np.zeros(6), [0.1] * 6, tuple(range(6))),
         lambda: puma.inverse_dynamics(np.zeros((4, 6)), np.ones(6), np.zeros((1, 6))),
         lambda: puma.mass_matrix([0, 0.1, 0.2, 0.3, 0.4, 0.5]),
         lambda: arm.simulate([0.3, 0.2], None, 0.1, dt=0.05).q,  # the integrators' inner loop
@@ -179,3 +182,30 @@ def test_the_compiler_is_cc_from_the_environment_then_pythons_own(monkeypatch):
     monkeypatch.delenv("CC")
     own = shlex.split(sysconfig.get_config_var("CC") or "cc")
     assert compiler() == (own if shutil.which(own[0]) else None)
+
+
+def test_a_bound_kernel_takes_only_checked_params():
+    """A bound kernel reads its params without checking them on each call, so bind checks them once: a writeable
+    array (which could later hold a NaN), a wrong length (read past its end) or dtype is refused."""
+    arm = TwoR()
+    fallback = arm.model.numpy.fk
+    good = arm.params
+    assert not good.flags.writeable
+    fast.bind("fk", good, fallback)
+    writeable = good.copy()
+    bad_values = good.copy()
+    bad_values[0] = np.nan
+    bad_values.setflags(write=False)
+    for params, problem in (
+        (writeable, "read-only"),
+        (bad_values, "finite"),
+        (good.astype(np.float32), "float64"),
+        (good.tolist(), "float64"),
+        (np.float64(1.0), "float64"),
+    ):
+        with pytest.raises(ValueError, match=problem):
+            fast.bind("fk", params, fallback)
+    short = good[:-1].copy()
+    short.setflags(write=False)
+    with pytest.raises(ValueError, match=f"fk takes {good.size} params, not {good.size - 1}"):
+        fast.bind("fk", short, fallback)
