@@ -4,37 +4,61 @@
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
-STAMP  := $(VENV)/.installed-stamp
-EXT    := $(VENV)/.extensions-stamp
+BASE   := $(VENV)/.base-stamp
 OUT    ?= paper-out
+comma  := ,
+
+# Each front-door command installs what it needs and no more, once: one stamp per set of extras (the name after
+# .extras- lists them, joined by +), remade only when pyproject.toml changes.
+PAPER_DEPS  := $(VENV)/.extras-paper
+TEST_DEPS   := $(VENV)/.extras-derive+test
+DERIVE_DEPS := $(VENV)/.extras-derive
+LINT_DEPS   := $(VENV)/.extras-derive+test+dev
+DOCS_DEPS   := $(VENV)/.extras-docs
+ALL_DEPS    := $(VENV)/.extras-derive+paper+verify+identify+plan+test+dev+docs
+# The compiled extensions, built in place from generated/ (setup.py caches each object file by a hash of what it
+# is made from, so the C is compiled once per change): the 2-R's alone for make paper, every model's for the rest.
+EXT_TWOR := $(VENV)/.ext-twor
+EXT_ALL  := $(VENV)/.ext-all
 
 .DEFAULT_GOAL := help
-.PHONY: help setup tex derive check-generated test lint mutate paper verify identify bench wheel clean
+.PHONY: help setup tex derive check-generated test lint mutate paper verify identify bench wheel docs clean
 
 ## ---- setup ---------------------------------------------------------------------------------------------
 
 help: ## List the targets.
 	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-16s %s\n", $$1, $$2}'
 
-$(STAMP): pyproject.toml
+$(BASE):
+	@echo "== twor-sym: creating the virtual environment $(VENV) (pip, setuptools, wheel, numpy)"
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip "setuptools>=77" wheel
-	$(PY) -m pip install --quiet -e ".[derive,paper,verify,identify,plan,test,dev]"
-	touch $(STAMP)
+	$(PY) -m pip install --disable-pip-version-check --quiet --upgrade pip "setuptools>=77" wheel "numpy>=1.24"
+	touch $@
 
-setup: $(EXT) ## Create .venv and install twor-sym with every extra (derive, paper, verify, identify, plan, test, dev).
+# The editable install builds no extension (TWOR_SYM_MODELS empty): the targets below build them in place, once.
+$(VENV)/.extras-%: pyproject.toml | $(BASE)
+	@echo "== twor-sym: installing the runtime (numpy, casadi) and the extras: $(subst +,$(comma) ,$*)"
+	TWOR_SYM_MODELS= $(PY) -m pip install --disable-pip-version-check --no-build-isolation -e ".[$(subst +,$(comma),$*)]"
+	touch $@
 
-# The compiled extensions are built from the generated C: rebuilt in place whenever make derive changed it.
-$(EXT): $(STAMP) setup.py $(wildcard generated/*.c generated/*.h)
+$(EXT_TWOR): setup.py generated/twor.c generated/twor.h generated/twor_glue.c | $(BASE)
+	@echo "== twor-sym: compiling the 2-R's generated C (the other arms run on NumPy until make setup or make test)"
+	TWOR_SYM_MODELS=twor $(PY) setup.py --quiet build_ext --inplace
+	touch $@
+
+$(EXT_ALL): setup.py $(wildcard generated/*.c generated/*.h) | $(BASE)
+	@echo "== twor-sym: compiling every shipped model's generated C (each object once per change, in parallel)"
 	$(PY) setup.py --quiet build_ext --inplace
-	touch $(EXT)
+	touch $@ $(EXT_TWOR)
+
+setup: $(ALL_DEPS) $(EXT_ALL) ## Create .venv with every extra (derive, paper, verify, identify, plan, test, dev, docs) and compile every model.
 
 ## ---- derivation ----------------------------------------------------------------------------------------
 
-derive: $(STAMP) ## Derive every shipped model and regenerate generated/ (NumPy, CasADi, C, LaTeX for each).
+derive: $(DERIVE_DEPS) ## Derive every shipped model and regenerate generated/ (NumPy, CasADi, C, LaTeX for each).
 	$(PY) -m derive
 
-check-generated: $(STAMP) ## Fail with a diff if generated/ is stale.
+check-generated: $(DERIVE_DEPS) ## Fail with a diff if generated/ is stale.
 	$(PY) -m derive --check
 
 ## ---- checks --------------------------------------------------------------------------------------------
@@ -52,33 +76,36 @@ tex: ## Install pdflatex (TeX Live) with apt-get if it is missing and this runs 
 	  fi; \
 	fi
 
-test: $(EXT) tex ## Run the test suite (installs pdflatex first when it can).
+test: $(TEST_DEPS) $(EXT_ALL) tex ## Run the test suite (installs its dependencies, and pdflatex when it can).
 	$(PY) -m pytest
 
-lint: $(STAMP) ## Lint and type-check (ruff, mypy).
-	$(PY) -m ruff check derive twor_sym tests benchmarks setup.py
-	$(PY) -m ruff format --check derive twor_sym tests benchmarks setup.py
+lint: $(LINT_DEPS) ## Lint and type-check (ruff, mypy).
+	$(PY) -m ruff check derive twor_sym tests benchmarks setup.py docs/hooks.py
+	$(PY) -m ruff format --check derive twor_sym tests benchmarks setup.py docs/hooks.py
 	$(PY) -m mypy
 
-mutate: $(EXT) ## Mutation testing (mutmut): a seeded sample of 180 mutants of derive/ and twor_sym/, under 30 min; not in CI.
+mutate: $(LINT_DEPS) $(EXT_ALL) ## Mutation testing (mutmut): a seeded sample of 180 mutants of derive/ and twor_sym/, under 30 min; not in CI.
 	$(PY) tests/mutation.py
 
 ## ---- the paper and the engines -------------------------------------------------------------------------
 
-paper: $(EXT) ## Reproduce the paper's study on its arm into $(OUT)/ (report.md, summary.json, figures).
+paper: $(PAPER_DEPS) $(EXT_TWOR) ## Reproduce the paper's study on its arm into $(OUT)/ (report.md, summary.json, figures).
 	$(VENV)/bin/twor-sym paper --out $(OUT)
 
-verify: $(EXT) ## Check the model against Pinocchio and MuJoCo and print the table.
+verify: $(VENV)/.extras-verify $(EXT_ALL) ## Check the model against Pinocchio and MuJoCo and print the table.
 	$(VENV)/bin/twor-sym verify
 
-identify: $(EXT) ## The synthetic identification benchmark (ARM=twor, or another shipped arm) into identify-out/.
+identify: $(VENV)/.extras-identify $(EXT_ALL) ## The synthetic identification benchmark (ARM=twor, or another shipped arm) into identify-out/.
 	$(VENV)/bin/twor-sym identify --synthetic --arm $(or $(ARM),twor) --out identify-out
 
-bench: $(EXT) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
+bench: $(TEST_DEPS) $(EXT_ALL) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
 	$(PY) -m benchmarks.run
 
-wheel: $(STAMP) ## Build the wheel into dist/.
+docs: $(DOCS_DEPS) ## Build the documentation site into site/ (MkDocs, strict: a warning fails); its examples run in make test.
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --clean
+
+wheel: $(BASE) ## Build the wheel into dist/.
 	$(PY) -m pip wheel --no-deps -w dist .
 
 clean: ## Remove build products and caches (keeps .venv).
-	rm -rf build dist *.egg-info .pytest_cache .mypy_cache .ruff_cache $(OUT) identify-out
+	rm -rf build dist site *.egg-info .pytest_cache .mypy_cache .ruff_cache $(OUT) identify-out
