@@ -22,7 +22,7 @@ EXT_TWOR := $(VENV)/.ext-twor
 EXT_ALL  := $(VENV)/.ext-all
 
 .DEFAULT_GOAL := help
-.PHONY: help setup tex derive check-generated test lint mutate paper verify identify bench wheel docs clean
+.PHONY: help setup tools derive check-generated test lint mutate paper verify identify bench wheel docs clean
 
 ## ---- setup ---------------------------------------------------------------------------------------------
 
@@ -63,25 +63,32 @@ check-generated: $(DERIVE_DEPS) ## Fail with a diff if generated/ is stale.
 
 ## ---- checks --------------------------------------------------------------------------------------------
 
-tex: ## Install pdflatex (TeX Live) with apt-get if it is missing and this runs as root; else say what skips.
-	@if ! command -v pdflatex >/dev/null 2>&1; then \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing TeX Live (texlive-latex-base, texlive-latex-recommended) for the LaTeX tests"; \
-	    { DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
-	      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-	        texlive-latex-base texlive-latex-recommended >/dev/null; } || \
-	    echo "TeX Live could not be installed here; the LaTeX tests will skip (CI=true makes that a failure)"; \
-	  else \
-	    echo "pdflatex is missing (install TeX Live: texlive-latex-base texlive-latex-recommended); the LaTeX tests will skip"; \
-	  fi; \
-	fi
+# The system tools some tests need: pdflatex (the LaTeX documents compile) and Chromium (the 3-D view loads without
+# a console error and shows the arm). Installed with apt-get when missing and this runs as root; else those tests
+# skip saying how to get them (under CI=true a skip is a failure).
+SYSTEM_TOOLS := pdflatex:texlive-latex-base+texlive-latex-recommended chromium:chromium
 
-test: $(TEST_DEPS) $(EXT_ALL) tex ## Run the test suite (installs its dependencies, and pdflatex when it can).
+tools: ## Install pdflatex (TeX Live) and Chromium with apt-get if they are missing and this runs as root; else say what skips.
+	@for entry in $(SYSTEM_TOOLS); do \
+	  tool=$${entry%%:*}; packages=$$(echo $${entry#*:} | tr '+' ' '); \
+	  if ! command -v $$tool >/dev/null 2>&1; then \
+	    if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	      echo "== twor-sym: installing $$packages for the tests that need $$tool"; \
+	      { DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$packages >/dev/null; } || \
+	      echo "$$packages could not be installed here; the tests that need $$tool will skip (CI=true makes that a failure)"; \
+	    else \
+	      echo "$$tool is missing (install $$packages); the tests that need it will skip"; \
+	    fi; \
+	  fi; \
+	done
+
+test: $(TEST_DEPS) $(EXT_ALL) tools ## Run the test suite (installs its dependencies, and pdflatex and Chromium when it can).
 	$(PY) -m pytest
 
 lint: $(LINT_DEPS) ## Lint and type-check (ruff, mypy).
-	$(PY) -m ruff check derive twor_sym tests benchmarks setup.py docs/hooks.py
-	$(PY) -m ruff format --check derive twor_sym tests benchmarks setup.py docs/hooks.py
+	$(PY) -m ruff check derive twor_sym tests benchmarks setup.py docs
+	$(PY) -m ruff format --check derive twor_sym tests benchmarks setup.py docs
 	$(PY) -m mypy
 
 mutate: $(LINT_DEPS) $(EXT_ALL) ## Mutation testing (mutmut): a seeded sample of 180 mutants of derive/ and twor_sym/, under 30 min; not in CI.

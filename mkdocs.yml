@@ -20,6 +20,7 @@ nav:
       - Optimal motions and the workspace map: tutorials/planning.md
       - Identification: tutorials/identification.md
       - Verification against Pinocchio and MuJoCo: tutorials/verification.md
+      - The arm in 3-D: tutorials/view.md
   - How the derivation works: derivation.md
   - How twor-sym is built: architecture.md
   - Errors, validation and your files: errors.md
@@ -41,6 +42,7 @@ extra_javascript:
 exclude_docs: |
   bench-record.md
   hooks.py
+  screenshots.py
 plugins:
   - search
   - mkdocstrings:

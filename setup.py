@@ -72,9 +72,6 @@ class BuildGenerated(build_ext):
         import numpy
 
         target = Path(self.get_ext_fullpath(ext.name))
-        newest = max(Path(s).stat().st_mtime for s in ext.sources)
-        if not self.force and target.exists() and target.stat().st_mtime >= newest:
-            return  # up to date with its generated C
         kernels = [s for s in ext.sources if not s.endswith("_glue.c")]
         glue = [s for s in ext.sources if s.endswith("_glue.c")]
         include = [numpy.get_include(), "generated"]
@@ -82,9 +79,19 @@ class BuildGenerated(build_ext):
             try:
                 objects = [self._compile(s, include, flags) for s in kernels]
                 objects += [self._compile(s, include, GLUE) for s in glue]
-                self.compiler.link_shared_object(
-                    objects, self.get_ext_fullpath(ext.name), libraries=libraries, build_temp=self.build_temp
-                )
+                # Linked again unless the extension there was linked from these very objects (their names hold
+                # the hashes of what they are made from): a modification time could not tell a source restored
+                # within the same second from the one it replaced.
+                key = " ".join([*objects, *libraries, target.name])
+                record = Path(self.build_temp) / "links" / f"{ext.name}.key"
+                if self.force or not target.exists() or not record.exists() or record.read_text() != key:
+                    record.unlink(missing_ok=True)
+                    self.compiler.force = True  # the linker's own check is by modification time too
+                    self.compiler.link_shared_object(
+                        objects, str(target), libraries=libraries, build_temp=self.build_temp, target_lang="c"
+                    )
+                    record.parent.mkdir(parents=True, exist_ok=True)
+                    record.write_text(key)
                 return
             except Exception as exc:  # noqa: BLE001 - any compiler failure means: try the next way
                 print(f"twor-sym: building {ext.name} with {' '.join(flags)} failed: {exc}", file=sys.stderr)

@@ -126,7 +126,7 @@ def test_the_exports_are_well_formed_xml_with_the_title_in_a_comment(hostile):
 
 
 def test_the_latex_document_compiles_with_the_text_escaped(hostile, tmp_path):
-    pdflatex = require_tool("pdflatex", "apt-get install texlive-latex-base texlive-latex-recommended (make tex)")
+    pdflatex = require_tool("pdflatex", "apt-get install texlive-latex-base texlive-latex-recommended (make tools)")
     root, _ = hostile
     source = root / "out" / "latex" / "hostile_document.tex"
     run = subprocess.run(

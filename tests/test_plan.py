@@ -1,6 +1,7 @@
 """Optimal motions of the 2-R, and their certificates (re-simulation, fine-grid cost, energy identities)."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -451,6 +452,16 @@ def test_plan_command_with_one_elbow_writes_that_posture_alone(tmp_path, capsys)
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary["postures"]) == {"elbow_up"} and not (out / "plan_elbow_down.csv").exists()
     assert (out / "plan_elbow_up.csv").exists() and (out / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the 3-D view beside the figure plays that one motion, the CSV's samples; `twor-sym view --plan` reads the same
+    page = (out / "view.html").read_text()
+    data = json.loads(re.search(r'<script id="arm-data" type="application/json">(.*?)</script>', page, re.S).group(1))
+    (motion,) = data["motions"]
+    rows = np.loadtxt(out / "plan_elbow_up.csv", delimiter=",", skiprows=1)
+    assert motion["name"] == "elbow up"
+    assert_allclose(motion["t"], rows[:, 0], rtol=0, atol=0)
+    assert_allclose(motion["q"], rows[:, 1:3], rtol=0, atol=0)
+    assert main(["view", "--plan", str(out), "--out", str(tmp_path / "again.html")]) == 0
+    assert (tmp_path / "again.html").read_text() == page
     capsys.readouterr()
 
 

@@ -380,3 +380,24 @@ def test_source_folder_shadowing_the_installed_package_says_what_to_do():
     assert run.returncode != 0
     assert "this twor_sym is the source folder, not an installed package" in run.stderr
     assert "make setup" in run.stderr
+
+
+def _view_data(page):
+    import json
+    import re
+
+    return json.loads(re.search(r'<script id="arm-data" type="application/json">(.*?)</script>', page, re.S).group(1))
+
+
+def test_the_3d_view_beside_the_figures_plays_both_motions_of_the_study(out):
+    """view.html's motions are the study's own (its time series), under the paper's names, and the report links it."""
+    data = _view_data((out / "view.html").read_text())
+    motions = {m["name"]: m for m in data["motions"]}
+    assert set(motions) == {"elbow up", "elbow down"}
+    for posture in ("up", "down"):
+        rows = list(csv.DictReader((out / f"timeseries_elbow_{posture}.csv").open()))
+        t = np.array([float(r["t_s"]) for r in rows])
+        q = np.array([[float(r["theta1_rad"]), float(r["theta2_rad"])] for r in rows])
+        assert_allclose(motions[f"elbow {posture}"]["t"], t, atol=1e-12)
+        assert_allclose(motions[f"elbow {posture}"]["q"], q, rtol=1e-9, atol=1e-12)  # the CSV's 10 digits
+    assert "view.html" in (out / "report.md").read_text() and 'href="view.html"' in (out / "report.html").read_text()

@@ -50,6 +50,25 @@ def write_atomic(path: Path, data: bytes) -> None:
         raise
 
 
+def claim_file(path: Path, marker: bytes) -> None:
+    """Refuse, before any work, to replace a file that twor-sym did not write.
+
+    ``path`` may be absent, or a regular file whose first 4 kB hold ``marker`` (the signature of the writer that
+    made it); anything else is an ``OutputDirectoryError`` naming it.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise OutputDirectoryError(f"{path} is a directory; give a file name")
+    if not path.exists():
+        return
+    with open(path, "rb") as stream:
+        head = stream.read(4096)
+    if marker not in head:
+        raise OutputDirectoryError(
+            f"{path} exists and twor-sym did not write it; give a new file name (or remove it): nothing was written"
+        )
+
+
 def _pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)

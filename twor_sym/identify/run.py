@@ -170,9 +170,10 @@ def identify(
     return Identification(arm, ols, wls, best, fit, check, int(data.t.size))
 
 
-def _figure(fits: dict[str, Fit], n: int) -> bytes:
-    from twor_sym._plotting import png, pyplot
+def _figure(fits: dict[str, Fit], joint_types: tuple[str, ...]) -> bytes:
+    from twor_sym._plotting import legend_below, png, pyplot
 
+    n = len(joint_types)
     plt = pyplot("identify", "identify")
     fig, axes = plt.subplots(n, len(fits), figsize=(6 * len(fits), 1.8 * n + 1), squeeze=False, sharex="col")
     for c, (title, fit) in enumerate(fits.items()):
@@ -180,11 +181,12 @@ def _figure(fits: dict[str, Fit], n: int) -> bytes:
             ax = axes[j, c]
             ax.plot(fit.t, fit.measured[:, j], lw=0.6, color="0.6", label="measured")
             ax.plot(fit.t, fit.predicted[:, j], lw=0.9, color="C0", label="predicted")
-            ax.set_ylabel(f"tau{j + 1}")
+            unit = "N" if joint_types[j] == "prismatic" else "N m"
+            ax.set_ylabel(f"{'force' if unit == 'N' else 'torque'} {j + 1} ({unit})")
+            ax.grid(alpha=0.3)
         axes[0, c].set_title(title)
-        axes[-1, c].set_xlabel("t (s)")
-    axes[0, 0].legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
+        axes[-1, c].set_xlabel("time t (s)")
+    legend_below(fig, axes, columns=2)
     return png(fig)
 
 
@@ -220,7 +222,9 @@ def write_identification(
     files = {
         "summary.json": (text + "\n").encode(),
         "estimates.csv": _estimates_csv(result).encode(),
-        "torques.png": _figure({"identification": result.fit, "validation": result.validation}, result.arm.n),
+        "torques.png": _figure(
+            {"identification": result.fit, "validation": result.validation}, tuple(result.arm.joint_types)
+        ),
     }
     if data is not None:
         files["data.csv"] = write_csv(data).encode()

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from twor_sym._plotting import png, pyplot
+from twor_sym._plotting import legend_below, png, pyplot
 from twor_sym.paper.data import POSTURES
 from twor_sym.paper.study import PostureRun
 from twor_sym.twor import TwoR
@@ -35,9 +35,8 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
     for j, ax in enumerate(axes):
         ax.set(xlabel="time t (s)", ylabel=f"joint angle θ{j + 1} (rad)", title=f"θ{j + 1}(t)")
         ax.grid(True, alpha=0.3)
-        ax.legend()
     fig.suptitle(f"Joint angles: {title}")
-    fig.tight_layout()
+    legend_below(fig, axes)
     out["joint_angles.png"] = png(fig)
 
     fig, ax = plt.subplots(figsize=(5.5, 5))
@@ -46,8 +45,7 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
         ax.plot(run.p[:, 0], run.p[:, 1], style, color=colors[p], label=f"{label[p]} end effector")
     ax.set(xlabel="x (m)", ylabel="y (m)", title=f"End-effector path: {title}", aspect="equal")
     ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
+    legend_below(fig, ax, columns=2)
     out["end_effector_path.png"] = png(fig)
 
     fig, axes = plt.subplots(2, 4, figsize=(14, 6), sharex=True)
@@ -73,9 +71,8 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
     axes[1].set(xlabel="time t (s)", ylabel="potential energy V (J)", title="Potential energy (Figure 30)")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.legend()
     fig.suptitle(title)
-    fig.tight_layout()
+    legend_below(fig, axes)
     out["energies.png"] = png(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
@@ -87,9 +84,8 @@ def figures(runs: dict[str, PostureRun], title: str) -> dict[str, bytes]:
             xlabel="time t (s)", ylabel=f"joint torque τ{j + 1} (N m)", title=f"Joint torque {j + 1} (Figure {31 + j})"
         )
         ax.grid(True, alpha=0.3)
-        ax.legend()
     fig.suptitle(title)
-    fig.tight_layout()
+    legend_below(fig, axes)
     out["torques.png"] = png(fig)
     return out
 

@@ -108,6 +108,7 @@ def conclusion(c: Any) -> str:
 def render_files(study: PaperStudy, animation: bool = True) -> dict[str, bytes]:
     """Every output file of the study, by name."""
     from twor_sym.paper.figures import animation_gif, figures
+    from twor_sym.view import view_html
 
     files: dict[str, bytes] = {}
     pictures: dict[str, list[str]] = {}
@@ -134,6 +135,9 @@ def render_files(study: PaperStudy, animation: bool = True) -> dict[str, bytes]:
     except ValueError:
         raise FloatingPointError("the study produced a result that is not finite; nothing was written") from None
     files["summary.json"] = (summary + "\n").encode()
+    files["view.html"] = view_html(
+        study.arm, {f"elbow {p.split('_')[-1]}": (run.t, run.q) for p, run in study.main.runs.items()}
+    ).encode()
     env = _environment()
     context = {
         "study": study,

@@ -14,6 +14,7 @@ import numpy as np
 from twor_sym.plan.certify import FINE_STEP
 from twor_sym.plan.postures import PostureResult
 from twor_sym.plan.workspace import PostureMap
+from twor_sym.view import view_html
 
 
 def plan_figure(results: dict[str, PostureResult], arm: Any) -> bytes:
@@ -21,7 +22,7 @@ def plan_figure(results: dict[str, PostureResult], arm: Any) -> bytes:
 
     The optimal motion is solid, each reference motion dashed (its torques by the runtime's inverse dynamics).
     """
-    from twor_sym._plotting import png, pyplot
+    from twor_sym._plotting import clip_spikes, legend_below, png, pyplot
 
     plt = pyplot("plan", "paper")
     fig, axes = plt.subplots(3, len(results), figsize=(5.2 * len(results), 8.5), sharex="col", squeeze=False)
@@ -35,16 +36,17 @@ def plan_figure(results: dict[str, PostureResult], arm: Any) -> bytes:
             curves.append((name.replace("_", " "), "--", tr, qr, arm.inverse_dynamics(qr, dqr, ddqr), dqr))
         for label, style, tt, qq, taus, dqs in curves:
             for j in range(qq.shape[1]):
-                axes[0, col].plot(tt, qq[:, j], style, color=f"C{j}", label=f"q{j + 1}, {label}")
-                axes[1, col].plot(tt, taus[:, j], style, color=f"C{j}", label=f"tau{j + 1}, {label}")
-                axes[2, col].plot(tt, taus[:, j] * dqs[:, j], style, color=f"C{j}", label=f"p{j + 1}, {label}")
+                axes[0, col].plot(tt, qq[:, j], style, color=f"C{j}", label=f"joint {j + 1}, {label}")
+                axes[1, col].plot(tt, taus[:, j], style, color=f"C{j}", label=f"joint {j + 1}, {label}")
+                axes[2, col].plot(tt, taus[:, j] * dqs[:, j], style, color=f"C{j}", label=f"joint {j + 1}, {label}")
+        clip_spikes(axes[1, col], [c[4] for c in curves], "N m")
+        clip_spikes(axes[2, col], [c[4] * c[5] for c in curves], "W")
         axes[0, col].set_title(f"elbow {elbow}: {r.plan.objective} {r.plan.cost:.1f}")
-        for row, unit in enumerate(("angle (rad)", "torque (N m)", "joint power (W)")):
+        for row, unit in enumerate(("joint angle (rad)", "joint torque (N m)", "joint power (W)")):
             axes[row, col].set_ylabel(unit)
             axes[row, col].grid(alpha=0.3)
-            axes[row, col].legend(fontsize=7)
-        axes[2, col].set_xlabel("t (s)")
-    fig.tight_layout()
+        axes[2, col].set_xlabel("time t (s)")
+    legend_below(fig, axes, columns=2 * len(curves))
     return png(fig)
 
 
@@ -67,17 +69,24 @@ def plan_report(summary: dict[str, Any], results: dict[str, PostureResult], file
 
 
 def plan_files(summary: dict[str, Any], results: dict[str, PostureResult], arm: Any) -> dict[str, bytes]:
-    """The files of ``twor-sym plan``: ``summary.json``, ``plan_elbow_<e>.csv`` (every 1 ms), the figure, the report."""
+    """The files of ``twor-sym plan``.
+
+    ``summary.json``, ``plan_elbow_<e>.csv`` (every 1 ms), the figure, the 3-D view (``view.html``, playing both
+    motions), the report.
+    """
     files = {"summary.json": (json.dumps(summary, indent=2, allow_nan=False) + "\n").encode()}
+    motions = {}
     for e, r in results.items():
         t = np.linspace(0.0, r.plan.duration, int(round(r.plan.duration / FINE_STEP)) + 1)
         q, dq, ddq, tau = r.plan(t)
+        motions[f"elbow {e}"] = (t, q)
         header = "t," + ",".join(f"{k}{j}" for k in ("q", "dq", "ddq", "tau") for j in (1, 2))
         rows = np.column_stack([t, q, dq, ddq, tau])
         files[f"plan_elbow_{e}.csv"] = (
             header + "\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in rows) + "\n"
         ).encode()
     files["plan.png"] = plan_figure(results, arm)
+    files["view.html"] = view_html(arm, motions).encode()  # the same 1 ms samples as the CSV files
     files["report.md"] = plan_report(summary, results, sorted([*files, "report.md"])).encode()
     return files
 
@@ -93,7 +102,7 @@ def map_files(result: PostureMap) -> dict[str, bytes]:
 
 def map_figure(result: PostureMap) -> bytes:
     """The map as a PNG: for the quintic and the optimal moves, the ratio of the elbows' costs (log scale)."""
-    from twor_sym._plotting import png, pyplot
+    from twor_sym._plotting import legend_below, png, pyplot
 
     plt = pyplot("map", "paper")
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharey=True)
@@ -113,7 +122,6 @@ def map_figure(result: PostureMap) -> bytes:
         ax.set_aspect("equal")
         fig.colorbar(sc, ax=ax, label="log10(cost up / cost down): > 0 where elbow down is cheaper")
     axes[0].set_ylabel("y (m)")
-    axes[0].legend(loc="lower left", fontsize=8)
     fig.suptitle(f"Which elbow costs less from {result.start}, {result.duration:g} s moves")
-    fig.tight_layout()
+    legend_below(fig, axes, columns=2)
     return png(fig)
