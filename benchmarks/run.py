@@ -199,7 +199,8 @@ def markdown(results: dict[str, Any]) -> str:
         undefined=jinja2.StrictUndefined,
     )
     return env.get_template("bench.md.jinja").render(
-        results={"serial_arms": None, "identification": None, "planning": None, **results}, published=PUBLISHED
+        results={"serial_arms": None, "identification": None, "planning": None, "single_call_s": None, **results},
+        published=PUBLISHED,
     )
 
 
@@ -208,14 +209,23 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=REPO / "bench-out")
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no 10^7 batch")
+    parts = ("twor", "serial-arms", "identification", "planning")
+    parser.add_argument(
+        "--part",
+        action="append",
+        choices=parts,
+        help="run only this part (repeat for several; default: all): the 2-R's calls and batches, the serial "
+        "arms, identification, planning",
+    )
     args = parser.parse_args(argv)
+    chosen = args.part or list(parts)
     from benchmarks import identification, planning, serial_arms
     from twor_sym._io import write_atomic
 
-    results = run(args.quick)
-    results["serial_arms"] = serial_arms.run(args.quick)
-    results["identification"] = identification.run(args.quick)
-    results["planning"] = planning.run(args.quick)
+    results: dict[str, Any] = run(args.quick) if "twor" in chosen else {"machine": machine()}
+    results["serial_arms"] = serial_arms.run(args.quick) if "serial-arms" in chosen else None
+    results["identification"] = identification.run(args.quick) if "identification" in chosen else None
+    results["planning"] = planning.run(args.quick) if "planning" in chosen else None
     write_atomic(args.out / "bench.json", (json.dumps(results, indent=2) + "\n").encode())
     table = markdown(results)
     write_atomic(args.out / "bench.md", table.encode())

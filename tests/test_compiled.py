@@ -10,7 +10,7 @@ from conftest import random_parameters
 from numpy.testing import assert_allclose
 from twor_sym._generated import twor_numpy as gen
 
-from twor_sym import NonFiniteInputError, TwoR, backends
+from twor_sym import NonFiniteInputError, TwoR, backends, models
 
 fast = backends.fast_module(warn=False)
 
@@ -191,6 +191,11 @@ def test_a_bound_kernel_takes_only_checked_params():
     fallback = arm.model.numpy.fk
     good = arm.params
     assert not good.flags.writeable
+    with pytest.raises(ValueError, match="WRITEABLE"):  # and no caller can make the arm's own writeable again
+        good.setflags(write=True)
+    for other in (models.puma560().params, models.threer().params):
+        with pytest.raises(ValueError, match="WRITEABLE"):
+            other.setflags(write=True)
     fast.bind("fk", good, fallback)
     writeable = good.copy()
     bad_values = good.copy()

@@ -9,7 +9,7 @@ import pytest
 pytest.importorskip("matplotlib", reason="the figures need matplotlib: pip install '.[paper]'")
 
 import twor_sym._plotting as plotting  # noqa: E402
-from twor_sym import TwoR, models  # noqa: E402
+from twor_sym import TwoR  # noqa: E402
 from twor_sym.cli import main  # noqa: E402
 
 

@@ -1,6 +1,7 @@
 """The front door: the README is a door, its examples work as written, the documentation site covers every page,
 its generated pages show what the derivation wrote, and each make target installs what it needs and no more."""
 
+import os
 import re
 import shutil
 import subprocess
@@ -91,12 +92,16 @@ def _dry_run(target: str, tmp_path: Path) -> str:
     if make is None:
         pytest.skip("make is not installed: apt-get install make")
     venv = tmp_path / "venv"  # absent: make -n shows every step a fresh checkout would take
+    # As a user's shell would run it, not as a sub-make of `make test` (whose MAKEFLAGS and MAKELEVEL would change
+    # what it prints).
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "MAKEOVERRIDES")}
     run = subprocess.run(
-        [make, "-n", target, f"VENV={venv}", f"OUT={tmp_path / 'out'}"],
+        [make, "--no-print-directory", "-n", target, f"VENV={venv}", f"OUT={tmp_path / 'out'}"],
         cwd=ROOT,
         capture_output=True,
         text=True,
         timeout=60,
+        env=env,
     )
     assert run.returncode == 0, run.stderr
     return run.stdout

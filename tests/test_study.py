@@ -357,7 +357,7 @@ def test_every_figure_names_its_command_and_extra_when_matplotlib_is_missing(mon
 
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     draws = {
-        ("identify", "identify"): lambda: _figure({}, 2),
+        ("identify", "identify"): lambda: _figure({}, ("revolute", "revolute")),
         ("plan", "paper"): lambda: plan_figure({}, None),
         ("map", "paper"): lambda: map_figure(None),
     }

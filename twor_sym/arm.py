@@ -83,8 +83,12 @@ class SerialArm:
         """Store the parameters, check that the model can move, bind the compiled methods."""
         object.__setattr__(self, "_model", model)
         object.__setattr__(self, "_values", values)
-        params = np.array([values[name] for name in model.param_names], dtype=np.float64)
-        params.setflags(write=False)
+        # Read-only for good: a view of immutable bytes, which no one can make writeable again (an array that owns
+        # its data could be), since the compiled methods read these values without checking them on every call.
+        params = np.frombuffer(np.array([values[name] for name in model.param_names], dtype=np.float64).tobytes())
+        if not params.flags.aligned:  # bytes are 8-byte aligned in CPython; should a build differ, copy
+            params = np.array(params)
+            params.setflags(write=False)
         object.__setattr__(self, "_params", params)
         # Each parameter is an attribute (arm.l1), stored in the instance: a __getattr__ hook would slow every
         # attribute lookup of the arm, its compiled methods' included, by about 60 ns (a quarter of a 2-R call).

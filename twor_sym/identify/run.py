@@ -173,8 +173,8 @@ def identify(
 def _figure(fits: dict[str, Fit], joint_types: tuple[str, ...]) -> bytes:
     from twor_sym._plotting import legend_below, png, pyplot
 
-    n = len(joint_types)
     plt = pyplot("identify", "identify")
+    n = len(joint_types)
     fig, axes = plt.subplots(n, len(fits), figsize=(6 * len(fits), 1.8 * n + 1), squeeze=False, sharex="col")
     for c, (title, fit) in enumerate(fits.items()):
         for j in range(n):
