@@ -84,13 +84,33 @@ def _multi_index(flat: int, shape: tuple[int, ...]) -> tuple[int, ...]:
     return tuple(reversed(out))
 
 
-def _cse(spec: FunctionSpec) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
-    """The temporaries and outputs of ``spec``: its program pruned (recursive derivations), or ``sympy.cse``."""
+def _joint_angle_sums_expanded(spec: FunctionSpec, exprs: list[sp.Expr]) -> list[sp.Expr]:
+    """``exprs`` with every sine and cosine of a sum of state variables (``cos(q1 + q2)``) expanded.
+
+    By the angle addition formulas, so that only the sines and cosines of single joint angles remain (one
+    ``sincos`` each). For the C function of one sample: the 2-R's inverse dynamics then calls two ``sincos``
+    instead of two ``cos`` and one ``sincos``. The batch loops keep the sums (their sines and cosines are
+    vectorised, see ``PrintedPacked``).
+    """
+    state = set().union(*(a.symbols for a in spec.inputs if a.name != "params"))
+    found = set().union(*(sp.sympify(e).atoms(sp.sin, sp.cos) for e in exprs)) if exprs else set()
+    sums = {f: sp.expand_trig(f) for f in found if isinstance(f.args[0], sp.Add) and f.args[0].free_symbols <= state}
+    return [sp.sympify(e).xreplace(sums) for e in exprs] if sums else exprs
+
+
+def _cse(spec: FunctionSpec, expand_sums: bool = False) -> tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]]:
+    """The temporaries and outputs of ``spec``: its program pruned (recursive derivations), or ``sympy.cse``.
+
+    With ``expand_sums``, ``sympy.cse`` of ``_joint_angle_sums_expanded``.
+    """
     taken = set().union(*(a.symbols for a in spec.inputs))
     if spec.program:
         return prune(spec.program, spec.exprs), list(spec.exprs)
     names = (s for s in sp.numbered_symbols("x", real=True) if s not in taken)
-    replacements, reduced = sp.cse(list(spec.exprs), symbols=names, order="canonical")
+    exprs = list(spec.exprs)
+    if expand_sums:
+        exprs = _joint_angle_sums_expanded(spec, exprs)
+    replacements, reduced = sp.cse(exprs, symbols=names, order="canonical")
     return replacements, reduced
 
 
@@ -104,9 +124,9 @@ def _used_symbols(replacements: list[tuple[sp.Symbol, sp.Expr]], reduced: list[s
     return used
 
 
-def print_function(spec: FunctionSpec, printer: Any) -> Printed:
-    """CSE the function's outputs and print temporaries and outputs with ``printer``."""
-    replacements, reduced = _cse(spec)
+def print_function(spec: FunctionSpec, printer: Any, expand_sums: bool = False) -> Printed:
+    """CSE the function's outputs and print temporaries and outputs with ``printer`` (see ``_cse``)."""
+    replacements, reduced = _cse(spec, expand_sums)
     used = _used_symbols(replacements, reduced)
     unpack = tuple(
         (arg.name, tuple((str(s), i) for i, s in enumerate(arg.symbols) if s in used)) for arg in spec.inputs
@@ -291,7 +311,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
     # again for display: the sort dominates the printing of a large program.
     settings: dict[str, Any] = {"order": "none"} if arm.method == "newton_euler" else {}
     # The C printed once, for the source, the header and the extension.
-    c_functions = [print_function(s, CPrinter(settings)) for s in specs]
+    c_functions = [print_function(s, CPrinter(settings), expand_sums=True) for s in specs]
     c_packed = [print_packed(s, CPrinter(settings)) for s in specs]
     files = {
         f"{arm.name}_numpy.py": render(

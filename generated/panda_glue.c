@@ -1136,45 +1136,55 @@ static const double *one_sample(PyObject *obj, npy_intp width, double *buffer) {
 // The float64 descriptor, looked up once: a one-sample result is allocated from it directly.
 static PyArray_Descr *float64;
 
+#if defined(__GNUC__)
+#define ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE static inline
+#endif
+
 // One sample, computed with no Python-level work but the result's allocation; NotImplemented (a new reference)
-// when it declines: a non-finite input, a failed guard, a result that overflowed.
-static PyObject *bound_one(const Bound *b, PyObject *const *args, Py_ssize_t nstate, int *gathered) {
+// when it declines: a non-finite input, a failed guard, a result that overflowed. Inlined into each function's own
+// call below with its index a constant, so the widths, counts and shapes of KERNELS fold into the code.
+ALWAYS_INLINE PyObject *bound_one(const Bound *b, PyObject *const *args, const Py_ssize_t index, int *gathered) {
+  const Py_ssize_t nstate = KERNELS[index].nstate;
   double buffers[7][MAX_WIDTH];
   const double *in[7];
   *gathered = 0;
   for (Py_ssize_t k = 0; k < nstate; ++k) {
-    in[k] = one_sample(args[k], KERNELS[b->index].widths[k], buffers[k]);
+    in[k] = one_sample(args[k], KERNELS[index].widths[k], buffers[k]);
     if (in[k] == NULL) return NULL;
   }
   *gathered = 1;
   for (Py_ssize_t k = 0; k < nstate; ++k) {
-    if (!all_finite(in[k], KERNELS[b->index].widths[k])) Py_RETURN_NOTIMPLEMENTED;
+    if (!all_finite(in[k], KERNELS[index].widths[k])) Py_RETURN_NOTIMPLEMENTED;
   }
   Py_INCREF(float64);  // PyArray_NewFromDescr steals it
-  PyObject *out = PyArray_NewFromDescr(&PyArray_Type, float64, KERNELS[b->index].ntail, KERNELS[b->index].tail, NULL,
-                                       NULL, 0, NULL);
+  PyObject *out =
+      PyArray_NewFromDescr(&PyArray_Type, float64, KERNELS[index].ntail, KERNELS[index].tail, NULL, NULL, 0, NULL);
   if (out == NULL) return NULL;
   double *data = (double *)PyArray_DATA((PyArrayObject *)out);
-  if (!KERNELS[b->index].one(in, b->params_data, data) || !all_finite(data, KERNELS[b->index].size)) {
+  if (!KERNELS[index].one(in, b->params_data, data) || !all_finite(data, KERNELS[index].size)) {
     Py_DECREF(out);
     Py_RETURN_NOTIMPLEMENTED;
   }
-  return PyArray_Return((PyArrayObject *)out);
+  // A 0-d result becomes a NumPy scalar, as the NumPy path returns it; any other is the array itself.
+  return KERNELS[index].ntail == 0 ? PyArray_Return((PyArrayObject *)out) : out;
 }
 
-static PyObject *bound_vectorcall(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+ALWAYS_INLINE PyObject *bound_call(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames,
+                                   const Py_ssize_t index) {
   Bound *b = (Bound *)obj;
   const Py_ssize_t nargs = PyVectorcall_NARGS(nargsf);
-  const Py_ssize_t nstate = KERNELS[b->index].nstate;
+  const Py_ssize_t nstate = KERNELS[index].nstate;
   if (kwnames == NULL && nargs == nstate) {
     int gathered;
-    PyObject *out = bound_one(b, args, nstate, &gathered);
+    PyObject *out = bound_one(b, args, index, &gathered);
     if (!gathered) {
       // Not one sample of arrays, lists or tuples: a batch of arrays takes the batch kernel.
       PyObject *argv[8];
       for (Py_ssize_t k = 0; k < nstate; ++k) argv[k] = args[k];
       argv[nstate] = b->params;
-      out = KERNELS[b->index].fn(NULL, argv, nstate + 1);
+      out = KERNELS[index].fn(NULL, argv, nstate + 1);
     }
     if (out == NULL) return NULL;
     if (out != Py_NotImplemented) return out;
@@ -1182,6 +1192,90 @@ static PyObject *bound_vectorcall(PyObject *obj, PyObject *const *args, size_t n
   }
   return PyObject_Vectorcall(b->fallback, args, nargsf, kwnames);
 }
+
+static PyObject *bound_pose(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 0);
+}
+
+static PyObject *bound_link_poses(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 1);
+}
+
+static PyObject *bound_fk(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 2);
+}
+
+static PyObject *bound_jacobian(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 3);
+}
+
+static PyObject *bound_com_positions(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 4);
+}
+
+static PyObject *bound_com_velocities(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 5);
+}
+
+static PyObject *bound_mass_matrix(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 6);
+}
+
+static PyObject *bound_coriolis(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 7);
+}
+
+static PyObject *bound_gravity(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 8);
+}
+
+static PyObject *bound_inverse_dynamics(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 9);
+}
+
+static PyObject *bound_inverse_dynamics_partials(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 10);
+}
+
+static PyObject *bound_forward_dynamics(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 11);
+}
+
+static PyObject *bound_kinetic_energy(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 12);
+}
+
+static PyObject *bound_potential_energy(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 13);
+}
+
+static PyObject *bound_regressor(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 14);
+}
+
+static PyObject *bound_base_regressor(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 15);
+}
+
+// Each function's own vectorcall, in the order of KERNELS.
+static const vectorcallfunc BOUND_CALLS[] = {
+    bound_pose,
+    bound_link_poses,
+    bound_fk,
+    bound_jacobian,
+    bound_com_positions,
+    bound_com_velocities,
+    bound_mass_matrix,
+    bound_coriolis,
+    bound_gravity,
+    bound_inverse_dynamics,
+    bound_inverse_dynamics_partials,
+    bound_forward_dynamics,
+    bound_kinetic_energy,
+    bound_potential_energy,
+    bound_regressor,
+    bound_base_regressor,
+};
 
 static void bound_dealloc(PyObject *obj) {
   Bound *b = (Bound *)obj;
@@ -1285,7 +1379,7 @@ static PyObject *py_bind(PyObject *self, PyObject *const *args, Py_ssize_t nargs
       }
       Bound *b = PyObject_GC_New(Bound, &BoundType);
       if (b == NULL) return NULL;
-      b->vectorcall = bound_vectorcall;
+      b->vectorcall = BOUND_CALLS[k];
       b->index = k;
       Py_INCREF(args[1]);
       b->params = args[1];

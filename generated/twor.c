@@ -15,17 +15,20 @@ void twor_pose(const double *q, const double *params, double *base_T_ee) {
   const double q2 = q[1];
   const double l1 = params[0];
   const double l2 = params[1];
-  const double x0 = q1 + q2;
-  const double x1 = cos(x0);
-  const double x2 = sin(x0);
-  base_T_ee[0] = x1;
-  base_T_ee[1] = -x2;
+  const double x0 = sin(q1);
+  const double x1 = sin(q2);
+  const double x2 = cos(q1);
+  const double x3 = cos(q2);
+  const double x4 = -x0*x1 + x2*x3;
+  const double x5 = x0*x3 + x1*x2;
+  base_T_ee[0] = x4;
+  base_T_ee[1] = -x5;
   base_T_ee[2] = 0;
-  base_T_ee[3] = l1*cos(q1) + l2*x1;
-  base_T_ee[4] = x2;
-  base_T_ee[5] = x1;
+  base_T_ee[3] = l1*x2 + l2*x4;
+  base_T_ee[4] = x5;
+  base_T_ee[5] = x4;
   base_T_ee[6] = 0;
-  base_T_ee[7] = l1*sin(q1) + l2*x2;
+  base_T_ee[7] = l1*x0 + l2*x5;
   base_T_ee[8] = 0;
   base_T_ee[9] = 0;
   base_T_ee[10] = 1;
@@ -53,9 +56,10 @@ void twor_link_poses(const double *q, const double *params, double *base_T_links
   const double x1 = sin(q1);
   const double x2 = l1*x0;
   const double x3 = l1*x1;
-  const double x4 = q1 + q2;
-  const double x5 = cos(x4);
-  const double x6 = sin(x4);
+  const double x4 = sin(q2);
+  const double x5 = cos(q2);
+  const double x6 = x0*x5 - x1*x4;
+  const double x7 = x0*x4 + x1*x5;
   base_T_links[0] = x0;
   base_T_links[1] = -x1;
   base_T_links[2] = 0;
@@ -72,14 +76,14 @@ void twor_link_poses(const double *q, const double *params, double *base_T_links
   base_T_links[13] = 0;
   base_T_links[14] = 0;
   base_T_links[15] = 1;
-  base_T_links[16] = x5;
-  base_T_links[17] = -x6;
+  base_T_links[16] = x6;
+  base_T_links[17] = -x7;
   base_T_links[18] = 0;
-  base_T_links[19] = l2*x5 + x2;
-  base_T_links[20] = x6;
-  base_T_links[21] = x5;
+  base_T_links[19] = l2*x6 + x2;
+  base_T_links[20] = x7;
+  base_T_links[21] = x6;
   base_T_links[22] = 0;
-  base_T_links[23] = l2*x6 + x3;
+  base_T_links[23] = l2*x7 + x3;
   base_T_links[24] = 0;
   base_T_links[25] = 0;
   base_T_links[26] = 1;
@@ -103,9 +107,12 @@ void twor_fk(const double *q, const double *params, double *p) {
   const double q2 = q[1];
   const double l1 = params[0];
   const double l2 = params[1];
-  const double x0 = q1 + q2;
-  p[0] = l1*cos(q1) + l2*cos(x0);
-  p[1] = l1*sin(q1) + l2*sin(x0);
+  const double x0 = cos(q1);
+  const double x1 = sin(q1);
+  const double x2 = sin(q2);
+  const double x3 = cos(q2);
+  p[0] = l1*x0 + l2*(x0*x3 - x1*x2);
+  p[1] = l1*x1 + l2*(x0*x2 + x1*x3);
 }
 
 void twor_fk_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *p) {
@@ -135,13 +142,16 @@ void twor_jacobian(const double *q, const double *params, double *J) {
   const double q2 = q[1];
   const double l1 = params[0];
   const double l2 = params[1];
-  const double x0 = q1 + q2;
-  const double x1 = l2*sin(x0);
-  const double x2 = l2*cos(x0);
-  J[0] = -l1*sin(q1) - x1;
-  J[1] = -x1;
-  J[2] = l1*cos(q1) + x2;
-  J[3] = x2;
+  const double x0 = sin(q1);
+  const double x1 = cos(q2);
+  const double x2 = sin(q2);
+  const double x3 = cos(q1);
+  const double x4 = l2*(x0*x1 + x2*x3);
+  const double x5 = l2*(-x0*x2 + x1*x3);
+  J[0] = -l1*x0 - x4;
+  J[1] = -x4;
+  J[2] = l1*x3 + x5;
+  J[3] = x5;
 }
 
 void twor_jacobian_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *J) {
@@ -160,11 +170,12 @@ void twor_com_positions(const double *q, const double *params, double *p_com) {
   const double lc2 = params[5];
   const double x0 = cos(q1);
   const double x1 = sin(q1);
-  const double x2 = q1 + q2;
+  const double x2 = sin(q2);
+  const double x3 = cos(q2);
   p_com[0] = lc1*x0;
   p_com[1] = lc1*x1;
-  p_com[2] = l1*x0 + lc2*cos(x2);
-  p_com[3] = l1*x1 + lc2*sin(x2);
+  p_com[2] = l1*x0 + lc2*(x0*x3 - x1*x2);
+  p_com[3] = l1*x1 + lc2*(x0*x2 + x1*x3);
 }
 
 void twor_com_positions_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *p_com) {
@@ -187,13 +198,14 @@ void twor_com_velocities(const double *q, const double *dq, const double *params
   const double x1 = dq1*lc1;
   const double x2 = cos(q1);
   const double x3 = dq1*l1;
-  const double x4 = q1 + q2;
-  const double x5 = lc2*sin(x4);
-  const double x6 = lc2*cos(x4);
+  const double x4 = cos(q2);
+  const double x5 = sin(q2);
+  const double x6 = lc2*(x0*x4 + x2*x5);
+  const double x7 = lc2*(-x0*x5 + x2*x4);
   v_com[0] = -x0*x1;
   v_com[1] = x1*x2;
-  v_com[2] = -dq1*x5 - dq2*x5 - x0*x3;
-  v_com[3] = dq1*x6 + dq2*x6 + x2*x3;
+  v_com[2] = -dq1*x6 - dq2*x6 - x0*x3;
+  v_com[3] = dq1*x7 + dq2*x7 + x2*x3;
 }
 
 void twor_com_velocities_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *params, size_t params_stride, double *v_com) {
@@ -263,10 +275,11 @@ void twor_gravity(const double *q, const double *params, double *G) {
   const double lc1 = params[4];
   const double lc2 = params[5];
   const double g = params[8];
-  const double x0 = g*cos(q1);
-  const double x1 = g*lc2*m2*cos(q1 + q2);
-  G[0] = l1*m2*x0 + lc1*m1*x0 + x1;
-  G[1] = x1;
+  const double x0 = cos(q1);
+  const double x1 = g*x0;
+  const double x2 = g*lc2*m2*(x0*cos(q2) - sin(q1)*sin(q2));
+  G[0] = l1*m2*x1 + lc1*m1*x1 + x2;
+  G[1] = x2;
 }
 
 void twor_gravity_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *G) {
@@ -293,16 +306,19 @@ void twor_inverse_dynamics(const double *q, const double *dq, const double *ddq,
   const double I2 = params[7];
   const double g = params[8];
   const double x0 = ddq1*m2;
-  const double x1 = g*cos(q1);
-  const double x2 = ddq2*m2;
-  const double x3 = l1*lc2*cos(q2);
-  const double x4 = lc2*m2;
-  const double x5 = l1*x4*sin(q2);
-  const double x6 = x0*x3;
-  const double x7 = (lc2*lc2);
-  const double x8 = I2*ddq1 + I2*ddq2 + g*x4*cos(q1 + q2) + x0*x7 + x2*x7;
-  tau[0] = I1*ddq1 + ddq1*(lc1*lc1)*m1 - 2*dq1*dq2*x5 - (dq2*dq2)*x5 + (l1*l1)*x0 + l1*m2*x1 + lc1*m1*x1 + x2*x3 + 2*x6 + x8;
-  tau[1] = (dq1*dq1)*x5 + x6 + x8;
+  const double x1 = cos(q1);
+  const double x2 = g*x1;
+  const double x3 = ddq2*m2;
+  const double x4 = cos(q2);
+  const double x5 = l1*lc2*x4;
+  const double x6 = sin(q2);
+  const double x7 = lc2*m2;
+  const double x8 = l1*x6*x7;
+  const double x9 = x0*x5;
+  const double x10 = (lc2*lc2);
+  const double x11 = I2*ddq1 + I2*ddq2 + g*x7*(x1*x4 - x6*sin(q1)) + x0*x10 + x10*x3;
+  tau[0] = I1*ddq1 + ddq1*(lc1*lc1)*m1 - 2*dq1*dq2*x8 - (dq2*dq2)*x8 + (l1*l1)*x0 + l1*m2*x2 + lc1*m1*x2 + x11 + x3*x5 + 2*x9;
+  tau[1] = (dq1*dq1)*x8 + x11 + x9;
 }
 
 void twor_inverse_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *ddq, size_t ddq_stride, const double *params, size_t params_stride, double *tau) {
@@ -326,24 +342,26 @@ void twor_inverse_dynamics_partials(const double *q, const double *dq, const dou
   const double lc1 = params[4];
   const double lc2 = params[5];
   const double g = params[8];
-  const double x0 = g*sin(q1);
-  const double x1 = lc2*m2;
-  const double x2 = g*x1*sin(q1 + q2);
-  const double x3 = l1*x1;
-  const double x4 = x3*sin(q2);
-  const double x5 = ddq1*x4;
-  const double x6 = cos(q2);
+  const double x0 = sin(q1);
+  const double x1 = g*x0;
+  const double x2 = cos(q2);
+  const double x3 = sin(q2);
+  const double x4 = lc2*m2;
+  const double x5 = g*x4*(x0*x2 + x3*cos(q1));
+  const double x6 = l1*x4;
   const double x7 = x3*x6;
-  const double x8 = 2*x4;
-  const double x9 = dq2*x8;
-  const double x10 = dq1*x8;
-  dtau[0] = -l1*m2*x0 - lc1*m1*x0 - x2;
-  dtau[1] = -ddq2*x4 - 2*dq1*dq2*x7 - (dq2*dq2)*x7 - x2 - 2*x5;
-  dtau[2] = -x2;
-  dtau[3] = (dq1*dq1)*l1*lc2*m2*x6 - x2 - x5;
-  dtau[4] = -x9;
-  dtau[5] = -x10 - x9;
-  dtau[6] = x10;
+  const double x8 = ddq1*x7;
+  const double x9 = x2*x6;
+  const double x10 = 2*x7;
+  const double x11 = dq2*x10;
+  const double x12 = dq1*x10;
+  dtau[0] = -l1*m2*x1 - lc1*m1*x1 - x5;
+  dtau[1] = -ddq2*x7 - 2*dq1*dq2*x9 - (dq2*dq2)*x9 - x5 - 2*x8;
+  dtau[2] = -x5;
+  dtau[3] = (dq1*dq1)*l1*lc2*m2*x2 - x5 - x8;
+  dtau[4] = -x11;
+  dtau[5] = -x11 - x12;
+  dtau[6] = x12;
   dtau[7] = 0;
 }
 
@@ -377,19 +395,21 @@ void twor_forward_dynamics(const double *q, const double *dq, const double *tau,
   const double x4 = (lc1*lc1)*m1;
   const double x5 = (1.0/2.0)*(m2*m2)*x0*x2;
   const double x6 = 1.0/(I1*I2 + I1*x1 + I2*x3 + I2*x4 + x1*x4 - x5*cos(2*q2) + x5);
-  const double x7 = lc2*m2;
-  const double x8 = l1*x7;
-  const double x9 = x8*cos(q2);
-  const double x10 = I2 + x1;
-  const double x11 = -x10 - x9;
-  const double x12 = g*x7*cos(q1 + q2);
+  const double x7 = cos(q2);
+  const double x8 = lc2*m2;
+  const double x9 = l1*x8;
+  const double x10 = x7*x9;
+  const double x11 = I2 + x1;
+  const double x12 = -x10 - x11;
   const double x13 = sin(q2);
-  const double x14 = x13*x8;
-  const double x15 = -(dq1*dq1)*x14 + tau2 - x12;
-  const double x16 = g*cos(q1);
-  const double x17 = dq1*dq2*l1*lc2*m2*x13 - dq2*(-dq1*x14 - dq2*x14) - l1*m2*x16 - lc1*m1*x16 + tau1 - x12;
-  ddq[0] = x6*(x10*x17 + x11*x15);
-  ddq[1] = x6*(x11*x17 + x15*(I1 + x10 + x3 + x4 + 2*x9));
+  const double x14 = x13*x9;
+  const double x15 = cos(q1);
+  const double x16 = g*x8*(-x13*sin(q1) + x15*x7);
+  const double x17 = -(dq1*dq1)*x14 + tau2 - x16;
+  const double x18 = g*x15;
+  const double x19 = dq1*dq2*l1*lc2*m2*x13 - dq2*(-dq1*x14 - dq2*x14) - l1*m2*x18 - lc1*m1*x18 + tau1 - x16;
+  ddq[0] = x6*(x11*x19 + x12*x17);
+  ddq[1] = x6*(x12*x19 + x17*(I1 + 2*x10 + x11 + x3 + x4));
 }
 
 void twor_forward_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *tau, size_t tau_stride, const double *params, size_t params_stride, double *ddq) {
@@ -439,8 +459,9 @@ void twor_potential_energy(const double *q, const double *params, double *V) {
   const double lc1 = params[4];
   const double lc2 = params[5];
   const double g = params[8];
-  const double x0 = g*sin(q1);
-  V[0] = g*lc2*m2*sin(q1 + q2) + l1*m2*x0 + lc1*m1*x0;
+  const double x0 = sin(q1);
+  const double x1 = g*x0;
+  V[0] = g*lc2*m2*(x0*cos(q2) + sin(q2)*cos(q1)) + l1*m2*x1 + lc1*m1*x1;
 }
 
 void twor_potential_energy_batch(size_t count, const double *q, size_t q_stride, const double *params, size_t params_stride, double *V) {

@@ -31,7 +31,11 @@ def _chromium(page: Path, *flags: str, fragment: str = "") -> subprocess.Complet
 
 
 def _dom(page: Path, fragment: str = "") -> dict:
-    dom = _chromium(page, "--dump-dom", fragment=fragment).stdout
+    run = _chromium(page, "--dump-dom", "--enable-logging=stderr", "--v=0", fragment=fragment)
+    # Chromium logs every console message (console.error, an uncaught exception) as ":CONSOLE"; the page has none
+    console = [line for line in run.stderr.splitlines() if ":CONSOLE" in line]
+    assert not console, console
+    dom = run.stdout
     frames = re.search(r'data-frames="(\d+)"', dom)
     assert frames is not None, dom[:500]
     return {
@@ -144,6 +148,31 @@ def test_a_plans_motions_are_read_by_column_name(tmp_path):
     empty.mkdir()
     with pytest.raises(InvalidArgumentError, match="no plan_elbow"):
         plan_motions(empty, 2)
+
+
+def test_a_console_error_would_be_seen(tmp_path):
+    """The check above is not vacuous: a page that logs an error or throws fails it."""
+    page = tmp_path / "broken.html"
+    page.write_text(
+        view_html(TwoR()).replace("draw();\n  // view.html#play", "draw();\n  notDefined();\n  // view.html#play")
+    )
+    with pytest.raises(AssertionError, match="notDefined"):
+        _dom(page)
+
+
+def test_the_command_plays_a_simulated_motion_from_a_csv(tmp_path, capsys):
+    """--motion FILE: any CSV with t and q1..qn by name (a simulation's, a measurement's), named after the file."""
+    arm = TwoR()
+    trajectory = arm.simulate([0.3, 0.2], None, 0.5, dt=0.05)  # falling from rest, no torque
+    motion = tmp_path / "falling.csv"
+    rows = ["q2,t,q1"] + [f"{float(q[1])!r},{float(t)!r},{float(q[0])!r}" for t, q in zip(trajectory.t, trajectory.q)]
+    motion.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "view.html"
+    assert main(["view", "--motion", str(motion), "--out", str(out)]) == 0
+    seen = _dom(out, "#motion=0&t=0.5")
+    assert_allclose(seen["tool"][:2], arm.fk(trajectory.q[-1]), atol=2e-9)
+    assert "falling" in seen["dom"]
+    capsys.readouterr()
 
 
 def test_the_command_writes_its_own_file_and_refuses_anyone_elses(tmp_path, capsys):

@@ -20,13 +20,21 @@ def add_parser(sub: Any) -> None:
     )
     view.add_argument("--plan", type=Path, metavar="DIR", help="play the motions of a `twor-sym plan --out DIR`")
     view.add_argument(
+        "--motion",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="play a motion from a CSV file with columns t and q1..qn by name (a simulation's); repeatable",
+    )
+    view.add_argument(
         "--out", type=Path, required=True, metavar="FILE", help="the HTML file (new, or a view twor-sym wrote)"
     )
     view.set_defaults(func=_cmd_view)
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from twor_sym.view import GENERATOR, plan_motions, view_html
+    from twor_sym.view import GENERATOR, plan_motions, read_motion_csv, view_html
 
     if not str(args.out).strip():
         raise InvalidArgumentError("--out must name a file")
@@ -37,7 +45,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
         arm = load(args.arm)
     else:
         raise InvalidArgumentError(f"ARM {args.arm!r} is neither a shipped arm ({', '.join(SHIPPED)}) nor a directory")
-    motions = plan_motions(args.plan, arm.n) if args.plan is not None else None
+    motions = plan_motions(args.plan, arm.n) if args.plan is not None else {}
+    for path in args.motion:
+        if not path.is_file():
+            raise InvalidArgumentError(f"--motion {path}: no such file")
+        motions[path.stem] = read_motion_csv(path, arm.n)
     write_atomic(args.out, view_html(arm, motions).encode())
     print(f"wrote {args.out} (open it in a browser: no server, no network)", file=sys.stderr)
     return 0
