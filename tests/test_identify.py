@@ -385,9 +385,10 @@ def test_synthetic_measurements_refuse_bad_arguments_by_name():
 
 
 def test_a_file_longer_than_the_row_limit_is_refused_by_name(tmp_path, monkeypatch):
+    from twor_sym import _csv
     from twor_sym.identify import data
 
-    monkeypatch.setattr(data, "MAX_ROWS", 10)
+    monkeypatch.setattr(_csv, "MAX_ROWS", 10)  # the limit of the shared reader
     path = tmp_path / "long.csv"
     path.write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{i},0,0,0,0\n" for i in range(11)))
     with pytest.raises(ValueError, match=r"long\.csv: 11 rows; at most 10 are read"):

@@ -12,9 +12,7 @@ escaped, so no string can close the script that holds it.
 
 from __future__ import annotations
 
-import csv
 import html
-import io
 import json
 from collections.abc import Mapping
 from importlib import resources
@@ -23,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from twor_sym._csv import read_columns
 from twor_sym.arm import SerialArm
 from twor_sym.errors import InvalidArgumentError
 
@@ -129,27 +128,14 @@ canvas {{ border-left: 1px solid #ccc; cursor: grab; }}
 
 
 def read_motion_csv(path: Path, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``t`` and ``q1 .. qn`` of a CSV file by their header names (a plan's ``plan_elbow_<e>.csv``), in s and rad."""
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InvalidArgumentError(f"{path}: not a UTF-8 text file ({exc.reason})") from None
-    rows = [row for row in csv.reader(io.StringIO(text)) if row]
-    if not rows:
-        raise InvalidArgumentError(f"{path}: empty file; expected a header t,q1..q{n} and rows")
-    header = [h.strip() for h in rows[0]]
-    wanted = ["t"] + [f"q{j}" for j in range(1, n + 1)]
-    missing = [w for w in wanted if w not in header]
-    if missing:
-        raise InvalidArgumentError(f"{path}: missing columns {', '.join(missing)} (header: {','.join(header)})")
-    columns = [header.index(w) for w in wanted]
-    try:
-        values = np.array([[float(row[c]) for c in columns] for row in rows[1:]], dtype=float)
-    except (ValueError, IndexError):
-        raise InvalidArgumentError(f"{path}: every row needs a number in each of {','.join(wanted)}") from None
-    if values.shape[0] < 2:
-        raise InvalidArgumentError(f"{path}: at least two rows are needed to play a motion")
-    return values[:, 0], values[:, 1:]
+    """``t`` and ``q1 .. qn`` of a CSV file by their header names (a plan's ``plan_elbow_<e>.csv``), in s and rad.
+
+    Read as ``identify`` reads its measurements (``twor_sym._csv``); a plan's other columns are allowed.
+    """
+    need = ["t", *(f"q{j}" for j in range(1, n + 1))]
+    optional = [f"{p}{j}" for p in ("dq", "ddq", "tau") for j in range(1, n + 1)]
+    col, _ = read_columns(path, n, need, optional, f"t,q1..q{n}", min_rows=2)
+    return col["t"], np.stack([col[f"q{j}"] for j in range(1, n + 1)], axis=1)
 
 
 def plan_motions(directory: Path, n: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:

@@ -1,4 +1,4 @@
-"""The ``twor-sym`` command: ``derive``, ``paper``, ``export``, ``verify``, ``plan``, ``map`` and ``identify``.
+"""The ``twor-sym`` command: ``derive``, ``paper``, ``export``, ``verify``, ``plan``, ``map``, ``identify``, ``view``.
 
 ``derive`` generates the code of a description file, ``paper`` runs the paper's study, ``export`` writes URDF or
 MJCF, ``verify`` checks an arm against Pinocchio and MuJoCo, ``plan`` solves and certifies the optimal move of

@@ -20,7 +20,6 @@ import csv
 import dataclasses
 import io
 import math
-import re
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,15 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
+from twor_sym._csv import read_columns
 from twor_sym.errors import InvalidArgumentError
 
-MAX_ROWS = 5_000_000
-MAX_VALUE = 1e9  # the largest |value| read for q, dq, ddq, tau (SI units): past it a square overflows the estimate
-MAX_TIME = 1e12  # the largest |t|, s (time stamps since an epoch fit)
 # A relative spread of the sampling steps this large is timing jitter, not a change of rate; the differentiator
 # assumes uniform steps, and jitter of 1 % of a step changes its estimate of ddq by about 1 %.
 JITTER = 0.01
-_JOINT_COLUMN = re.compile(r"^(q|dq|ddq|tau)\d+$")
 DERIVATIVE_WINDOW = 0.25  # s: the default span of the differentiator's window
 
 
@@ -88,65 +84,9 @@ def read_csv(path: str | Path, n: int, revolute: Sequence[bool] | None = None) -
     skipped; a file separated by semicolons or tabs is named as such. ``revolute`` (one flag per joint): joints
     whose angles are checked for looking like degrees (a ``UserWarning`` when a column spans more than a turn).
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidArgumentError(f"{path}: cannot be read as text ({exc.__class__.__name__}: {exc})") from None
-    numbered = [(i, row) for i, row in enumerate(csv.reader(io.StringIO(text)), start=1) if any(f.strip() for f in row)]
-    if not numbered:
-        raise InvalidArgumentError(f"{path}: empty; expected a header t,q1..q{n},tau1..tau{n}")
-    header_line, raw_header = numbered[0]
-    header = [h.strip() for h in raw_header]
-    rows = numbered[1:]
-    if len(header) == 1:
-        for name, sep in (("semicolons", ";"), ("tabs", "\t"), ("spaces", " ")):
-            if sep in raw_header[0].strip():
-                raise InvalidArgumentError(
-                    f"{path}: the header is separated by {name}, not commas; twor-sym reads comma-separated CSV "
-                    f"(t,q1,...,tau1,...): convert the file, e.g. replace {sep!r} by ','"
-                )
-    if len(rows) > MAX_ROWS:
-        raise InvalidArgumentError(f"{path}: {len(rows)} rows; at most {MAX_ROWS} are read")
     need = ["t", *(f"q{j}" for j in range(1, n + 1)), *(f"tau{j}" for j in range(1, n + 1))]
     optional = [f"{p}{j}" for p in ("dq", "ddq") for j in range(1, n + 1)]
-    if len(set(header)) != len(header):
-        repeated = sorted({h for h in header if header.count(h) > 1})
-        raise InvalidArgumentError(f"{path}: column {repeated[0]!r} repeats in the header")
-    unknown = [h for h in header if h not in need and h not in optional]
-    if unknown:  # other columns (a motor current, a label) are ignored; one of a joint the arm lacks is not
-        joint = [h for h in unknown if _JOINT_COLUMN.match(h)]
-        if joint:
-            raise InvalidArgumentError(
-                f"{path}: column {joint[0]!r} is for a joint this {n}-joint arm does not have; give the file of "
-                f"this arm, or choose the arm it was measured on"
-            )
-    missing = [c for c in need if c not in header]
-    if missing:
-        raise InvalidArgumentError(
-            f"{path}: missing columns {', '.join(missing)}; the header must hold {','.join(need)}"
-        )
-    values = np.empty((len(rows), len(header)))
-    for k_row, (i, row) in enumerate(rows):
-        if len(row) != len(header):
-            raise InvalidArgumentError(f"{path}, line {i}: {len(row)} fields; the header has {len(header)}")
-        for k, field in enumerate(row):
-            try:
-                v = float(field)
-            except ValueError:
-                raise InvalidArgumentError(f"{path}, line {i}, column {header[k]}: {field!r} is not a number") from None
-            if not math.isfinite(v):
-                raise InvalidArgumentError(f"{path}, line {i}, column {header[k]}: {field!r} is not finite")
-            limit = MAX_TIME if header[k] == "t" else MAX_VALUE
-            if abs(v) > limit:
-                raise InvalidArgumentError(
-                    f"{path}, line {i}, column {header[k]}: {v:g} is outside the supported magnitudes "
-                    f"(|value| <= {limit:g}, SI units)"
-                )
-            values[k_row, k] = v
-    if values.shape[0] < 10:
-        raise InvalidArgumentError(f"{path}: {values.shape[0]} samples; at least 10 are needed")
-    col = {h: values[:, k] for k, h in enumerate(header)}
+    col, lines = read_columns(path, n, need, optional, f"t,q1..q{n},tau1..tau{n}", min_rows=10)
 
     def group(prefix: str) -> np.ndarray | None:
         names = [f"{prefix}{j}" for j in range(1, n + 1)]
@@ -160,7 +100,7 @@ def read_csv(path: str | Path, n: int, revolute: Sequence[bool] | None = None) -
     steps = np.diff(t)
     if (steps <= 0).any():
         bad = int(np.argmax(steps <= 0)) + 1
-        raise InvalidArgumentError(f"{path}, line {rows[bad][0]}: the times t must increase strictly")
+        raise InvalidArgumentError(f"{path}, line {lines[bad]}: the times t must increase strictly")
     dq, ddq = group("dq"), group("ddq")
     if (dq is None) != (ddq is None):
         raise InvalidArgumentError(f"{path}: give both dq1..dq{n} and ddq1..ddq{n}, or neither")
