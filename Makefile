@@ -41,7 +41,7 @@ $(VENV)/.extras-%: pyproject.toml | $(BASE)
 	TWOR_SYM_MODELS= $(PY) -m pip install --disable-pip-version-check --no-build-isolation -e ".[$(subst +,$(comma),$*)]"
 	touch $@
 
-$(EXT_TWOR): setup.py generated/twor.c generated/twor.h generated/twor_glue.c | $(BASE)
+$(EXT_TWOR): setup.py $(wildcard generated/twor_part*.c generated/twor_packed*.c) generated/twor.h generated/twor_glue.c | $(BASE)
 	@echo "== twor-sym: compiling the 2-R's generated C (the other arms run on NumPy until make setup or make test)"
 	TWOR_SYM_MODELS=twor $(PY) setup.py --quiet build_ext --inplace
 	touch $@

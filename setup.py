@@ -1,6 +1,7 @@
 """Build the optional compiled extensions from the C that ``make derive`` generated (``generated/``), one per model.
 
-The kernels (``generated/<model>.c``) are compiled with ``-O3 -ffast-math`` so that GCC vectorises their sine and
+The kernels (``generated/<model>_part<k>.c`` and ``generated/<model>_packed<k>.c``, split so that they compile in
+parallel) are compiled with ``-O3 -ffast-math`` so that GCC vectorises their sine and
 cosine loops with glibc's libmvec; the Python glue (``generated/<model>_glue.c``) is compiled without it, so its
 finiteness checks stay, and ``-ffast-math`` is never passed to the linker (which would change the floating-point
 mode of the whole process). If the fast build fails, a plain build is tried; if that fails too, the package
@@ -20,6 +21,7 @@ import shutil
 import sys
 import sysconfig
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from setuptools import Extension, setup
@@ -43,7 +45,7 @@ class BuildGenerated(build_ext):
         """The object file of ``source``: from the cache when nothing it is made from has changed."""
         import numpy
 
-        header = Path(source).with_name(Path(source).name.removesuffix("_glue.c").removesuffix(".c") + ".h")
+        header = Path(source).with_name(_MODEL_OF[source] + ".h")
         key = hashlib.sha256()
         for part in (
             Path(source).read_bytes(),
@@ -77,8 +79,9 @@ class BuildGenerated(build_ext):
         include = [numpy.get_include(), "generated"]
         for flags, libraries in ((FAST, ["m", "mvec"]), (PLAIN, ["m"])):
             try:
-                objects = [self._compile(s, include, flags) for s in kernels]
-                objects += [self._compile(s, include, GLUE) for s in glue]
+                jobs = [(s, flags) for s in kernels] + [(s, GLUE) for s in glue]
+                with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+                    objects = list(pool.map(lambda job: self._compile(job[0], include, job[1]), jobs))
                 # Linked again unless the extension there was linked from these very objects (their names hold
                 # the hashes of what they are made from): a modification time could not tell a source restored
                 # within the same second from the one it replaced.
@@ -108,9 +111,21 @@ if _chosen is not None:
         sys.exit(f"TWOR_SYM_MODELS: no generated model {_unknown[0]!r}; the models are {', '.join(MODELS)}")
     MODELS = [m for m in MODELS if m in _chosen.split(",")]
 
+
+def _sources(model: str) -> list[str]:
+    """The generated C of ``model``: its parts, its batch kernels, then its glue."""
+    out = []
+    for kind in ("part", "packed"):
+        found = [
+            p for p in Path("generated").glob(f"{model}_{kind}*.c") if p.stem[len(model) + len(kind) + 1 :].isdigit()
+        ]
+        out += [str(p) for p in sorted(found, key=lambda p: int(p.stem[len(model) + len(kind) + 1 :]))]
+    return [*out, f"generated/{model}_glue.c"]
+
+
+_MODEL_OF = {source: m for m in MODELS for source in _sources(m)}
+
 setup(
-    ext_modules=[
-        Extension(f"twor_sym._fast_{m}", sources=[f"generated/{m}.c", f"generated/{m}_glue.c"]) for m in MODELS
-    ],
+    ext_modules=[Extension(f"twor_sym._fast_{m}", sources=_sources(m)) for m in MODELS],
     cmdclass={"build_ext": BuildGenerated},
 )

@@ -209,25 +209,26 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=REPO / "bench-out")
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no 10^7 batch")
-    parts = ("twor", "serial-arms", "identification", "planning")
+    parts = ("twor", "serial-arms", "identification", "planning", "urdf")
     parser.add_argument(
         "--part",
         action="append",
         choices=parts,
         help="run only this part (repeat for several; default: all): the 2-R's calls and batches, the serial "
-        "arms, identification, planning",
+        "arms, identification, planning, the URDF arms",
     )
     args = parser.parse_args(argv)
     chosen = args.part or list(parts)
-    from benchmarks import identification, planning, serial_arms
+    from benchmarks import identification, planning, serial_arms, urdf
     from twor_sym._io import write_atomic
 
     results: dict[str, Any] = run(args.quick) if "twor" in chosen else {"machine": machine()}
     results["serial_arms"] = serial_arms.run(args.quick) if "serial-arms" in chosen else None
     results["identification"] = identification.run(args.quick) if "identification" in chosen else None
     results["planning"] = planning.run(args.quick) if "planning" in chosen else None
+    results["urdf"] = urdf.run(args.quick) if "urdf" in chosen else None
     write_atomic(args.out / "bench.json", (json.dumps(results, indent=2) + "\n").encode())
-    table = markdown(results)
+    table = markdown(results) + ("\n" + urdf.markdown(results["urdf"]) if results["urdf"] else "")
     write_atomic(args.out / "bench.md", table.encode())
     print(table)
     return 0

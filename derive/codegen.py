@@ -28,7 +28,7 @@ from derive.escaping import (
     tex_text,
 )
 from derive.functions import FunctionSpec, function_specs
-from derive.model import ArmModel, UserText
+from derive.model import ArmModel, Placement, UserText
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
 from derive.program import prune
 from twor_sym import _manifest
@@ -122,6 +122,26 @@ def _used_symbols(replacements: list[tuple[sp.Symbol, sp.Expr]], reduced: list[s
     for e in reduced:
         used |= sp.sympify(e).free_symbols
     return used
+
+
+class MemoPrinter:
+    """A printer that prints each expression once.
+
+    The functions of a recursive arm share one program, whose temporaries every function that reads them prints
+    again (a 7-joint arm's derivation spent half its time printing the same expressions). Printing is a pure
+    function of the expression and the printer's settings.
+    """
+
+    def __init__(self, printer: Any) -> None:
+        self.printer = printer
+        self._printed: dict[sp.Basic, str] = {}
+
+    def doprint(self, expr: sp.Basic) -> str:
+        """``expr`` as code, printed once."""
+        out = self._printed.get(expr)
+        if out is None:
+            out = self._printed[expr] = str(self.printer.doprint(expr))
+        return out
 
 
 def print_function(spec: FunctionSpec, printer: Any, expand_sums: bool = False) -> Printed:
@@ -234,6 +254,30 @@ def print_packed(spec: FunctionSpec, printer: Any) -> PrintedPacked:
     )
 
 
+# The generated C is split into files of about this many statements each, at most MAX_PARTS of them per kind
+# (one-sample functions, batch kernels), so that a compiler compiles them in parallel: the kernels of a 7-joint arm
+# took 270 CPU-s to compile as one file (twor_sym._compile).
+PART_STATEMENTS = 3000
+MAX_PARTS = 4
+
+
+def split_for_compiling(functions: Sequence[Any]) -> list[list[Any]]:
+    """``functions`` (printed) in groups of balanced size, each kept in its original order.
+
+    Longest processing time first: the largest function goes to the group with the fewest statements so far (the
+    first such group on a tie), so the split is deterministic and the largest compile sets the wall time.
+    """
+    sizes = [len(f.temps) + len(f.outputs) for f in functions]
+    count = max(1, min(MAX_PARTS, len(functions), -(-sum(sizes) // PART_STATEMENTS)))
+    groups: list[list[int]] = [[] for _ in range(count)]
+    loads = [0] * count
+    for i in sorted(range(len(functions)), key=lambda i: (-sizes[i], i)):
+        k = loads.index(min(loads))
+        groups[k].append(i)
+        loads[k] += sizes[i]
+    return [[functions[i] for i in sorted(g)] for g in groups if g]
+
+
 def _docstring_paragraph(text: str) -> str:
     """First paragraph of a derivation docstring, on one line."""
     return " ".join(text.split("\n\n")[0].split())
@@ -251,9 +295,13 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
 
     inertia_keys = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
     base = regressor.base_parameters(arm)
+    general = arm.convention == "general"
     return {
-        "a": [code(r.a) for r in arm.dh],
-        "alpha": [code(r.alpha) for r in arm.dh],
+        "a": [] if general else [code(r.a) for r in arm.dh],  # type: ignore[union-attr]
+        "alpha": [] if general else [code(r.alpha) for r in arm.dh],  # type: ignore[union-attr]
+        # a general arm's fixed transforms F_i (rotation rows, then translation) and its tool transform
+        "placement": [[code(e) for e in (*r.rotation, *r.translation)] for r in arm.dh if isinstance(r, Placement)],
+        "tool": [code(e) for e in arm.tool[:3, :]] if general else [],
         "d": [code(r.d) for r in arm.dh],
         "theta": [code(r.theta) for r in arm.dh],
         "mass": [code(link.mass) for link in arm.links],
@@ -310,18 +358,28 @@ def render_model(arm: ArmModel) -> dict[str, str]:
     # A program's terms are printed in SymPy's canonical argument order (deterministic) instead of being sorted
     # again for display: the sort dominates the printing of a large program.
     settings: dict[str, Any] = {"order": "none"} if arm.method == "newton_euler" else {}
-    # The C printed once, for the source, the header and the extension.
-    c_functions = [print_function(s, CPrinter(settings), expand_sums=True) for s in specs]
-    c_packed = [print_packed(s, CPrinter(settings)) for s in specs]
+    # The C printed once, for the source, the header and the extension; each backend's printer prints each
+    # expression once (MemoPrinter).
+    c_printer = MemoPrinter(CPrinter(settings))
+    c_functions = [print_function(s, c_printer, expand_sums=True) for s in specs]
+    c_packed = [print_packed(s, c_printer) for s in specs]
+    numpy_printer, casadi_printer = MemoPrinter(NumpyPrinter(settings)), MemoPrinter(CasadiPrinter(settings))
     files = {
         f"{arm.name}_numpy.py": render(
-            "numpy_functions.py.jinja", functions=[print_function(s, NumpyPrinter(settings)) for s in specs]
+            "numpy_functions.py.jinja", functions=[print_function(s, numpy_printer) for s in specs]
         ),
         f"{arm.name}_casadi.py": render(
-            "casadi_functions.py.jinja", functions=[print_function(s, CasadiPrinter(settings)) for s in specs]
+            "casadi_functions.py.jinja", functions=[print_function(s, casadi_printer) for s in specs]
         ),
         f"{arm.name}.h": render("functions.h.jinja", functions=c_functions, packed=c_packed),
-        f"{arm.name}.c": render("functions.c.jinja", functions=c_functions, packed=c_packed),
+        **{
+            f"{arm.name}_part{k}.c": render("functions.c.jinja", functions=group, packed=[])
+            for k, group in enumerate(split_for_compiling(c_functions), start=1)
+        },
+        **{
+            f"{arm.name}_packed{k}.c": render("functions.c.jinja", functions=[], packed=group)
+            for k, group in enumerate(split_for_compiling(c_packed), start=1)
+        },
         f"{arm.name}_glue.c": render("glue.c.jinja", functions=c_functions),
     }
     if arm.method == "lagrange":

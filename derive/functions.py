@@ -129,11 +129,12 @@ def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> d
     regressor.clear_caches()
     n = arm.n
     poses = ne.recursion(arm).base_t
+    end = ne.recursion(arm).end_t
     jac = ne.end_effector_jacobian(arm)
     out = {
-        "pose": _Derived(_flat(poses[-1]), ne.recursion),
+        "pose": _Derived(_flat(end), ne.recursion),
         "link_poses": _Derived(tuple(e for t in poses for e in _flat(t)), ne.recursion),
-        "fk": _Derived(tuple(poses[-1][r, 3] for r in rows), ne.recursion),
+        "fk": _Derived(tuple(end[r, 3] for r in rows), ne.recursion),
         "jacobian": _Derived(tuple(jac[r, c] for r in jac_rows for c in range(n)), ne.point_jacobian),
         "com_positions": _Derived(tuple(c[r] for c in ne.com_positions(arm) for r in rows), ne.com_positions),
         "com_velocities": _Derived(tuple(v[r] for v in ne.com_velocities(arm) for r in rows), ne.com_velocities),

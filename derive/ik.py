@@ -45,7 +45,7 @@ def ik_intermediates(arm: ArmModel) -> tuple[tuple[sp.Symbol, sp.Expr], ...]:
     if not arm.closed_form_ik or arm.n != 2:
         raise InvalidArgumentError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
     x, y = ik_target_symbols()
-    l1, l2 = arm.dh[0].a, arm.dh[1].a
+    l1, l2 = arm.dh_rows[0].a, arm.dh_rows[1].a
     r2 = x**2 + y**2
     k, s = sp.Symbol("k", real=True), sp.Symbol("s", nonnegative=True)
     return (
@@ -61,7 +61,7 @@ def inverse_kinematics_2r_in_intermediates(arm: ArmModel, elbow: str) -> sp.Immu
     sigma = ELBOW_SIGN[elbow]
     (k, _), (s, _) = ik_intermediates(arm)
     x, y = ik_target_symbols()
-    l1 = arm.dh[0].a
+    l1 = arm.dh_rows[0].a
     w = 2 * l1**2 + k
     return sp.ImmutableMatrix([sp.atan2(w * y - sigma * s * x, w * x + sigma * s * y), sigma * sp.atan2(s, k)])
 
@@ -83,6 +83,6 @@ def reach_margin(arm: ArmModel) -> sp.Expr:
     if not arm.closed_form_ik or arm.n != 2:
         raise InvalidArgumentError(f"invalid model: closed-form IK is for the planar 2-R arm, not {arm.name}")
     x, y = ik_target_symbols()
-    l1, l2 = arm.dh[0].a, arm.dh[1].a
+    l1, l2 = arm.dh_rows[0].a, arm.dh_rows[1].a
     r = sp.sqrt(x**2 + y**2)
     return sp.Min(r - sp.Abs(l1 - l2), l1 + l2 - r) + sp.Float(REACH_TOLERANCE) * (l1 + l2)

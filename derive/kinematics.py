@@ -11,7 +11,7 @@ from functools import cache
 import sympy as sp
 from sympy.simplify.fu import TR8
 
-from derive.model import ArmModel, DHRow
+from derive.model import ArmModel, DHRow, Placement
 from twor_sym.errors import InvalidArgumentError
 
 
@@ -34,12 +34,17 @@ def simplify_matrix(m: sp.MatrixBase) -> sp.ImmutableMatrix:
     return sp.ImmutableMatrix(m.shape[0], m.shape[1], [simplify_trig(e) for e in m])
 
 
-def dh_transform(row: DHRow, convention: str = "standard") -> sp.ImmutableMatrix:
+def dh_transform(row: DHRow | Placement, convention: str = "standard") -> sp.ImmutableMatrix:
     """D-H link transform, shape (4, 4).
 
-    Standard: ``A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified: ``A_i = Rx(alpha) Tx(a) Rz(theta) Tz(d)``.
+    Standard: ``A_i = Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified: ``A_i = Rx(alpha) Tx(a) Rz(theta) Tz(d)``;
+    a general placement: ``A_i = F_i Rz(theta) Tz(d)``.
     """
     ct, st = sp.cos(row.theta), sp.sin(row.theta)
+    if isinstance(row, Placement):
+        fixed = sp.Matrix(sp.BlockMatrix([[row.rotation, row.translation], [sp.zeros(1, 3), sp.ones(1, 1)]]))
+        joint = sp.Matrix([[ct, -st, 0, 0], [st, ct, 0, 0], [0, 0, 1, row.d], [0, 0, 0, 1]])
+        return sp.ImmutableMatrix(fixed * joint)
     ca, sa = sp.cos(row.alpha), sp.sin(row.alpha)
     if convention == "modified":
         return sp.ImmutableMatrix(

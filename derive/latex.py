@@ -12,7 +12,7 @@ from typing import Any
 import sympy as sp
 
 from derive import dynamics, ik, kinematics
-from derive.model import ArmModel
+from derive.model import ArmModel, Placement
 
 
 def symbol_names(arm: ArmModel) -> dict[sp.Symbol, str]:
@@ -62,11 +62,27 @@ def matrix_latex(arm: ArmModel, m: sp.MatrixBase) -> str:
 
 def dh_table(arm: ArmModel, names: dict[sp.Symbol, str]) -> list[tuple[int, str, str, str, str]]:
     """The D-H table's rows as LaTeX ``(i, a, alpha, d, theta)``, the joint variable starred."""
-    rows = []
+    rows: list[tuple[int, str, str, str, str]] = []
     for i, row in enumerate(arm.dh, start=1):
+        if isinstance(row, Placement):
+            continue  # placement_table
         theta = sp.latex(row.theta, symbol_names=names) + ("^{*}" if row.joint == "revolute" else "")
         d = sp.latex(row.d, symbol_names=names) + ("^{*}" if row.joint == "prismatic" else "")
         rows.append((i, sp.latex(row.a, symbol_names=names), sp.latex(row.alpha), d, theta))
+    return rows
+
+
+def placement_table(arm: ArmModel, names: dict[sp.Symbol, str]) -> list[tuple[int, str, str, str, str]]:
+    """A general arm's placements as LaTeX ``(i, rotation, translation, d, theta)``, the joint variable starred."""
+    rows: list[tuple[int, str, str, str, str]] = []
+    for i, row in enumerate(arm.dh, start=1):
+        if not isinstance(row, Placement):
+            continue
+        theta = sp.latex(row.theta, symbol_names=names) + ("^{*}" if row.joint == "revolute" else "")
+        d = sp.latex(row.d, symbol_names=names) + ("^{*}" if row.joint == "prismatic" else "")
+        rotation = sp.latex(sp.Matrix(row.rotation), symbol_names=names, mat_delim="(")
+        translation = sp.latex(sp.Matrix(row.translation).T, symbol_names=names, mat_delim="(")
+        rows.append((i, rotation, translation, d, theta))
     return rows
 
 
@@ -178,6 +194,7 @@ def recursion_context(arm: ArmModel) -> dict[str, Any]:
     xnames = {**names, **{sym: f"t_{{{str(sym)[1:]}}}" for sym, _ in steps}}
     return {
         "dh_rows": dh_rows,
+        "placement_rows": placement_table(arm, names),
         "convention": arm.convention,
         "link_transforms": [matrix_latex(arm, a) for a in kinematics.link_transforms(arm)],
         "steps": [(sp.latex(s, symbol_names=xnames), sp.latex(e, symbol_names=xnames)) for s, e in steps],

@@ -14,6 +14,12 @@ Conventions used throughout ``derive/``:
   base origin. For the planar arms shipped here ``g = (0, -g, 0)``, so ``V = sum_i m_i g y_ci`` as in the paper.
 * Joint variables are ``q1..qn`` (rad or m), velocities ``dq1..dqn``, accelerations ``ddq1..ddqn``.
 
+* General placements (``convention = "general"``, what a URDF gives): each row is a ``Placement``, a fixed
+  transform ``F_i`` (any rotation, any translation) followed by the joint's motion about or along its own z axis,
+  ``A_i = F_i Rz(theta_i) Tz(d_i)``. Modified D-H is the special case ``F_i = Rx(alpha_{i-1}) Tx(a_{i-1})``; a URDF
+  joint about any axis becomes one by turning its child frame so that the axis is z (``derive.urdf``). The
+  end-effector frame is frame ``n`` times the model's constant ``tool`` transform (the identity for D-H tables).
+
 Models are frozen and hashable (every matrix is a ``sympy.ImmutableMatrix``) so the derivation functions can
 cache on them.
 """
@@ -40,7 +46,7 @@ class UserText(str):
     __slots__ = ()
 
 
-Convention = Literal["standard", "modified"]
+Convention = Literal["standard", "modified", "general"]
 Method = Literal["lagrange", "newton_euler"]
 # The range each parameter must lie in, checked by the runtime: > 0, >= 0, or any finite number.
 Bound = Literal["positive", "nonnegative", "finite"]
@@ -54,6 +60,22 @@ class DHRow:
     alpha: sp.Expr
     d: sp.Expr
     theta: sp.Expr
+    joint: JointKind = "revolute"
+
+
+@dataclass(frozen=True)
+class Placement:
+    """One joint placed by a fixed transform, moving about (revolute) or along (prismatic) its own z axis.
+
+    ``A_i = [rotation translation; 0 1] Rz(theta) Tz(d)``: the joint variable appears in ``theta`` (revolute) or
+    ``d`` (prismatic); the other holds a constant. ``rotation`` is a 3x3 rotation matrix and ``translation`` a 3x1
+    vector (m), both in the parent frame ``i-1``; entries may be exact numbers, floats or parameters.
+    """
+
+    rotation: sp.ImmutableMatrix
+    translation: sp.ImmutableMatrix
+    theta: sp.Expr
+    d: sp.Expr
     joint: JointKind = "revolute"
 
 
@@ -87,7 +109,7 @@ class ArmModel:
 
     name: str
     title: str
-    dh: tuple[DHRow, ...]
+    dh: tuple[DHRow | Placement, ...]
     links: tuple[LinkInertia, ...]
     gravity: sp.ImmutableMatrix
     params: tuple[sp.Symbol, ...]
@@ -100,6 +122,8 @@ class ArmModel:
     joint_limits: tuple[tuple[float, float], ...] = ()
     velocity_limits: tuple[float, ...] = ()
     effort_limits: tuple[float, ...] = ()
+    tool: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix(sp.eye(4)))
+    joint_names: tuple[str, ...] = ()
     q: tuple[sp.Symbol, ...] = field(init=False)
     dq: tuple[sp.Symbol, ...] = field(init=False)
     ddq: tuple[sp.Symbol, ...] = field(init=False)
@@ -158,17 +182,43 @@ class ArmModel:
             values = getattr(self, kind)
             if len(values) != n or any(not (isinstance(v, float) and v > 0) for v in values):
                 raise InvalidArgumentError(f"invalid model: {kind} needs one positive float per joint (inf: none)")
-        if self.convention not in ("standard", "modified"):
+        if self.convention not in ("standard", "modified", "general"):
             raise InvalidArgumentError(
-                f"invalid model: convention {self.convention!r}; allowed: 'standard', 'modified'"
+                f"invalid model: convention {self.convention!r}; allowed: 'standard', 'modified', 'general'"
             )
+        row_type: type = Placement if self.convention == "general" else DHRow
+        if not all(isinstance(row, row_type) for row in self.dh):
+            raise InvalidArgumentError(
+                f"invalid model: convention {self.convention!r} needs every row to be a {row_type.__name__}"
+            )
+        if self.convention == "general":
+            for i, row in enumerate(self.dh, start=1):
+                assert isinstance(row, Placement)
+                _check_rotation(f"row {i}", row.rotation, row.translation)
+        if self.tool.shape != (4, 4) or list(self.tool[3, :]) != [0, 0, 0, 1]:
+            raise InvalidArgumentError("invalid model: tool must be a 4x4 homogeneous transform")
+        _check_rotation("tool", self.tool[:3, :3], self.tool[:3, 3])
+        if self.method == "lagrange" and (self.convention == "general" or self.tool != sp.eye(4)):
+            raise InvalidArgumentError(
+                "invalid model: method 'lagrange' takes D-H tables without a tool transform; use 'newton_euler'"
+            )
+        if not self.joint_names:
+            object.__setattr__(self, "joint_names", tuple(f"joint{i}" for i in range(1, n + 1)))
+        if len(self.joint_names) != n or len(set(self.joint_names)) != n:
+            raise InvalidArgumentError(f"invalid model: joint_names needs {n} distinct names, one per joint")
         if self.method not in ("lagrange", "newton_euler"):
             raise InvalidArgumentError(f"invalid model: method {self.method!r}; allowed: 'lagrange', 'newton_euler'")
 
     def _expressions_free_symbols(self) -> list[set[sp.Basic]]:
         out: list[set[sp.Basic]] = [set(self.gravity.free_symbols)]
+        out.append(set(self.tool.free_symbols))
         for row, link in zip(self.dh, self.links):
-            for e in (row.a, row.alpha, row.d, row.theta, link.mass):
+            if isinstance(row, Placement):
+                out.append(set(row.rotation.free_symbols) | set(row.translation.free_symbols))
+                fixed: tuple[sp.Expr, ...] = (row.d, row.theta, link.mass)
+            else:
+                fixed = (row.a, row.alpha, row.d, row.theta, link.mass)
+            for e in fixed:
                 out.append(set(sp.sympify(e).free_symbols))
             out.append(set(link.com.free_symbols) | set(link.inertia.free_symbols))
         return out
@@ -186,12 +236,44 @@ class ArmModel:
         angles`` is defined, and the kinematic outputs keep only their x, y (and no angular) rows. Read off
         the D-H table, never declared.
         """
-        return all(row.joint == "revolute" and row.alpha == 0 and row.d == 0 for row in self.dh)
+        if self.convention == "general":
+            return self.tool == sp.eye(4) and all(
+                isinstance(row, Placement)
+                and row.joint == "revolute"
+                and row.rotation == sp.eye(3)
+                and row.translation[2] == 0
+                and row.d == 0
+                for row in self.dh
+            )
+        return all(
+            isinstance(row, DHRow) and row.joint == "revolute" and row.alpha == 0 and row.d == 0 for row in self.dh
+        )
+
+    @property
+    def dh_rows(self) -> tuple[DHRow, ...]:
+        """The D-H table of a standard or modified arm; an arm of general placements has none."""
+        rows = tuple(row for row in self.dh if isinstance(row, DHRow))
+        if len(rows) != len(self.dh):
+            raise InvalidArgumentError(f"invalid model: {self.name} has general joint placements, not a D-H table")
+        return rows
 
     @property
     def joint_units(self) -> tuple[str, ...]:
         """The unit of each joint variable: "rad" (revolute) or "m" (prismatic)."""
         return tuple("rad" if row.joint == "revolute" else "m" for row in self.dh)
+
+
+def _check_rotation(where: str, rotation: sp.MatrixBase, translation: sp.MatrixBase) -> None:
+    """A numeric rotation must be orthonormal with determinant 1 (to 1e-9); a symbolic one is the caller's."""
+    if rotation.shape != (3, 3) or translation.shape != (3, 1):
+        raise InvalidArgumentError(f"invalid model: {where}: needs a 3x3 rotation and a 3x1 translation")
+    if rotation.free_symbols:
+        return
+    import numpy as np  # one numeric check on the derivation side
+
+    r = np.array(rotation.tolist(), dtype=float)
+    if not np.allclose(r.T @ r, np.eye(3), atol=1e-9) or abs(np.linalg.det(r) - 1.0) > 1e-9:
+        raise InvalidArgumentError(f"invalid model: {where}: the rotation is not orthonormal with determinant 1")
 
 
 def joint_symbols(prefix: str, n: int) -> tuple[sp.Symbol, ...]:

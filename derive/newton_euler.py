@@ -30,7 +30,7 @@ from typing import NamedTuple
 import sympy as sp
 
 from derive.link_terms import cross, euler_moment, u_matrix
-from derive.model import ArmModel
+from derive.model import ArmModel, Placement
 from derive.program import Program
 from twor_sym.errors import InvalidArgumentError
 
@@ -45,6 +45,7 @@ class Recursion:
     rotations: list[sp.Matrix]  # R_{i-1}^{i}, 3x3
     offsets: list[sp.Matrix]  # origin of frame i in frame i-1 coordinates (modified) or in frame i (standard)
     base_t: list[sp.Matrix]  # T_0^i, 4x4
+    end_t: sp.Matrix  # T_0^n times the arm's tool transform: the end-effector frame, 4x4
     known: dict[sp.Expr, sp.Expr]  # sin/cos of the joint angles -> their temporaries
 
 
@@ -67,12 +68,18 @@ def recursion(arm: ArmModel) -> Recursion:
             if f.free_symbols & set(arm.q):
                 known[f] = trig[f]
         st, ct = trig[sp.sin(row.theta)], trig[sp.cos(row.theta)]
-        sa, ca = prog.let(sp.sin(row.alpha)), prog.let(sp.cos(row.alpha))
-        if arm.convention == "standard":
+        if isinstance(row, Placement):  # A_i = F_i Rz(theta) Tz(d), F_i any rigid transform
+            fixed = sp.Matrix(row.rotation)
+            rot = fixed * sp.Matrix([[ct, -st, 0], [st, ct, 0], [0, 0, 1]])
+            origin = sp.Matrix(row.translation) + fixed[:, 2] * row.d
+            offset = origin
+        elif arm.convention == "standard":
+            sa, ca = prog.let(sp.sin(row.alpha)), prog.let(sp.cos(row.alpha))
             rot = _standard_rotation(st, ct, sa, ca)
             origin = sp.Matrix([row.a * ct, row.a * st, row.d])  # in frame i-1
             offset = sp.Matrix([row.a, row.d * sa, row.d * ca])  # p*_i: the same vector in frame i
         else:
+            sa, ca = prog.let(sp.sin(row.alpha)), prog.let(sp.cos(row.alpha))
             rot = sp.Matrix([[ct, -st, 0], [st * ca, ct * ca, -sa], [st * sa, ct * sa, ca]])
             origin = sp.Matrix([row.a, -sa * row.d, ca * row.d])
             offset = origin
@@ -84,7 +91,8 @@ def recursion(arm: ArmModel) -> Recursion:
         rotations.append(rot)
         offsets.append(offset)
         poses.append(current)
-    return Recursion(prog, rotations, offsets, poses, known)
+    end = current if arm.tool == sp.eye(4) else prog.matrix(current * sp.Matrix(arm.tool))
+    return Recursion(prog, rotations, offsets, poses, end, known)
 
 
 def _joint_axes(arm: ArmModel, rec: Recursion) -> list[tuple[sp.Matrix, sp.Matrix]]:
@@ -110,8 +118,8 @@ def point_jacobian(arm: ArmModel, point: sp.Matrix, link: int) -> sp.Matrix:
 
 @cache
 def end_effector_jacobian(arm: ArmModel) -> sp.Matrix:
-    """Geometric Jacobian of the frame-n origin, base frame, shape (6, n): rows vx, vy, vz, wx, wy, wz."""
-    return point_jacobian(arm, recursion(arm).base_t[-1][:3, 3], arm.n)
+    """Geometric Jacobian of the end-effector origin, base frame, shape (6, n): rows vx, vy, vz, wx, wy, wz."""
+    return point_jacobian(arm, recursion(arm).end_t[:3, 3], arm.n)
 
 
 @cache
@@ -222,7 +230,8 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
                 u_new = u_matrix(prog, w_new, dw_new)
                 dv = prog.vector(rt * dv + u_new * p)
                 entered = w_from[2] == 0 and not w_from.is_zero_matrix
-                run = _Run(w_from, dw_from, joints, rate, acceleration) if row.alpha == 0 and entered else None
+                parallel = arm.dh_rows[i].alpha == 0
+                run = _Run(w_from, dw_from, joints, rate, acceleration) if parallel and entered else None
             else:
                 run = None
                 w_new = prog.vector(rt * omega)
@@ -267,9 +276,10 @@ def _composite_rotation(arm: ArmModel, joints: list[int]) -> sp.Matrix:
 
 def _in_parallel_run(arm: ArmModel, i: int) -> bool:
     """Joint i and the joints before it back to one with ``alpha != 0`` are revolute with ``alpha = 0``."""
-    if arm.dh[i].joint != "revolute" or arm.dh[i].alpha != 0:
+    rows = arm.dh_rows
+    if rows[i].joint != "revolute" or rows[i].alpha != 0:
         return False
-    for row in reversed(arm.dh[:i]):
+    for row in reversed(rows[:i]):
         if row.alpha != 0:
             return True
         if row.joint != "revolute":
@@ -413,8 +423,8 @@ def coriolis_matrix(arm: ArmModel) -> sp.Matrix:
     m = mass_matrix(arm)
     entries = [m[i, j] for i in range(n) for j in range(i, n)]
     derivs = []
-    for k in range(n):
-        flat = prog.derivative(entries, arm.q[k], rec.known)
+    # every dM/dq_k in one walk over the program (Program.derivatives), not one walk per joint
+    for flat in prog.derivatives(entries, list(arm.q), rec.known):
         dk = sp.zeros(n, n)
         it = iter(flat)
         for i in range(n):

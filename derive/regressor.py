@@ -24,6 +24,23 @@ rational states (sines and cosines on rational points of the unit circle), keepi
 constants as symbols, and the reduced row echelon form of the stacked samples over that field gives ``K`` in
 closed form. Earlier columns are preferred as pivots, so parameters of outer links regroup into inner ones as
 in Khalil's rules.
+
+That exact elimination is cheap while the angles of the geometry are exact (multiples of pi/2, degrees typed as
+such) and its lengths decimals; an angle that is a float (1.5708, an rpy of a URDF, a measured offset) puts
+decimals of sines and cosines into every product, and exact arithmetic on them crawled (an xArm7 with alpha =
+1.5708 did not finish in 19.7 CPU-minutes). Such an arm's base parameters are found numerically instead, as
+FIGAROH and Gautier's method do: ``Y`` is evaluated in floating point at random states, the columns are taken in
+order and kept when they add to the numerical rank (Gram-Schmidt against the kept ones, so that earlier
+columns stay the pivots, as in the exact method), and ``K`` is the least-squares solution of ``Y_base K = Y``,
+rounded to 12 significant digits and checked to reproduce ``Y``. Its cost is that of a few hundred evaluations
+of the program and one small least-squares problem, whatever the numbers.
+
+An arm whose geometry holds a symbol needs ``K`` as a function of it. Where the symbols are lengths and the angles
+exact, the exact elimination stays cheap and is kept. Where a symbol is an angle (``alpha = { symbol = "al" }``,
+222 CPU-s for 2 joints by the elimination) the pivots are found numerically at random values of the symbols and
+each other column's coefficients solved exactly from a small system of exact samples (``_grouped_base_parameters``;
+1.4 s for that arm). The exact samples themselves still swell when one symbolic angle is shared by three or more
+joints (SymPy's ``expand`` of every temporary): such an arm derives slowly.
 """
 
 from __future__ import annotations
@@ -32,13 +49,14 @@ import math
 import random
 from dataclasses import dataclass, replace
 from functools import cache
+from typing import Any
 
 import sympy as sp
 from sympy.polys.matrices import DomainMatrix
 
 from derive import newton_euler as ne
 from derive.link_terms import cross, euler_moment
-from derive.model import ArmModel
+from derive.model import ArmModel, Placement
 from derive.program import prune
 
 INERTIAL = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
@@ -209,15 +227,67 @@ def _exact(arm: ArmModel) -> ArmModel:
     breaks the columns' exact relations by an ulp; the exact arm keeps them exact.
     """
     rows = tuple(
-        replace(r, a=_rational(r.a), alpha=_rational(r.alpha), d=_rational(r.d), theta=_rational(r.theta))
+        replace(
+            r,
+            rotation=r.rotation.applyfunc(_rational),
+            translation=r.translation.applyfunc(_rational),
+            d=_rational(r.d),
+            theta=_rational(r.theta),
+        )
+        if isinstance(r, Placement)
+        else replace(r, a=_rational(r.a), alpha=_rational(r.alpha), d=_rational(r.d), theta=_rational(r.theta))
         for r in arm.dh
     )
-    return replace(arm, dh=rows, gravity=sp.ImmutableMatrix(arm.gravity.applyfunc(_rational)))
+    return replace(
+        arm,
+        dh=rows,
+        gravity=sp.ImmutableMatrix(arm.gravity.applyfunc(_rational)),
+        tool=sp.ImmutableMatrix(arm.tool.applyfunc(_rational)),
+    )
+
+
+def exact_geometry(arm: ArmModel) -> bool:
+    """Whether the exact elimination is cheap for ``arm``: no float in an angle or a rotation of its geometry.
+
+    A symbol in the geometry also keeps the exact method (the numerical one could not give ``K`` as its function).
+    """
+    angles: list[sp.Expr] = []
+    symbols: set[sp.Basic] = set(arm.gravity.free_symbols) | set(arm.tool.free_symbols)
+    for row, q in zip(arm.dh, arm.q):
+        offset = row.theta - q if row.joint == "revolute" else row.theta
+        if isinstance(row, Placement):
+            angles += [*row.rotation, offset]
+            entries: list[sp.Expr] = [*row.rotation, *row.translation, row.d, row.theta]
+        else:
+            angles += [row.alpha, offset]
+            entries = [row.a, row.alpha, row.d, row.theta]
+        symbols |= set().union(*(sp.sympify(e).free_symbols for e in entries)) - {q}
+    if symbols:
+        return True
+    return not any(sp.sympify(e).atoms(sp.Float) for e in angles)
+
+
+def _symbolic_angles(arm: ArmModel) -> bool:
+    """Whether a symbol appears in an angle of the geometry, or a float angle beside a symbol elsewhere in it."""
+    floats = False
+    for row, q in zip(arm.dh, arm.q):
+        offset = row.theta - q if row.joint == "revolute" else row.theta
+        angles = [*row.rotation, offset] if isinstance(row, Placement) else [row.alpha, offset]
+        for e in angles:
+            e = sp.sympify(e)
+            if e.free_symbols:
+                return True
+            floats |= bool(e.atoms(sp.Float))
+    return floats
 
 
 @cache
 def base_parameters(arm: ArmModel) -> BaseParameters:
-    """The base parameters of ``arm`` in closed form (see the module docstring)."""
+    """The base parameters of ``arm``: in closed form, or numerically for float angles (the module docstring)."""
+    if not exact_geometry(arm):
+        return _numerical_base_parameters(arm)
+    if _symbolic_angles(arm):
+        return _grouped_base_parameters(arm)
     arm = _exact(arm)
     y = regressor(arm)
     n, p = y.shape
@@ -243,6 +313,221 @@ def base_parameters(arm: ArmModel) -> BaseParameters:
         regrouped = any(grouping[r, k] != 0 for k in range(p) if k != c)
         names.append(base[c] + ("R" if regrouped else ""))
     return BaseParameters(tuple(int(c) for c in pivots), tuple(names), grouping)
+
+
+# The numerical method: a column is independent when Gram-Schmidt leaves more than this fraction of its norm; a
+# column whose norm is below _ZERO of the largest is zero (its parameter never moves a joint).
+_RANK_TOLERANCE = 1e-8
+_ZERO = 1e-10
+_SIGNIFICANT = 12
+
+
+def _numeric(e: sp.Basic, values: dict[sp.Basic, Any]) -> Any:
+    """``e`` evaluated with NumPy on arrays of samples (one walk of the tree, whatever their number)."""
+    import numpy as np
+
+    if e.is_Symbol:
+        return values[e]
+    if e.is_number:
+        return float(e)  # type: ignore[arg-type]
+    args = [_numeric(a, values) for a in e.args]
+    if e.is_Add:
+        return sum(args[1:], args[0])
+    if e.is_Mul:
+        out = args[0]
+        for a in args[1:]:
+            out = out * a
+        return out
+    if e.is_Pow:
+        return args[0] ** args[1]
+    functions = {sp.sin: np.sin, sp.cos: np.cos, sp.sign: np.sign}
+    if e.func in functions:
+        return functions[e.func](args[0])
+    raise AssertionError(f"the regressor program holds {e.func.__name__}, which the numerical evaluation lacks")
+
+
+def _numeric_samples(arm: ArmModel, constants: dict[sp.Basic, float]) -> Any:
+    """``Y`` in floating point at random states, rows stacked, shape (samples * n, p).
+
+    ``constants`` gives a value to every symbol of the geometry (none when it has none).
+    """
+    import numpy as np
+
+    y = regressor(arm)
+    n, p = y.shape
+    outputs = list(y)
+    assignments = prune(ne.recursion(arm).program.assignments, outputs)
+    samples = 2 * (math.ceil(p / n) + _EXTRA_SAMPLES)
+    rng = np.random.default_rng(20261222)  # fixed: the generated text must not change between runs
+    values: dict[sp.Basic, Any] = dict(constants)
+    for q, dq, ddq in zip(arm.q, arm.dq, arm.ddq):
+        values[q] = rng.uniform(-np.pi, np.pi, samples)
+        values[dq] = rng.normal(0.0, 2.0, samples)
+        values[ddq] = rng.normal(0.0, 5.0, samples)
+    for lhs, rhs in assignments:
+        values[lhs] = _numeric(rhs, values)
+    w = np.stack([np.broadcast_to(np.asarray(_numeric(sp.sympify(e), values), float), samples) for e in outputs])
+    return w.reshape(n, p, samples).transpose(2, 0, 1).reshape(samples * n, p)
+
+
+def _numerical_pivots(w: Any) -> tuple[list[int], Any]:
+    """The columns of ``w`` that add to its numerical rank, in order, and ``K`` with ``w = w[:, columns] K``."""
+    import numpy as np
+
+    p = w.shape[1]
+    norms = np.linalg.norm(w, axis=0)
+    largest = float(norms.max())
+    basis = np.zeros((w.shape[0], 0))
+    columns: list[int] = []
+    for k in range(p):
+        if norms[k] <= _ZERO * largest:
+            continue
+        v = w[:, k].copy()
+        for _ in range(2):  # twice is enough (Kahan): the residual is then orthogonal to the basis
+            v -= basis @ (basis.T @ v)
+        if np.linalg.norm(v) > _RANK_TOLERANCE * norms[k]:
+            columns.append(k)
+            basis = np.column_stack([basis, v / np.linalg.norm(v)])
+    k_matrix = np.linalg.lstsq(w[:, columns], w, rcond=None)[0]
+    k_matrix[np.abs(k_matrix) < _ZERO] = 0.0
+    for r, c in enumerate(columns):
+        k_matrix[:, c] = 0.0
+        k_matrix[r, c] = 1.0
+    return columns, k_matrix
+
+
+def _named(arm: ArmModel, columns: list[int], grouping: sp.Matrix) -> BaseParameters:
+    base = parameter_names(arm)
+    names = []
+    for r, c in enumerate(columns):
+        regrouped = any(grouping[r, k] != 0 for k in range(grouping.cols) if k != c)
+        names.append(base[c] + ("R" if regrouped else ""))
+    return BaseParameters(tuple(columns), tuple(names), grouping)
+
+
+def _numerical_base_parameters(arm: ArmModel) -> BaseParameters:
+    """The base parameters from floating-point samples of ``Y`` (see the module docstring)."""
+    import numpy as np
+
+    w = _numeric_samples(arm, {})
+    p = w.shape[1]
+    columns, k_matrix = _numerical_pivots(w)
+    k_matrix = np.array([[float(f"{v:.{_SIGNIFICANT}g}") for v in row] for row in k_matrix])
+    residual = np.linalg.norm(w - w[:, columns] @ k_matrix) / max(float(np.linalg.norm(w)), 1e-300)
+    if not residual <= 1e-9:
+        raise AssertionError(f"{arm.name}: the numerical base parameters reproduce Y only to {residual:.2e}")
+    grouping = sp.Matrix(len(columns), p, lambda r, c: _grouping_entry(float(k_matrix[r, c])))
+    return _named(arm, columns, grouping)
+
+
+def _geometry_symbols(arm: ArmModel) -> list[sp.Symbol]:
+    """The parameters the regressor depends on (lengths, angles, gravity), in ``params`` order."""
+    outputs = list(regressor(arm))
+    used = set().union(*(sp.sympify(e).free_symbols for e in outputs))
+    for _, rhs in prune(ne.recursion(arm).program.assignments, outputs):
+        used |= rhs.free_symbols
+    return [s for s in arm.params if s in used]
+
+
+def _generic_values(arm: ArmModel, symbols: list[sp.Symbol]) -> dict[sp.Basic, float]:
+    """Random values of the geometry's symbols near their defaults (never a special value such as 90 degrees)."""
+    import numpy as np
+
+    rng = np.random.default_rng(20261223)
+    defaults = dict(arm.defaults)
+    out: dict[sp.Basic, float] = {}
+    for s in symbols:
+        d = defaults[str(s)]
+        out[s] = float(d * rng.uniform(0.7, 1.3) + rng.uniform(0.05, 0.3) * rng.choice([-1.0, 1.0]))
+    return out
+
+
+def _numbers_evaluated(e: sp.Expr) -> sp.Expr:
+    """``e`` with every function of numbers alone (``sin(1963/1250)``) as its 17-digit float."""
+    functions = [f for f in e.atoms(sp.Function) if not f.free_symbols]
+    return e.xreplace({f: sp.Float(f.evalf(17), 17) for f in functions}) if functions else e
+
+
+def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
+    """A symbol in an angle (or a float angle beside a symbol): numerical pivots, exact coefficients.
+
+    Exact row reduction over rational functions of a symbolic angle crawled (a 2-joint arm with a symbolic twist
+    took 222 CPU-s, and with the symbol shared by two joints did not finish in 30 minutes). Instead the pivots are
+    the numerical method's, at random values of the symbols, and each other column's coefficients in terms of the
+    few pivots it regroups into (``k``, at most a handful) are the solution of a ``k x k`` system of exact samples
+    of ``Y``, the rows chosen where that system is best conditioned numerically; every coefficient is checked
+    against the numerical one.
+    """
+    import numpy as np
+
+    symbols = _geometry_symbols(arm)
+    constants = _generic_values(arm, symbols)
+    w = _numeric_samples(arm, constants)
+    n, p = arm.n, w.shape[1]
+    columns, k_numeric = _numerical_pivots(w)
+    exact = _exact(arm)
+    y = regressor(exact)
+    outputs = list(y)
+    assignments = prune(ne.recursion(exact).program.assignments, outputs)
+    # The sines and cosines of numbers (a float twist, 1.5708, written exactly as 19635/12500) stand as symbols of
+    # their own in the exact samples: exact arithmetic on them crawled, and the solution of each small system is
+    # exact in them (unique, so right at their values); their values go in at the end.
+    numbers = sorted(
+        {f for _, rhs in assignments for f in rhs.atoms(sp.sin, sp.cos) if not f.free_symbols},
+        key=sp.default_sort_key,
+    )
+    stand_ins = {f: sp.Dummy(f"c{k}") for k, f in enumerate(numbers)}
+    rng = random.Random(20261215)
+    rows: list[list[sp.Expr]] = []
+    for _ in range(math.ceil(p / n) + _EXTRA_SAMPLES):
+        trig, state = _sample_values(exact, rng)
+        values = _evaluate(assignments, outputs, trig, {**state, **stand_ins})  # type: ignore[dict-item]
+        rows += [values[i * p : (i + 1) * p] for i in range(n)]
+    numbers_at = {d: sp.Float(f.evalf(17), 17) for f, d in stand_ins.items()}
+    at = {**{s: sp.Float(v, 17) for s, v in constants.items()}, **numbers_at}
+    numeric_rows = np.array([[float(sp.sympify(e).xreplace(at).evalf(17)) for e in row] for row in rows])
+    grouping = sp.zeros(len(columns), p)
+    for r, c in enumerate(columns):
+        grouping[r, c] = 1
+    for c in range(p):
+        if c in columns:
+            continue
+        support = [r for r in range(len(columns)) if k_numeric[r, c] != 0]
+        if not support:
+            continue
+        block = numeric_rows[:, [columns[r] for r in support]]
+        chosen: list[int] = []
+        basis = np.zeros((0, len(support)))
+        for i in np.argsort(-np.linalg.norm(block, axis=1), kind="stable"):  # greedy: the best-conditioned rows
+            v = block[i] - basis.T @ (basis @ block[i]) if len(basis) else block[i].copy()
+            if np.linalg.norm(v) > 1e-6 * max(float(np.linalg.norm(block[i])), 1e-300):
+                chosen.append(int(i))
+                basis = np.vstack([basis, v / np.linalg.norm(v)])
+            if len(chosen) == len(support):
+                break
+        if len(chosen) < len(support):
+            raise AssertionError(f"{arm.name}: no exact rows determine the regrouping of column {c}")
+        a = sp.Matrix([[rows[i][columns[r]] for r in support] for i in chosen])
+        b = sp.Matrix([rows[i][c] for i in chosen])
+        x = a.LUsolve(b)
+        for r, value in zip(support, x):
+            coefficient = sp.factor(sp.cancel(value))
+            if numbers_at:
+                coefficient = sp.expand(coefficient.xreplace(numbers_at))
+            coefficient = _decimal(_numbers_evaluated(sp.trigsimp(coefficient)))
+            check = float(coefficient.xreplace(at).evalf(17))
+            if not abs(check - k_numeric[r, c]) <= 1e-7 * max(1.0, abs(k_numeric[r, c])):
+                raise AssertionError(
+                    f"{arm.name}: the exact regrouping of column {c} into {columns[r]} ({check}) is not the "
+                    f"numerical one ({k_numeric[r, c]})"
+                )
+            grouping[r, c] = coefficient
+    return _named(arm, columns, grouping)
+
+
+def _grouping_entry(value: float) -> sp.Expr:
+    """A numerical grouping coefficient: exact 0 and 1 (and other integers) as integers, else the float."""
+    return sp.Integer(int(value)) if value.is_integer() else sp.Float(value, 17)
 
 
 def base_regressor(arm: ArmModel) -> sp.Matrix:

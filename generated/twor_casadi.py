@@ -736,7 +736,7 @@ def base_regressor():
     Inputs: q (2: joint positions, rad); dq (2: joint velocities, rad/s); ddq (2: joint accelerations, rad/s^2); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
     Output: Y_base (2, 11) (base regressor, one row per joint).
 
-    Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
+    Derivation: derive.regressor.base_parameters: The base parameters of ``arm``: in closed form, or numerically for float angles (the module docstring).
     """
     q = ca.SX.sym("q", 2)
     dq = ca.SX.sym("dq", 2)

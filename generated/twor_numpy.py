@@ -1054,7 +1054,7 @@ def base_regressor(q, dq, ddq, params):
     Y_base : ndarray, shape (..., 2, 11)
         base regressor, one row per joint
 
-    Derivation: derive.regressor.base_parameters: The base parameters of ``arm`` in closed form (see the module docstring).
+    Derivation: derive.regressor.base_parameters: The base parameters of ``arm``: in closed form, or numerically for float angles (the module docstring).
     """
     q1 = q[..., 0]
     q2 = q[..., 1]

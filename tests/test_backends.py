@@ -34,7 +34,8 @@ def clib(tmp_path_factory):
     """The generated C compiled into a shared library (as CasADi's check_codegen does)."""
     cc = shutil.which("cc") or shutil.which("gcc")
     assert cc, "a C compiler is required to test the generated C"
-    source, header = backends.c_sources()
+    sources, header = backends.c_sources()
+    assert sources, "the 2-R's generated C is missing"
     out = tmp_path_factory.mktemp("clib") / "libtwor.so"
     subprocess.run(
         [
@@ -49,7 +50,7 @@ def clib(tmp_path_factory):
             "-fPIC",
             "-I",
             str(header.parent),
-            str(source),
+            *map(str, sources),
             "-o",
             str(out),
             "-lm",
@@ -113,8 +114,9 @@ def test_casadi_functions_differentiate(rng):
 def test_generated_c_of_every_model_compiles_without_warnings(tmp_path, model):
     cc = shutil.which("cc") or shutil.which("gcc")
     assert cc, "a C compiler is required to test the generated C"
-    source, header = backends.c_sources(model)
+    sources, header = backends.c_sources(model)
+    assert len(sources) >= 2, "the one-sample functions and the batch kernels come in files of their own"
     flags = ["-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter", "-shared", "-fPIC"]
     subprocess.run(
-        [cc, *flags, "-I", str(header.parent), str(source), "-o", str(tmp_path / "lib.so"), "-lm"], check=True
+        [cc, *flags, "-I", str(header.parent), *map(str, sources), "-o", str(tmp_path / "lib.so"), "-lm"], check=True
     )

@@ -195,9 +195,37 @@ def test_derive_says_what_it_does_and_nothing_under_quiet(tmp_path, capsys):
     (tmp_path / "arm.toml").write_text(ARM)
     assert main(["derive", str(tmp_path / "arm.toml"), "--out", str(tmp_path / "a"), "--no-compile"]) == 0
     err = capsys.readouterr().err
-    assert "reading" in err and "deriving safe (2 joints" in err and "rendered 7 files" in err
+    # the numpy and casadi modules, the header, one part of one-sample functions, one of batch kernels, the glue,
+    # the LaTeX equations and document
+    assert "reading" in err and "deriving safe (2 joints" in err and "rendered 8 files" in err
     assert main(["derive", str(tmp_path / "arm.toml"), "--out", str(tmp_path / "b"), "--no-compile", "--quiet"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_compiling_says_each_file_it_compiles_and_how(tmp_path, capsys, monkeypatch):
+    from test_output_safety import ARM
+
+    from twor_sym._compile import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler: install gcc (apt-get install gcc libc6-dev)")
+    monkeypatch.setenv("TWOR_SYM_CACHE", str(tmp_path / "cache"))
+    (tmp_path / "arm.toml").write_text(ARM)
+    assert main(["derive", str(tmp_path / "arm.toml"), "--out", str(tmp_path / "a")]) == 0
+    err = capsys.readouterr().err
+    assert "compiling the generated C of safe (2 files" in err and "quick; " in err
+    assert "compiled safe_part1.c (" in err and "-O1 -ffast-math" in err
+    assert "compiled safe_packed1.c (" in err and "-O3 -ffast-math -std=c99 -DSAFE_NO_CLONES" in err
+    assert "[3/3]" in err and "compiled _fast_safe" in err
+    # the same C again, in another directory, at the same optimisation: every object from the cache
+    assert main(["derive", str(tmp_path / "arm.toml"), "--out", str(tmp_path / "b")]) == 0
+    err = capsys.readouterr().err
+    assert err.count("from the cache") == 3
+    # full: other flags, so compiled again (the batch kernels with their clones)
+    assert main(["derive", str(tmp_path / "arm.toml"), "--out", str(tmp_path / "c"), "--optimise", "full"]) == 0
+    err = capsys.readouterr().err
+    assert "from the cache" in err and err.count("from the cache") == 1  # the glue's flags do not change
+    assert "compiled safe_packed1.c (" in err and "-DSAFE_NO_CLONES" not in err and "(full)" in err
 
 
 def test_an_infeasible_torque_limit_is_named_as_such_not_as_the_effort_starts_status():

@@ -195,8 +195,13 @@ def test_every_identifier_of_the_shipped_generated_code_is_reserved_but_the_mode
     for model in ("twor", "threer", "puma560", "stanford", "panda"):
         own = set(numpy_module(model).PARAM_NAMES)
         text = ""
-        for suffix in (".c", ".h", "_glue.c", "_numpy.py", "_casadi.py"):
-            source = (REPO / "generated" / f"{model}{suffix}").read_text()
+        files = [REPO / "generated" / f"{model}{suffix}" for suffix in (".h", "_glue.c", "_numpy.py", "_casadi.py")]
+        files += sorted((REPO / "generated").glob(f"{model}_part*.c")) + sorted(
+            (REPO / "generated").glob(f"{model}_packed*.c")
+        )
+        assert len(files) >= 6
+        for path in files:
+            source = path.read_text()
             source = re.sub(r'"""[\s\S]*?"""|//[^\n]*|#[^\n]*|"(?:[^"\\\n]|\\.)*"', " ", source)
             source = re.sub(r"\b(np|ca|math)\.[A-Za-z_][A-Za-z0-9_]*", " ", source)  # attributes shadow nothing
             text += source
@@ -235,7 +240,7 @@ def test_a_parameter_named_like_a_generated_function_is_refused_in_one_line(tmp_
 def test_a_failed_compilation_fails_the_command_and_writes_nothing(tmp_path, capsys, monkeypatch):
     import twor_sym._compile as compile_module
 
-    monkeypatch.setattr(compile_module, "build_extension", lambda d, n: (None, "x.c:3:1: error: boom\nmore\n"))
+    monkeypatch.setattr(compile_module, "build_extension", lambda *args: (None, "x.c:3:1: error: boom\nmore\n"))
     (tmp_path / "arm.toml").write_text(HOSTILE_ARM, encoding="utf-8")
     assert main(["derive", str(tmp_path / "arm.toml"), "--out", str(tmp_path / "out")]) == 1
     err = capsys.readouterr().err

@@ -331,4 +331,4 @@ def test_the_shipped_generated_tree_carries_a_manifest_that_matches_it():
     generated = REPO / "generated"
     assert _manifest.problems(generated) == {}
     listed = json.loads((generated / _manifest.MANIFEST).read_text())["files"]
-    assert {"twor_numpy.py", "puma560.c", "latex/panda_document.tex"} <= set(listed)
+    assert {"twor_numpy.py", "puma560_part1.c", "puma560_packed1.c", "latex/panda_document.tex"} <= set(listed)

@@ -294,10 +294,12 @@ def casadi_function(name: str, model: str = MODEL) -> Any:
     return GeneratedModel.shipped(model, warn=False).casadi_function(name)
 
 
-def c_sources(model: str = MODEL) -> tuple[Path, Path]:
-    """Paths of the generated C source and header of shipped ``model``."""
-    root = resources.files("twor_sym._generated")
-    return Path(str(root / f"{model}.c")), Path(str(root / f"{model}.h"))
+def c_sources(model: str = MODEL) -> tuple[tuple[Path, ...], Path]:
+    """Paths of the generated C sources (its parts, split to compile in parallel) and header of shipped ``model``."""
+    from twor_sym._compile import kernel_sources
+
+    root = Path(str(resources.files("twor_sym._generated")))
+    return tuple(kernel_sources(root, model)), root / f"{model}.h"
 
 
 def latex_files(model: str = MODEL) -> tuple[Path, Path]:

@@ -105,6 +105,14 @@ def _quat(rot: np.ndarray) -> tuple[float, float, float, float]:
     return tuple(float(v) for v in q / np.linalg.norm(q))  # type: ignore[return-value]
 
 
+def _transform(flat: np.ndarray) -> np.ndarray:
+    """A 4x4 transform from its rotation's rows and its translation (12 numbers)."""
+    out = np.eye(4)
+    out[:3, :3] = np.asarray(flat[:9], dtype=float).reshape(3, 3)
+    out[:3, 3] = flat[9:12]
+    return out
+
+
 def chain(arm: SerialArm) -> dict[str, Any]:
     """The numbers both formats are built from: joint placements, link inertias in the link frames, tool0.
 
@@ -120,7 +128,10 @@ def chain(arm: SerialArm) -> dict[str, Any]:
         offset = _rz(t["theta"][i]) @ _translate(0.0, 0.0, t["d"][i])
         xx, yy, zz, xy, xz, yz = t["inertia"][i]
         tensor = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-        if arm.model.convention == "standard":
+        if arm.model.convention == "general":
+            placements.append(_transform(t["placement"][i]) @ offset)
+            to_link = np.eye(4)
+        elif arm.model.convention == "standard":
             placements.append(trailing @ offset)
             to_link = _translate(t["a"][i], 0.0, 0.0) @ _rx(t["alpha"][i])
             trailing = to_link
@@ -135,7 +146,9 @@ def chain(arm: SerialArm) -> dict[str, Any]:
         "masses": t["mass"],
         "coms": np.array(coms),
         "inertias": np.array(inertias),
-        "tool": trailing if arm.model.convention == "standard" else np.eye(4),
+        "tool": _transform(t["tool"])
+        if arm.model.convention == "general"
+        else (trailing if arm.model.convention == "standard" else np.eye(4)),
         "gravity": t["gravity"],
     }
 

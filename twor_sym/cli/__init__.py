@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import signal
 import sys
 import threading
 import traceback
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -60,7 +61,6 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 def _cmd_derive(args: argparse.Namespace) -> int:
     try:
         from derive.codegen import compare_or_update_directory, render_model, write_tree
-        from derive.description import load_description
     except ImportError as exc:
         raise ImportError(
             f"twor-sym derive needs the derive extra (SymPy, Jinja2, ruff): pip install 'twor-sym[derive]' ({exc})"
@@ -70,7 +70,7 @@ def _cmd_derive(args: argparse.Namespace) -> int:
 
     progress = Progress("twor-sym derive", quiet=args.quiet)
     progress.step(f"reading {args.description}")
-    arm = load_description(args.description)
+    arm = _read_arm(args, progress)
     meta = {"description": Path(args.description).name, "description_sha256": digest(args.description.read_bytes())}
     if not args.check:
         claim_output(args.out, frozenset({extension_path(args.out, arm.name).name}))
@@ -97,7 +97,7 @@ def _cmd_derive(args: argparse.Namespace) -> int:
         if args.no_compile:
             compiled.append("not compiled (--no-compile): the arm runs on its NumPy path")
             return
-        compiled.append(compile_into_tree(directory, arm.name, progress))
+        compiled.append(compile_into_tree(directory, arm.name, progress, args.optimise))
 
     # A changed arm replaces DIR whole, compiled; an unchanged one is left as it is (its files keep their times),
     # unless its extension is missing and can be built.
@@ -111,6 +111,46 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"load it with: twor_sym.load({str(args.out)!r})", file=sys.stderr)
     return 0
+
+
+def _read_arm(args: argparse.Namespace, progress: Progress) -> Any:
+    """The ``ArmModel`` of ``twor-sym derive``'s file: a description file, or a URDF with its options."""
+    from derive.description import load_description
+
+    options = ("base", "tip", "snap", "name")
+    if args.description.suffix.lower() != ".urdf":
+        given = [f"--{o}" for o in options if getattr(args, o) is not None] + (["--lock"] if args.lock else [])
+        if given:
+            raise InvalidArgumentError(f"{', '.join(given)}: only for a URDF (.urdf); {args.description} is not one")
+        return load_description(args.description)
+    from derive.urdf import load_urdf, pose_change
+
+    locks = {}
+    for item in args.lock:
+        joint, sep, value = item.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = float("nan")
+        if not sep or not joint or not math.isfinite(number):
+            raise InvalidArgumentError(f"--lock {item!r}: expected JOINT=VALUE with a finite VALUE in rad or m")
+        locks[joint] = number
+    read = load_urdf(args.description, base=args.base, tip=args.tip, locks=locks, snap=args.snap, name=args.name)
+    joints = ", ".join(read.joints)
+    progress.step(f"chain {read.base} -> {read.tip}: {read.model.n} joints ({joints})")
+    if read.merged:
+        progress.step(f"merged into their bodies: {', '.join(read.merged)}")
+    if read.ignored:
+        progress.step(f"not moving with the chain, not modelled: {', '.join(read.ignored)}")
+    if read.snapped:
+        exact = load_urdf(args.description, base=args.base, tip=args.tip, locks=locks, name=args.name)
+        moved, turned = pose_change(exact.model, read.model)
+        for s in read.snapped:
+            progress.step(f"snapped {s.where}: {s.value!r} -> {s.snapped!r} rad ({s.snapped - s.value:+.3g})")
+        progress.step(
+            f"snapping moves the tool pose by at most {moved:.3g} m and {turned:.3g} rad (1000 random states)"
+        )
+    return read.model
 
 
 def _add_paper_options(parser: argparse.ArgumentParser) -> None:
@@ -303,8 +343,32 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    derive = sub.add_parser("derive", help="derive a robot description file (TOML) and generate its code into DIR")
-    derive.add_argument("description", type=Path, help="the robot description file (TOML; see the README)")
+    derive = sub.add_parser(
+        "derive", help="derive a robot description file (TOML) or a URDF and generate its code into DIR"
+    )
+    derive.add_argument(
+        "description", type=Path, help="the robot description file (TOML; see the README) or a URDF (.urdf)"
+    )
+    urdf = derive.add_argument_group("URDF options (a .urdf file only)")
+    urdf.add_argument("--base", metavar="LINK", help="the chain's base link (default: the root link)")
+    urdf.add_argument(
+        "--tip", metavar="LINK", help="the chain's tip link, the end-effector frame (default: the end of the chain)"
+    )
+    urdf.add_argument(
+        "--lock",
+        action="append",
+        default=[],
+        metavar="JOINT=VALUE",
+        help="hold a joint at a value (rad or m), making it fixed there (a gripper's fingers, a mimic joint); repeat",
+    )
+    urdf.add_argument(
+        "--snap",
+        type=float,
+        metavar="TOL",
+        help="take angles within TOL rad of a multiple of pi/2 as that multiple (at most 0.1); says which and how far "
+        "the pose moves",
+    )
+    urdf.add_argument("--name", metavar="NAME", help="the model's name (default: the robot's name, as an identifier)")
     derive.add_argument(
         "--out",
         type=Path,
@@ -313,6 +377,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="output directory: new, empty, or written by twor-sym before (then replaced whole)",
     )
     derive.add_argument("--no-compile", action="store_true", help="do not compile the generated C")
+    derive.add_argument(
+        "--optimise",
+        choices=("quick", "full"),
+        default="quick",
+        help="quick (default): compile in about a third of the time, batches 1.4-1.7x slower; full: as the shipped "
+        "models (-O3, batch kernels cloned for AVX2 and AVX-512)",
+    )
     derive.add_argument("--check", action="store_true", help="compare DIR with a fresh derivation; exit 1 if stale")
     derive.add_argument("--quiet", action="store_true", help="print nothing but errors")
     derive.set_defaults(func=_cmd_derive)

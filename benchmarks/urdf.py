@@ -1,0 +1,168 @@
+"""``make bench`` (URDF part): real arms from their URDF, and description files with generic numbers.
+
+* For each URDF of ``example-robot-data`` that the tests check (UR3, UR5, UR10, Panda with its fingers locked,
+  xArm7, Kinova Jaco 2): seconds to read and derive it (all backends and LaTeX), seconds to compile its C
+  (``--optimise quick``, every core, no object cache), and for the UR5 and the Panda one call of inverse dynamics,
+  mass matrix and forward dynamics against Pinocchio's ``rnea``, ``crba`` and ``aba`` on the same file, same run.
+* Random description files of 4 to 7 joints (modified D-H) whose angles are generic floats (no multiple of pi/2):
+  seconds to derive each (the base parameters were the wall: an exact row reduction that had not finished in
+  300 s for 4 joints).
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "tests"))
+
+from urdf_samples import ROBOTS, pinocchio_model, robots_directory  # noqa: E402
+
+from benchmarks.timing import time_call  # noqa: E402
+
+CALLS = ("ur5", "panda")
+
+
+def _random_description(seed: int, joints: int) -> str:
+    """A modified-D-H description file with generic float angles and lengths (no multiple of pi/2)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(joints):
+        a, d = rng.uniform(0.05, 0.5, 2)
+        alpha = rng.uniform(0.2, 1.4) * rng.choice([-1, 1])
+        a_, b_ = rng.uniform(0.01, 0.1, 2)
+        c_ = rng.uniform(abs(a_ - b_) + 1e-3, a_ + b_)
+        rows.append(
+            f"[[joint]]\na = {a!r}\nalpha = {alpha!r}\nd = {d!r}\ntheta = {rng.uniform(-1, 1)!r}\n"
+            f"mass = {rng.uniform(0.5, 5)!r}\ncom = [{rng.uniform(-0.1, 0.1)!r}, 0.01, 0.02]\n"
+            f"inertia = {{ xx = {a_!r}, yy = {b_!r}, zz = {c_!r} }}\n"
+        )
+    return f'name = "generic{joints}"\nconvention = "modified"\n' + "\n".join(rows)
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Derive, compile and call the URDF arms; derive the generic description files."""
+    from derive.codegen import render_model, write_tree
+    from derive.description import parse_description
+    from derive.urdf import load_urdf
+    from twor_sym._compile import build_extension, extension_path
+    from twor_sym.models import load
+
+    robots = robots_directory()
+    if robots is None:
+        raise SystemExit("the URDF benchmark needs example-robot-data: pip install example-robot-data")
+    out: dict[str, Any] = {"robots": {}, "generic": {}}
+    rng = np.random.default_rng(3)
+    with tempfile.TemporaryDirectory() as tmp:
+        import os
+
+        os.environ["TWOR_SYM_CACHE"] = ""  # every compile from scratch
+        for name, (file, tip, locks) in ROBOTS.items():
+            if quick and name not in CALLS:
+                continue
+            start = time.perf_counter()
+            read = load_urdf(robots / file, tip=tip, locks=locks)
+            files = render_model(read.model)
+            directory = Path(tmp) / name
+            built: dict[str, Any] = {}
+
+            def compile_into(
+                d: Path, model: str = read.model.name, built: dict[str, Any] = built, start: float = start
+            ) -> None:
+                built["derive_s"] = time.perf_counter() - start  # read, derive, render, write and format
+                begin = time.perf_counter()
+                built["path"], built["log"] = build_extension(d, model, "quick")
+                built["compile_s"] = time.perf_counter() - begin
+
+            write_tree(
+                files,
+                directory,
+                finish=compile_into,
+                built=frozenset({extension_path(directory, read.model.name).name}),
+            )
+            path, log, derive_s, compile_s = built["path"], built["log"], built["derive_s"], built["compile_s"]
+            entry: dict[str, Any] = {"joints": read.model.n, "derive_s": derive_s, "compile_s": compile_s}
+            if path is None:
+                entry["compile_error"] = log[:500]
+            if name in CALLS and path is not None:
+                arm = load(directory)
+                model = pinocchio_model(robots / file, locks)
+                entry["calls"] = _calls(arm, model, rng, 5 if quick else 15)
+            out["robots"][name] = entry
+        for joints in (4, 5, 6, 7) if not quick else (4,):
+            start = time.perf_counter()
+            arm = parse_description(_tomllib().loads(_random_description(joints, joints)), f"generic{joints}")
+            render_model(arm)
+            out["generic"][f"{joints} joints"] = time.perf_counter() - start
+    return out
+
+
+def _calls(arm: Any, model: Any, rng: np.random.Generator, repeats: int) -> dict[str, Any]:
+    """One call of inverse dynamics, mass matrix and forward dynamics against rnea, crba, aba; medians."""
+    import pinocchio as pin
+
+    data = model.createData()
+    q, dq, ddq = rng.uniform(-1, 1, arm.n), rng.normal(size=arm.n), rng.normal(size=arm.n)
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    pairs = {
+        "inverse dynamics / rnea": (
+            lambda: arm.inverse_dynamics(q, dq, ddq),
+            lambda: pin.rnea(model, data, q, dq, ddq),
+        ),
+        "mass matrix / crba": (lambda: arm.mass_matrix(q), lambda: pin.crba(model, data, q)),
+        "forward dynamics / aba": (lambda: arm.forward_dynamics(q, dq, tau), lambda: pin.aba(model, data, q, dq, tau)),
+    }
+    out = {}
+    for op, (ours, theirs) in pairs.items():
+        a, b = time_call(ours, repeats), time_call(theirs, repeats)
+        out[op] = {"twor_sym_s": a["median"], "pinocchio_s": b["median"], "ratio": a["median"] / b["median"]}
+    return out
+
+
+def _tomllib() -> Any:
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    return tomllib
+
+
+def markdown(results: dict[str, Any]) -> str:
+    """The URDF part as Markdown."""
+    lines = [
+        "URDF arms (`benchmarks/urdf.py`): read and derive (all backends and LaTeX), compile (quick, every core, "
+        "no cache):",
+        "",
+        "| arm | joints | derive (s) | compile (s) | derive + compile (s) |",
+        "| --- | ---: | ---: | ---: | ---: |",
+    ]
+    for name, e in results["robots"].items():
+        total = e["derive_s"] + e["compile_s"]
+        lines.append(f"| {name} | {e['joints']} | {e['derive_s']:.1f} | {e['compile_s']:.1f} | {total:.1f} |")
+    lines += ["", "One call, one state, against Pinocchio on the same URDF (medians, same run):", ""]
+    lines += ["| arm | operation | twor-sym (µs) | Pinocchio (µs) | ratio |", "| --- | --- | ---: | ---: | ---: |"]
+    for name, e in results["robots"].items():
+        for op, c in e.get("calls", {}).items():
+            lines.append(
+                f"| {name} | {op} | {c['twor_sym_s'] * 1e6:.3f} | {c['pinocchio_s'] * 1e6:.3f} | {c['ratio']:.2f} |"
+            )
+    lines += ["", "Description files with generic float angles (modified D-H), derivation seconds:", ""]
+    lines += ["| joints | seconds |", "| --- | ---: |"]
+    for k, v in results["generic"].items():
+        lines.append(f"| {k} | {v:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    import json
+
+    result = run("--quick" in sys.argv)
+    print(json.dumps(result, indent=2))
+    print(markdown(result))
