@@ -33,16 +33,19 @@ CALLS = ("ur5", "panda")
 def _random_description(seed: int, joints: int) -> str:
     """A modified-D-H description file with generic float angles and lengths (no multiple of pi/2)."""
     rng = np.random.default_rng(seed)
+
+    def r(lo: float, hi: float) -> float:
+        return float(rng.uniform(lo, hi))
+
     rows = []
     for _ in range(joints):
-        a, d = rng.uniform(0.05, 0.5, 2)
-        alpha = rng.uniform(0.2, 1.4) * rng.choice([-1, 1])
-        a_, b_ = rng.uniform(0.01, 0.1, 2)
-        c_ = rng.uniform(abs(a_ - b_) + 1e-3, a_ + b_)
+        xx, yy = r(0.01, 0.1), r(0.01, 0.1)
+        zz = r(abs(xx - yy) + 1e-3, xx + yy)
+        alpha = r(0.2, 1.4) * (1 if rng.random() < 0.5 else -1)
         rows.append(
-            f"[[joint]]\na = {a!r}\nalpha = {alpha!r}\nd = {d!r}\ntheta = {rng.uniform(-1, 1)!r}\n"
-            f"mass = {rng.uniform(0.5, 5)!r}\ncom = [{rng.uniform(-0.1, 0.1)!r}, 0.01, 0.02]\n"
-            f"inertia = {{ xx = {a_!r}, yy = {b_!r}, zz = {c_!r} }}\n"
+            f"[[joint]]\na = {r(0.05, 0.5)!r}\nalpha = {alpha!r}\nd = {r(0.05, 0.5)!r}\ntheta = {r(-1, 1)!r}\n"
+            f"mass = {r(0.5, 5)!r}\ncom = [{r(-0.1, 0.1)!r}, 0.01, 0.02]\n"
+            f"inertia = {{ xx = {xx!r}, yy = {yy!r}, zz = {zz!r} }}\n"
         )
     return f'name = "generic{joints}"\nconvention = "modified"\n' + "\n".join(rows)
 
