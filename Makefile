@@ -15,6 +15,7 @@ TEST_DEPS   := $(VENV)/.extras-derive+test
 DERIVE_DEPS := $(VENV)/.extras-derive
 LINT_DEPS   := $(VENV)/.extras-derive+test+dev
 DOCS_DEPS   := $(VENV)/.extras-docs
+BENCH_DEPS  := $(VENV)/.extras-derive+test+bench
 ALL_DEPS    := $(VENV)/.extras-derive+paper+verify+identify+plan+test+dev+docs
 # The compiled extensions, built in place from generated/ (setup.py caches each object file by a hash of what it
 # is made from, so the C is compiled once per change): the 2-R's alone for make paper, every model's for the rest.
@@ -105,7 +106,7 @@ verify: $(VENV)/.extras-verify $(EXT_ALL) ## Check the model against Pinocchio a
 identify: $(VENV)/.extras-identify $(EXT_ALL) ## The synthetic identification benchmark (ARM=twor, or another shipped arm) into identify-out/.
 	$(VENV)/bin/twor-sym identify --synthetic --arm $(or $(ARM),twor) --out identify-out
 
-bench: $(TEST_DEPS) $(EXT_ALL) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB) into bench-out/.
+bench: $(BENCH_DEPS) $(EXT_ALL) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB, adam) into bench-out/.
 	$(PY) -m benchmarks.run
 
 docs: $(DOCS_DEPS) ## Build the documentation site into site/ (MkDocs, strict: a warning fails); its examples run in make test.

@@ -98,6 +98,7 @@ def run(quick: bool = False) -> dict[str, Any]:
                 arm = load(directory)
                 model = pinocchio_model(robots / file, locks)
                 entry["calls"] = _calls(arm, model, rng, 5 if quick else 15)
+                entry["adam"] = _adam(arm, robots / file, read.joints, rng, 5 if quick else 15)
             out["robots"][name] = entry
         for joints in (4, 5, 6, 7) if not quick else (4,):
             start = time.perf_counter()
@@ -122,10 +123,54 @@ def _calls(arm: Any, model: Any, rng: np.random.Generator, repeats: int) -> dict
         "mass matrix / crba": (lambda: arm.mass_matrix(q), lambda: pin.crba(model, data, q)),
         "forward dynamics / aba": (lambda: arm.forward_dynamics(q, dq, tau), lambda: pin.aba(model, data, q, dq, tau)),
     }
-    out = {}
+    out: dict[str, Any] = {}
     for op, (ours, theirs) in pairs.items():
         a, b = time_call(ours, repeats), time_call(theirs, repeats)
         out[op] = {"twor_sym_s": a["median"], "pinocchio_s": b["median"], "ratio": a["median"] / b["median"]}
+    return out
+
+
+def _adam(arm: Any, urdf: Path, joints: tuple[str, ...], rng: np.random.Generator, repeats: int) -> dict[str, Any]:
+    """One call of twor-sym against the CasADi functions of adam (adam-robotics) on the same URDF.
+
+    ``KinDynComputations(urdf, joints).mass_matrix_fun()`` and ``bias_force_fun()``, called with NumPy arrays and the
+    base at the identity, as adam's README shows, against twor-sym's mass matrix and inverse dynamics at zero
+    acceleration; ``{"missing": ...}`` when adam is not installed (``make bench`` installs it: the ``bench`` extra).
+    """
+    try:
+        from adam.casadi import KinDynComputations
+    except ImportError as exc:
+        return {"missing": f"adam-robotics[casadi] is not installed ({exc})"}
+    import warnings
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            kd = KinDynComputations(str(urdf), list(joints))
+        mass, bias = kd.mass_matrix_fun(), kd.bias_force_fun()
+    except Exception as exc:  # noqa: BLE001 - a peer that cannot build this arm is reported, not fatal
+        return {"missing": f"adam could not build this URDF: {' '.join(str(exc).split())[:160]}"}
+    base, zero = np.eye(4), np.zeros(6)
+    q, dq = rng.uniform(-1, 1, arm.n), rng.normal(size=arm.n)
+    ddq = np.zeros(arm.n)
+    # the same numbers: adam's floating-base quantities restricted to the joints, the base at rest at the identity
+    m_adam = np.asarray(mass(base, q))[6:, 6:]
+    h_adam = np.asarray(bias(base, q, zero, dq)).ravel()[6:]
+    # M agrees to rounding; the bias forces differ by adam's standard gravity (9.80665 against the model's 9.81 m/s^2)
+    out: dict[str, Any] = {
+        "mass_matrix_difference": float(np.abs(m_adam - arm.mass_matrix(q)).max()),
+        "bias_difference": float(np.abs(h_adam - arm.inverse_dynamics(q, dq, ddq)).max()),
+    }
+    for op, ours, theirs in (
+        ("mass matrix / mass_matrix_fun", lambda: arm.mass_matrix(q), lambda: mass(base, q)),
+        (
+            "inverse dynamics, ddq = 0 / bias_force_fun",
+            lambda: arm.inverse_dynamics(q, dq, ddq),
+            lambda: bias(base, q, zero, dq),
+        ),
+    ):
+        a, b = time_call(ours, repeats), time_call(theirs, repeats)
+        out[op] = {"twor_sym_s": a["median"], "adam_s": b["median"], "ratio": a["median"] / b["median"]}
     return out
 
 
@@ -156,6 +201,22 @@ def markdown(results: dict[str, Any]) -> str:
             lines.append(
                 f"| {name} | {op} | {c['twor_sym_s'] * 1e6:.3f} | {c['pinocchio_s'] * 1e6:.3f} | {c['ratio']:.2f} |"
             )
+    lines += [
+        "",
+        "One call against adam's CasADi functions on the same URDF (called as its README shows), same run; the mass "
+        "matrices agree to rounding, the bias forces differ by adam's standard gravity (9.80665 against 9.81 m/s^2):",
+        "",
+    ]
+    lines += ["| arm | operation | twor-sym (µs) | adam (µs) | ratio |", "| --- | --- | ---: | ---: | ---: |"]
+    for name, e in results["robots"].items():
+        adam = e.get("adam", {})
+        if "missing" in adam:
+            lines.append(f"| {name} | {adam['missing']} | | | |")
+        for op, c in adam.items():
+            if isinstance(c, dict):
+                lines.append(
+                    f"| {name} | {op} | {c['twor_sym_s'] * 1e6:.3f} | {c['adam_s'] * 1e6:.3f} | {c['ratio']:.3f} |"
+                )
     lines += ["", "Description files with generic float angles (modified D-H), derivation seconds:", ""]
     lines += ["| joints | seconds |", "| --- | ---: |"]
     for k, v in results["generic"].items():

@@ -7,8 +7,9 @@ expression already assigned (hash-consing: the same expression is computed once)
 the size of a program grows with the number of joints as the recursion does, never with the size of the
 expanded closed form.
 
-``derivative`` differentiates a program in forward mode (one new assignment per temporary that depends on the
-variable), which gives the Christoffel symbols of a mass matrix computed by a recursion.
+``derivatives`` differentiates a program in forward mode (one new assignment per temporary that depends on a
+variable, every direction in one walk), which gives the Christoffel symbols of a mass matrix computed by a
+recursion and the partial derivatives of the inverse dynamics.
 """
 
 from __future__ import annotations
@@ -81,31 +82,16 @@ class Program:
         """The expression assigned to the temporary ``sym`` (``None`` for an input)."""
         return self._defs.get(sym)
 
-    def derivative(
-        self, outputs: Sequence[sp.Expr], variable: sp.Symbol, known: dict[sp.Expr, sp.Expr]
-    ) -> list[sp.Expr]:
-        """``d outputs / d variable``, adding the assignments it needs (forward mode).
-
-        ``known`` maps functions of the variable to the atoms that already hold them (``cos(q1) -> t3``), so
-        that the derivative of ``sin(q1)`` reads the existing ``cos(q1)``.
-        """
-        tangent: dict[sp.Basic, sp.Expr] = {variable: sp.S.One}
-        for sym, expr in list(self.assignments):
-            if not any(s in tangent for s in expr.free_symbols):
-                continue
-            value = self.let(_forward(expr, tangent, known))
-            if value != 0:
-                tangent[sym] = value
-        return [self.let(_forward(sp.sympify(e), tangent, known)) for e in outputs]
-
     def derivatives(
         self, outputs: Sequence[sp.Expr], variables: Sequence[sp.Symbol], known: dict[sp.Expr, sp.Expr]
     ) -> list[list[sp.Expr]]:
         """``d outputs / d v`` for every ``v`` of ``variables`` (forward mode, all directions in one pass).
 
-        The same derivatives as one ``derivative`` per variable, but each assignment is visited once for all of
-        them (its free symbols, the costly part of a visit in SymPy, found once): a Jacobian of ``k`` columns
-        costs one walk over the program, not ``k``. Only the assignments the outputs read are differentiated.
+        Each assignment is visited once for all of them (its free symbols, the costly part of a visit in SymPy,
+        found once): a Jacobian of ``k`` columns costs one walk over the program, not ``k`` (a walk per variable
+        took the Coriolis matrix of a 7-joint arm 64 of its 118 profiled seconds). Only the assignments the
+        outputs read are differentiated. ``known`` maps functions of the variables to the atoms that already
+        hold them (``cos(q1) -> t3``), so that the derivative of ``sin(q1)`` reads the existing ``cos(q1)``.
         """
         outputs = [sp.sympify(e) for e in outputs]
         free: dict[sp.Basic, frozenset[sp.Basic]] = {}

@@ -1,9 +1,9 @@
 """A URDF file read into an ``ArmModel`` of general joint placements: the chain from a base link to a tip link.
 
-The file is parsed by ``urdf_parser_py`` (the ROS project's parser: it keeps each origin's ``xyz`` and ``rpy`` as
-written, where yourdfpy and Pinocchio turn them into matrices at once; it reads XML with the standard library's
-ElementTree, which expands no external entities). What it accepts is then checked here, and what a serial chain
-cannot hold is refused with one line naming the element:
+The file is parsed by ``urdf_parser_py`` as the ROS project releases it on PyPI (``urdfdom-py``, which adam uses
+too): it keeps each origin's ``xyz`` and ``rpy`` as written, where yourdfpy and Pinocchio turn them into matrices
+at once; it reads the XML with lxml, which loads no external entities and no network resources. What it accepts
+is then checked here, and what a serial chain cannot hold is refused with one line naming the element:
 
 * joints: ``revolute``, ``continuous`` and ``prismatic`` about or along any axis (normalised, as Pinocchio does);
   ``fixed`` joints are merged into their parent's body exactly (masses, first moments and inertias combined, the
@@ -83,12 +83,13 @@ def _parse(text: str, source: str) -> Any:
         from urdf_parser_py import urdf as urdf_module
         from urdf_parser_py.xml_reflection import core
     except ImportError as exc:  # pragma: no cover - the derive extra installs it
-        raise ImportError(f"reading a URDF needs urdf_parser_py: pip install 'twor-sym[derive]' ({exc})") from None
+        raise ImportError(f"reading a URDF needs urdfdom-py: pip install 'twor-sym[derive]' ({exc})") from None
     warnings: list[str] = []
     previous = core.on_error
     core.on_error = warnings.append
     try:
-        return urdf_module.URDF.from_xml_string(text)
+        # bytes: the lxml-based releases of the parser (urdfdom-py) refuse a str with an encoding declaration
+        return urdf_module.URDF.from_xml_string(text.encode("utf-8"))
     except Exception as exc:  # the parser raises bare Exceptions, ParseErrors and XML errors
         message = " ".join(str(exc).split())
         raise UrdfError(f"{source}: not a URDF the parser accepts: {message[:300]}") from None

@@ -344,3 +344,18 @@ def test_a_symbolic_twist_gets_exact_base_parameters_that_hold_at_every_value_of
         assert residual < 1e-12, (value, residual)
         # and no fewer columns would do: the base columns are independent at this value
         assert np.linalg.matrix_rank(w[:, list(base.columns)], tol=1e-9 * np.abs(w).max()) == len(base.columns)
+
+
+def test_an_external_entity_is_never_read(tmp_path):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("do-not-read")
+    text = (
+        f'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY x SYSTEM "file://{secret}">]>\n'
+        + _urdf(_joint("j1", "revolute", "base", "a")).replace('<robot name="t">', '<robot name="&x;">')
+    )
+    try:
+        read = parse_urdf(text, "t.urdf")
+    except UrdfError as exc:
+        assert "do-not-read" not in str(exc)
+    else:
+        assert "do-not-read" not in read.model.title and "do_not_read" not in read.model.name
