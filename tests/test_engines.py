@@ -94,6 +94,26 @@ def test_export_command(tmp_path, capsys):
     assert 'mass="3.5"' in target.read_text()
     assert main(["export", "--format", "mjcf", "--l1", "-1"]) == 2
     assert "l1 = -1.0 must be positive" in capsys.readouterr().err
+    # an export of ours is replaced; a file that is not one is refused, untouched, before any work
+    assert main(["export", "--format", "urdf", "-o", str(target)]) == 0 and "<robot" in target.read_text()
+    mine = tmp_path / "notes.xml"
+    mine.write_text("<notes>mine</notes>")
+    capsys.readouterr()
+    assert main(["export", "--format", "urdf", "-o", str(mine)]) == 2
+    assert "exists and twor-sym did not write it" in capsys.readouterr().err
+    assert mine.read_text() == "<notes>mine</notes>"
+
+
+def test_verify_refuses_to_replace_a_file_it_did_not_write(tmp_path, capsys):
+    mine = tmp_path / "table.md"
+    mine.write_text("# my notes\n")
+    assert main(["verify", "--samples", "5", "-o", str(mine)]) == 2
+    assert "exists and twor-sym did not write it" in capsys.readouterr().err
+    assert mine.read_text() == "# my notes\n"
+    ours = tmp_path / "v.md"
+    assert main(["verify", "--samples", "5", "-o", str(ours)]) == 0
+    assert main(["verify", "--samples", "5", "--l1", "0.8", "-o", str(ours)]) == 0  # its own table: replaced
+    assert "l1 = 0.8" in ours.read_text()
 
 
 def test_verify_command_prints_its_table(capsys, tmp_path):

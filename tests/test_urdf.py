@@ -349,13 +349,22 @@ def test_a_symbolic_twist_gets_exact_base_parameters_that_hold_at_every_value_of
 def test_an_external_entity_is_never_read(tmp_path):
     secret = tmp_path / "secret.txt"
     secret.write_text("do-not-read")
-    text = (
-        f'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY x SYSTEM "file://{secret}">]>\n'
-        + _urdf(_joint("j1", "revolute", "base", "a")).replace('<robot name="t">', '<robot name="&x;">')
-    )
+    text = f'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY x SYSTEM "file://{secret}">]>\n' + _urdf(
+        _joint("j1", "revolute", "base", "a")
+    ).replace('<robot name="t">', '<robot name="&x;">')
     try:
         read = parse_urdf(text, "t.urdf")
     except UrdfError as exc:
         assert "do-not-read" not in str(exc)
     else:
         assert "do-not-read" not in read.model.title and "do_not_read" not in read.model.name
+
+
+@pytest.mark.parametrize("lock", ["j1", "=0.1", "j1=", "j1=nan", "j1=1e400", "j1=ten"])
+def test_a_malformed_lock_is_refused_before_anything_is_read(tmp_path, capsys, lock):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(_urdf(_joint("j1", "revolute", "base", "a")))
+    assert main(["derive", str(urdf), "--lock", lock, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"--lock {lock!r}: expected JOINT=VALUE with a finite VALUE in rad or m" in err
+    assert not (tmp_path / "o").exists()

@@ -180,11 +180,8 @@ def build_extension(
                         path, cached = future.result()
                         objects[source] = path
                         if progress is not None:
-                            how = (
-                                "from the cache"
-                                if cached
-                                else f"{' '.join(flags)}, {time.perf_counter() - started:.1f} s"
-                            )
+                            elapsed = time.perf_counter() - started
+                            how = "from the cache" if cached else f"{' '.join(flags)}; done {elapsed:.1f} s in"
                             size = source.stat().st_size // 1024
                             progress.step(f"compiled {source.name} ({size} kB; {how}) [{done}/{len(jobs)}]")
                 link = [*cc, "-shared", *(str(objects[s]) for s in sorted(objects)), *libraries, "-o", str(out)]

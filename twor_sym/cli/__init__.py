@@ -21,7 +21,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from twor_sym._io import write_atomic
+from twor_sym._io import claim_file, write_atomic
 from twor_sym._progress import Progress
 from twor_sym._validate import positive_number
 from twor_sym.arm import SerialArm
@@ -31,15 +31,22 @@ from twor_sym.errors import InvalidArgumentError, TworSymError
 from twor_sym.models import SHIPPED, by_name, load
 from twor_sym.motion import JointPolynomials
 
+# What the files that export and verify -o write begin with (the exporters' comment, the table's first line): a file
+# without it is not theirs to replace.
+EXPORT_MARKER = b"exported by twor-sym"
+VERIFY_MARKER = b"twor-sym verify: "
+
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from twor_sym.export import export_mjcf, export_urdf
 
+    if args.output is not None:
+        if not args.output.strip() or Path(args.output).is_dir():
+            raise InvalidArgumentError(f"-o {args.output!r} must name a file (it is empty or a directory)")
+        claim_file(Path(args.output), EXPORT_MARKER)  # never replace a file that is not an export of ours
     text = export_urdf(arm_of(args)) if args.format == "urdf" else export_mjcf(arm_of(args))
     if args.output is None:
         sys.stdout.write(text)
-    elif not args.output.strip() or Path(args.output).is_dir():
-        raise InvalidArgumentError(f"-o {args.output!r} must name a file (it is empty or a directory)")
     else:
         write_atomic(Path(args.output), text.encode())
         print(f"wrote {args.output}", file=sys.stderr)
@@ -49,6 +56,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_verify(args: argparse.Namespace) -> int:
     from twor_sym.verify import format_table, run_all
 
+    if args.output:
+        claim_file(Path(args.output), VERIFY_MARKER)  # never replace a file that is not a table of ours
     arm = arm_of(args)
     checks = run_all(arm, samples=args.samples, seed=args.seed)
     table = format_table(arm, checks)
