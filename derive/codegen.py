@@ -301,7 +301,9 @@ def _model_table(arm: ArmModel, printer: Any) -> dict[str, Any]:
         "alpha": [] if general else [code(r.alpha) for r in arm.dh],  # type: ignore[union-attr]
         # a general arm's fixed transforms F_i (rotation rows, then translation) and its tool transform
         "placement": [[code(e) for e in (*r.rotation, *r.translation)] for r in arm.dh if isinstance(r, Placement)],
-        "tool": [code(e) for e in arm.tool[:3, :]] if general else [],
+        # the tool and base transforms in the same layout: the rotation's rows, then the translation
+        "tool": [code(e) for e in (*arm.tool[:3, :3], *arm.tool[:3, 3])] if general or arm.tool != sp.eye(4) else [],
+        "base": [code(e) for e in (*arm.base[:3, :3], *arm.base[:3, 3])] if arm.base != sp.eye(4) else [],
         "d": [code(r.d) for r in arm.dh],
         "theta": [code(r.theta) for r in arm.dh],
         "mass": [code(link.mass) for link in arm.links],

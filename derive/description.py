@@ -8,6 +8,9 @@ ever passed to ``eval``, ``sympify`` or ``pickle``. A number in the file is one 
 * ``{ symbol = "l2", value = 0.4318 }`` (or ``deg = ...`` instead of ``value`` for an angle): a named parameter,
   an input of the generated functions (``params``) with that default, so one generation serves a family of arms.
 
+Optional top-level ``base`` and ``tool`` transforms (``{ xyz = [...], rpy = [...] }``, m and rad, URDF's
+``R = Rz(yaw) Ry(pitch) Rx(roll)``) place frame 0 in the world frame and the end effector in frame ``n``.
+
 A plain angle in radians within 1e-12 of a multiple of pi/2 is taken as that multiple exactly, so that a table
 written with ``alpha = 1.5707963267948966`` gets the exact zeros a table with ``{ deg = 90 }`` gets.
 
@@ -25,8 +28,10 @@ from typing import Any
 
 import sympy as sp
 
+from derive.frames import rx, ry, rz, transform
 from derive.model import ArmModel, Bound, DHRow, LinkInertia
 from derive.names import reserved_reason
+from derive.numbers import constant, inertia_problem, number_problem
 from twor_sym.errors import TworSymError
 
 if sys.version_info >= (3, 11):
@@ -47,7 +52,7 @@ RESERVED = re.compile(
 )
 JOINT_KEYS = {"type", "a", "alpha", "d", "theta", "mass", "com", "inertia", "limits", "velocity_limit", "effort_limit"}
 INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
-TOP_KEYS = {"name", "title", "convention", "gravity", "joint", "method", "inertia_check"}
+TOP_KEYS = {"name", "title", "convention", "gravity", "joint", "method", "inertia_check", "base", "tool"}
 
 
 class DescriptionError(TworSymError):
@@ -95,16 +100,15 @@ class _Reader:
             raise self.fail(key, f"{value} must be > 0 ({unit})")
         if bound == "nonnegative" and value < 0:
             raise self.fail(key, f"{value} must be >= 0 ({unit})")
-        return _radians(value) if angle else _constant(value)
+        return _radians(value) if angle else constant(value)
 
     def _real(self, key: str, raw: Any) -> float:
         if isinstance(raw, bool) or not isinstance(raw, (int, float)):
             raise self.fail(key, f"expected a number, got {type(raw).__name__} {raw!r}")
         value = float(raw)
-        if not math.isfinite(value):
-            raise self.fail(key, f"{value} is not finite; every number must be finite")
-        if value != 0 and not 1e-12 <= abs(value) <= 1e6:
-            raise self.fail(key, f"|{value}| is outside the supported magnitudes 1e-12 to 1e6 (SI units)")
+        problem = number_problem(value)
+        if problem:
+            raise self.fail(key, problem)
         return value
 
     def _symbol(self, key: str, name: Any, value: float, unit: str, bound: Bound, doc: str) -> sp.Symbol:
@@ -130,13 +134,6 @@ class _Reader:
         self.symbols[name] = (sym, value, unit, bound)
         self.docs[name] = doc or f"{key}, {unit}"
         return sym
-
-
-def _constant(value: float) -> sp.Expr:
-    """A plain number: an exact integer when it is one (so zeros and ones fold away), else the float itself."""
-    if value.is_integer():
-        return sp.Integer(int(value))
-    return sp.Float(value)
 
 
 def _degrees(value: float) -> sp.Expr:
@@ -198,6 +195,8 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
     if not isinstance(gravity_raw, list) or len(gravity_raw) != 3:
         raise r.fail("gravity", "must be a list of 3 numbers, m/s^2, in the base frame")
     gravity = [r.number(f"gravity[{k}]", v, "m/s^2") for k, v in enumerate(gravity_raw)]
+    base = _transform(r, "base", data.get("base"))
+    tool = _transform(r, "tool", data.get("tool"))
     joints = data.get("joint")
     if (
         not isinstance(joints, list)
@@ -271,27 +270,36 @@ def parse_description(data: dict[str, Any], source: str = "<description>") -> Ar
         effort_limits=tuple(effort),
         convention=convention,
         method=method,
+        base=base,
+        tool=tool,
     )
+
+
+def _transform(r: _Reader, key: str, raw: Any) -> sp.ImmutableMatrix:
+    """``base`` or ``tool``: ``{ xyz = [x, y, z], rpy = [roll, pitch, yaw] }`` (m; rad or ``{ deg = ... }``).
+
+    As in URDF: ``R = Rz(yaw) Ry(pitch) Rx(roll)``, the translation applied first. Absent: the identity.
+    """
+    if raw is None:
+        return sp.ImmutableMatrix(sp.eye(4))
+    if not isinstance(raw, dict) or set(raw) - {"xyz", "rpy"}:
+        raise r.fail(key, "must be a table { xyz = [x, y, z] (m), rpy = [roll, pitch, yaw] (rad) }")
+    values = {}
+    for part, unit in (("xyz", "m"), ("rpy", "rad")):
+        v = raw.get(part, [0.0, 0.0, 0.0])
+        if not isinstance(v, list) or len(v) != 3:
+            raise r.fail(f"{key}.{part}", f"must be a list of 3 numbers ({unit})")
+        values[part] = [r.number(f"{key}.{part}[{k}]", e, unit, angle=part == "rpy") for k, e in enumerate(v)]
+    roll, pitch, yaw = values["rpy"]
+    return sp.ImmutableMatrix(transform(rz(yaw) * ry(pitch) * rx(roll), sp.Matrix(values["xyz"])))
 
 
 def _check_inertia(r: _Reader, key: str, tensor: sp.ImmutableMatrix, triangle: bool) -> None:
     """A numeric inertia tensor must be positive semi-definite and (``triangle``) satisfy the triangle inequalities."""
-    if tensor.free_symbols:
-        return  # checked by the runtime with the parameters' values
-    import numpy as np  # the derivation side may use NumPy for this one numeric check
-
-    m = np.array(tensor.tolist(), dtype=float)
-    eig = np.linalg.eigvalsh(m)
-    tol = 1e-12 * max(1.0, float(np.abs(m).max()))
-    if eig.min() < -tol:
-        raise r.fail(f"{key}.inertia", f"is not positive semi-definite (eigenvalues {eig.tolist()}); kg m^2")
-    a, b, c = sorted(eig)
-    if triangle and c > a + b + tol:
-        raise r.fail(
-            f"{key}.inertia",
-            f"violates the triangle inequality (principal moments {a:.6g}, {b:.6g}, {c:.6g}: the largest must not "
-            'exceed the sum of the other two); set inertia_check = "psd" at the top to accept such a model',
-        )
+    problem = inertia_problem(tensor, triangle)
+    if problem:
+        hint = '; set inertia_check = "psd" at the top to accept such a model' if "triangle" in problem else ""
+        raise r.fail(f"{key}.inertia", problem + hint)
 
 
 def _positive_limit(r: _Reader, key: str, raw: Any, unit: str) -> float:

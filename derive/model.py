@@ -18,7 +18,10 @@ Conventions used throughout ``derive/``:
   transform ``F_i`` (any rotation, any translation) followed by the joint's motion about or along its own z axis,
   ``A_i = F_i Rz(theta_i) Tz(d_i)``. Modified D-H is the special case ``F_i = Rx(alpha_{i-1}) Tx(a_{i-1})``; a URDF
   joint about any axis becomes one by turning its child frame so that the axis is z (``derive.urdf``). The
-  end-effector frame is frame ``n`` times the model's constant ``tool`` transform (the identity for D-H tables).
+  end-effector frame is frame ``n`` times the model's constant ``tool`` transform.
+* Any arm may have a constant ``base`` transform (frame 0 in the world frame, in which gravity, poses and
+  Jacobians are given) and ``tool`` transform (the end effector in frame ``n``); both default to the identity.
+  A D-H table read off a URDF needs them (``derive.dh_table``).
 
 Models are frozen and hashable (every matrix is a ``sympy.ImmutableMatrix``) so the derivation functions can
 cache on them.
@@ -123,6 +126,7 @@ class ArmModel:
     velocity_limits: tuple[float, ...] = ()
     effort_limits: tuple[float, ...] = ()
     tool: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix(sp.eye(4)))
+    base: sp.ImmutableMatrix = field(default_factory=lambda: sp.ImmutableMatrix(sp.eye(4)))
     joint_names: tuple[str, ...] = ()
     q: tuple[sp.Symbol, ...] = field(init=False)
     dq: tuple[sp.Symbol, ...] = field(init=False)
@@ -195,12 +199,14 @@ class ArmModel:
             for i, row in enumerate(self.dh, start=1):
                 assert isinstance(row, Placement)
                 _check_rotation(f"row {i}", row.rotation, row.translation)
-        if self.tool.shape != (4, 4) or list(self.tool[3, :]) != [0, 0, 0, 1]:
-            raise InvalidArgumentError("invalid model: tool must be a 4x4 homogeneous transform")
-        _check_rotation("tool", self.tool[:3, :3], self.tool[:3, 3])
-        if self.method == "lagrange" and (self.convention == "general" or self.tool != sp.eye(4)):
+        for which in ("base", "tool"):
+            t = getattr(self, which)
+            if t.shape != (4, 4) or list(t[3, :]) != [0, 0, 0, 1]:
+                raise InvalidArgumentError(f"invalid model: {which} must be a 4x4 homogeneous transform")
+            _check_rotation(which, t[:3, :3], t[:3, 3])
+        if self.method == "lagrange" and (self.convention == "general" or not self.bare):
             raise InvalidArgumentError(
-                "invalid model: method 'lagrange' takes D-H tables without a tool transform; use 'newton_euler'"
+                "invalid model: method 'lagrange' takes D-H tables without base or tool transforms; use 'newton_euler'"
             )
         if not self.joint_names:
             object.__setattr__(self, "joint_names", tuple(f"joint{i}" for i in range(1, n + 1)))
@@ -211,7 +217,7 @@ class ArmModel:
 
     def _expressions_free_symbols(self) -> list[set[sp.Basic]]:
         out: list[set[sp.Basic]] = [set(self.gravity.free_symbols)]
-        out.append(set(self.tool.free_symbols))
+        out.append(set(self.tool.free_symbols) | set(self.base.free_symbols))
         for row, link in zip(self.dh, self.links):
             if isinstance(row, Placement):
                 out.append(set(row.rotation.free_symbols) | set(row.translation.free_symbols))
@@ -229,6 +235,11 @@ class ArmModel:
         return len(self.dh)
 
     @property
+    def bare(self) -> bool:
+        """Whether the arm's base and tool transforms are both the identity (frame 0 is the base, frame n the tool)."""
+        return self.tool == sp.eye(4) and self.base == sp.eye(4)
+
+    @property
     def planar(self) -> bool:
         """Whether the arm moves in the base xy plane: every joint revolute, every twist and offset ``d`` zero.
 
@@ -236,8 +247,10 @@ class ArmModel:
         angles`` is defined, and the kinematic outputs keep only their x, y (and no angular) rows. Read off
         the D-H table, never declared.
         """
+        if not self.bare:
+            return False
         if self.convention == "general":
-            return self.tool == sp.eye(4) and all(
+            return all(
                 isinstance(row, Placement)
                 and row.joint == "revolute"
                 and row.rotation == sp.eye(3)

@@ -60,7 +60,7 @@ def recursion(arm: ArmModel) -> Recursion:
     prog = Program()
     known: dict[sp.Expr, sp.Expr] = {}
     rotations, offsets, poses = [], [], []
-    current = sp.eye(4)
+    current = sp.Matrix(arm.base)
     for row in arm.dh:
         trig = {}
         for f in (sp.sin(row.theta), sp.cos(row.theta)):
@@ -97,7 +97,7 @@ def recursion(arm: ArmModel) -> Recursion:
 
 def _joint_axes(arm: ArmModel, rec: Recursion) -> list[tuple[sp.Matrix, sp.Matrix]]:
     """``(axis, point on it)`` of each joint in the base frame."""
-    frames = [sp.eye(4), *rec.base_t] if arm.convention == "standard" else rec.base_t
+    frames = [sp.Matrix(arm.base), *rec.base_t] if arm.convention == "standard" else rec.base_t
     return [(f[:3, 2], f[:3, 3]) for f in frames[: arm.n]]
 
 
@@ -200,7 +200,8 @@ def link_motions(arm: ArmModel, dq: list[sp.Expr], ddq: list[sp.Expr], gravity: 
     prog = rec.program
     omega, domega = sp.zeros(3, 1), sp.zeros(3, 1)
     u = sp.zeros(3, 3)
-    dv = prog.vector(-arm.gravity) if gravity else sp.zeros(3, 1)
+    # gravity is a world-frame vector; the recursion starts in frame 0, turned from it by the base rotation
+    dv = prog.vector(-(arm.base[:3, :3].T * arm.gravity)) if gravity else sp.zeros(3, 1)
     out = []
     run: _Run | None = None
     for i in range(arm.n):

@@ -243,6 +243,7 @@ def _exact(arm: ArmModel) -> ArmModel:
         dh=rows,
         gravity=sp.ImmutableMatrix(arm.gravity.applyfunc(_rational)),
         tool=sp.ImmutableMatrix(arm.tool.applyfunc(_rational)),
+        base=sp.ImmutableMatrix(arm.base.applyfunc(_rational)),
     )
 
 
@@ -251,8 +252,8 @@ def exact_geometry(arm: ArmModel) -> bool:
 
     A symbol in the geometry also keeps the exact method (the numerical one could not give ``K`` as its function).
     """
-    angles: list[sp.Expr] = []
-    symbols: set[sp.Basic] = set(arm.gravity.free_symbols) | set(arm.tool.free_symbols)
+    angles: list[sp.Expr] = [*arm.base[:3, :3]]  # the base rotation turns gravity, so the regressor's numbers
+    symbols: set[sp.Basic] = set(arm.gravity.free_symbols) | set(arm.tool.free_symbols) | set(arm.base.free_symbols)
     for row, q in zip(arm.dh, arm.q):
         offset = row.theta - q if row.joint == "revolute" else row.theta
         if isinstance(row, Placement):

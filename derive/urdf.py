@@ -38,7 +38,9 @@ from typing import Any
 import sympy as sp
 
 from derive.description import MAX_JOINTS, NAME, RESERVED, DescriptionError
+from derive.frames import numeric_pose, rx, ry, rz
 from derive.model import ArmModel, JointKind, LinkInertia, Placement
+from derive.numbers import constant, inertia_problem, number_problem
 
 MOVING = ("revolute", "continuous", "prismatic")
 REFUSED = ("floating", "planar")
@@ -102,16 +104,10 @@ def _number(source: str, where: str, value: Any) -> float:
         out = float(value)
     except (TypeError, ValueError):
         raise _fail(source, where, f"expected a number, got {value!r}") from None
-    if not math.isfinite(out):
-        raise _fail(source, where, f"{out} is not finite; every number must be finite")
-    if out != 0 and not 1e-12 <= abs(out) <= 1e6:
-        raise _fail(source, where, f"|{out}| is outside the supported magnitudes 1e-12 to 1e6 (SI units)")
+    problem = number_problem(out)
+    if problem:
+        raise _fail(source, where, problem)
     return out
-
-
-def _constant(value: float) -> sp.Expr:
-    """A length, mass or inertia: an exact integer when it is one (so zeros fold away), else the float."""
-    return sp.Integer(int(value)) if value.is_integer() else sp.Float(value)
 
 
 @dataclass
@@ -141,24 +137,9 @@ class _Reader:
         if len(xyz) != 3 or len(rpy) != 3:
             raise _fail(self.source, f"{where} origin", "xyz and rpy need 3 numbers each")
         r, p, y = (self.angle(f"{where} origin rpy[{k}]", v) for k, v in enumerate(rpy))
-        out[:3, :3] = _rz(y) * _ry(p) * _rx(r)
-        out[:3, 3] = sp.Matrix([_constant(v) for v in xyz])
+        out[:3, :3] = rz(y) * ry(p) * rx(r)
+        out[:3, 3] = sp.Matrix([constant(v) for v in xyz])
         return out
-
-
-def _rx(a: sp.Expr) -> sp.Matrix:
-    c, s = sp.cos(a), sp.sin(a)
-    return sp.Matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
-
-
-def _ry(a: sp.Expr) -> sp.Matrix:
-    c, s = sp.cos(a), sp.sin(a)
-    return sp.Matrix([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-
-def _rz(a: sp.Expr) -> sp.Matrix:
-    c, s = sp.cos(a), sp.sin(a)
-    return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
 def _axis_turn(source: str, where: str, axis: Any) -> sp.Matrix:
@@ -171,11 +152,11 @@ def _axis_turn(source: str, where: str, axis: Any) -> sp.Matrix:
     out = sp.eye(4)
     exact = {
         (0, 0, 1): sp.eye(3),
-        (0, 0, -1): _rx(sp.pi),
-        (1, 0, 0): _ry(sp.pi / 2),
-        (-1, 0, 0): _ry(-sp.pi / 2),
-        (0, 1, 0): _rx(-sp.pi / 2),
-        (0, -1, 0): _rx(sp.pi / 2),
+        (0, 0, -1): rx(sp.pi),
+        (1, 0, 0): ry(sp.pi / 2),
+        (-1, 0, 0): ry(-sp.pi / 2),
+        (0, 1, 0): rx(-sp.pi / 2),
+        (0, -1, 0): rx(sp.pi / 2),
     }
     key = tuple(round(v) for v in u)
     if all(abs(v - k) <= 4 * math.ulp(1.0) for v, k in zip(u, key)) and key in exact:
@@ -374,10 +355,10 @@ def parse_urdf(
                     [values["ixy"], values["iyy"], values["iyz"]],
                     [values["ixz"], values["iyz"], values["izz"]],
                 ]
-            ).applyfunc(lambda e: _constant(float(e)))
+            ).applyfunc(lambda e: constant(float(e)))
             _check_inertia(source, where, tensor)
             rot = frame[:3, :3]
-            body.add(_constant(mass), frame[:3, 3], rot * tensor * rot.T)
+            body.add(constant(mass), frame[:3, 3], rot * tensor * rot.T)
         for j in children.get(link_name, []):
             if j.child in on_chain:
                 continue
@@ -404,10 +385,10 @@ def parse_urdf(
             turn = _axis_turn(source, where, j.axis)
             if j.type == "prismatic":
                 motion = sp.eye(4)
-                motion[2, 3] = _constant(value)
+                motion[2, 3] = constant(value)
             else:
                 motion = sp.eye(4)
-                motion[:3, :3] = _rz(reader.angle(f"lock {j.name}", value))
+                motion[:3, :3] = rz(reader.angle(f"lock {j.name}", value))
             t = t * turn * motion * turn.T
         return t
 
@@ -461,7 +442,7 @@ def parse_urdf(
         title=str(robot.name or "arm") + " (URDF)",
         dh=tuple(placements),
         links=tuple(b.link() for b in bodies),
-        gravity=sp.ImmutableMatrix([_constant(float(g)) for g in gravity]),
+        gravity=sp.ImmutableMatrix([constant(float(g)) for g in gravity]),
         params=(),
         defaults=(),
         param_docs=(),
@@ -500,32 +481,9 @@ def _positive(source: str, where: str, value: Any) -> float:
 
 def _check_inertia(source: str, where: str, tensor: sp.Matrix) -> None:
     """A URDF inertia must be positive semi-definite (a physical body's: the derivation refuses others)."""
-    import numpy as np  # one numeric check on the derivation side
-
-    m = np.array(tensor.tolist(), dtype=float)
-    eig = np.linalg.eigvalsh(m)
-    if eig.min() < -1e-12 * max(1.0, float(np.abs(m).max())):
-        raise _fail(source, where, f"is not positive semi-definite (eigenvalues {eig.tolist()}), kg m^2")
-
-
-def _numeric_pose(model: ArmModel, q: Any) -> Any:
-    """The tool pose of a general-placement ``model`` with no parameters at ``q``, in floating point."""
-    import numpy as np
-
-    t = np.eye(4)
-    for row, value in zip(model.dh, q):
-        assert isinstance(row, Placement)
-        fixed = np.eye(4)
-        fixed[:3, :3] = np.array(row.rotation.tolist(), dtype=float)
-        fixed[:3, 3] = np.array(row.translation.tolist(), dtype=float).ravel()
-        c, s = math.cos(value), math.sin(value)
-        motion = np.eye(4)
-        if row.joint == "revolute":
-            motion[:2, :2] = [[c, -s], [s, c]]
-        else:
-            motion[2, 3] = value
-        t = t @ fixed @ motion
-    return t @ np.array(model.tool.tolist(), dtype=float)
+    problem = inertia_problem(tensor, triangle=False)
+    if problem:
+        raise _fail(source, where, problem)
 
 
 def pose_change(exact: ArmModel, snapped: ArmModel, samples: int = 1000) -> tuple[float, float]:
@@ -543,7 +501,7 @@ def pose_change(exact: ArmModel, snapped: ArmModel, samples: int = 1000) -> tupl
         for (lo, hi), row in zip(exact.joint_limits, exact.dh):
             wide = math.pi if row.joint == "revolute" else 1.0
             q.append(rng.uniform(max(lo, -wide), min(hi, wide)))
-        a, b = _numeric_pose(exact, q), _numeric_pose(snapped, q)
+        a, b = numeric_pose(exact, q), numeric_pose(snapped, q)
         moved = max(moved, float(np.linalg.norm(a[:3, 3] - b[:3, 3])))
         relative = a[:3, :3].T @ b[:3, :3]
         axis = np.array(

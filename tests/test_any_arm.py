@@ -474,6 +474,10 @@ def test_models_that_cannot_move_are_refused(tmp_path, capsys):
         (("alpha = { deg = 90 }", "alpha = { deg = 90, value = 1 }"), "give value (SI) or deg, not both"),
         (("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]"), "gravity: must be a list of 3 numbers"),
         (("[[joint]]\nd = 0.3", "[[joint]\nd = 0.3"), "not valid TOML"),
+        (("gravity = [0.0, 0.0, -9.81]", 'gravity = [0.0, 0.0, -9.81]\nbase = "x"'), "base: must be a table"),
+        (("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -9.81]\nbase = { xyz = [0, 0] }"), "base.xyz: must be"),
+        (("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -9.81]\ntool = { rpy = [0, 0, nan] }"), "tool.rpy[2]"),
+        (("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -9.81]\ntool = { xyz = [1, 2, 3], z = 1 }"), "tool:"),
     ],
 )
 def test_malformed_descriptions_name_the_file_and_key(tmp_path, change, message):
@@ -484,6 +488,61 @@ def test_malformed_descriptions_name_the_file_and_key(tmp_path, change, message)
     with pytest.raises(DescriptionError) as err:
         load_description(path)
     assert str(err.value).startswith(f"{path}: ") and message in str(err.value), str(err.value)
+
+
+BASE_AND_TOOL = """
+base = { xyz = [0.1, -0.2, 0.3], rpy = [0.4, -0.3, { deg = 30 }] }
+tool = { xyz = [0.0, 0.02, 0.15], rpy = [{ deg = 90 }, 0.0, 0.25] }
+"""
+
+
+def _rpy(roll: float, pitch: float, yaw: float, xyz) -> np.ndarray:
+    """URDF's ``Rz(yaw) Ry(pitch) Rx(roll)`` with a translation, written out here as the reference."""
+    cr, sr, cp, sp_, cy, sy = (f(a) for a in (roll, pitch, yaw) for f in (np.cos, np.sin))
+    out = np.eye(4)
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp_], [0, 1, 0], [-sp_, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    out[:3, :3] = rz @ ry @ rx
+    out[:3, 3] = xyz
+    return out
+
+
+def test_a_base_and_a_tool_transform_place_the_arm_in_the_world(tmp_path):
+    """The arm with base B and tool T against the same arm without them: pose B P T, the Jacobian turned by B,
+    and the torques of the bare arm under the gravity B^T g (frame 0's); and Pinocchio on its exported URDF."""
+    bare, placed = tmp_path / "bare.toml", tmp_path / "placed.toml"
+    bare.write_text(USER_ARM)
+    placed.write_text(USER_ARM.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -9.81]" + BASE_AND_TOOL))
+    for path in (bare, placed):
+        assert main(["derive", str(path), "--out", str(tmp_path / path.stem), "--quiet", "--no-compile"]) == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        a, b = load(tmp_path / "bare"), load(tmp_path / "placed")
+    base = _rpy(0.4, -0.3, np.pi / 6, [0.1, -0.2, 0.3])
+    tool = _rpy(np.pi / 2, 0.0, 0.25, [0.0, 0.02, 0.15])
+    turned = base[:3, :3].T @ np.array([0.0, 0.0, -9.81])
+    gravity = tmp_path / "gravity.toml"
+    gravity.write_text(USER_ARM.replace("gravity = [0.0, 0.0, -9.81]", f"gravity = {turned.tolist()}"))
+    assert main(["derive", str(gravity), "--out", str(tmp_path / "gravity"), "--quiet", "--no-compile"]) == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        g = load(tmp_path / "gravity")
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        q = np.array([rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(0, 0.4)])
+        dq, ddq = rng.normal(size=3), rng.normal(size=3)
+        np.testing.assert_allclose(b.pose(q), base @ a.pose(q) @ tool, atol=1e-12)
+        jb, ja = b.jacobian(q), a.jacobian(q)
+        np.testing.assert_allclose(jb[3:], base[:3, :3] @ ja[3:], atol=1e-12)
+        # the tool point's velocity: frame 0's Jacobian turned, plus omega x (the tool offset, in the world)
+        lever = base[:3, :3] @ a.pose(q)[:3, :3] @ tool[:3, 3]
+        expected = base[:3, :3] @ ja[:3] - np.cross(lever, (base[:3, :3] @ ja[3:]).T).T
+        np.testing.assert_allclose(jb[:3], expected, atol=1e-12)
+        np.testing.assert_allclose(b.inverse_dynamics(q, dq, ddq), g.inverse_dynamics(q, dq, ddq), atol=1e-12)
+        np.testing.assert_allclose(b.mass_matrix(q), a.mass_matrix(q), atol=1e-13)
+    for check in verify.pinocchio_checks(b, samples=20, seed=3):
+        assert check.passed, check
 
 
 def test_the_lagrangian_method_is_refused_beyond_four_joints(tmp_path):

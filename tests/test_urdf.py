@@ -368,3 +368,41 @@ def test_a_malformed_lock_is_refused_before_anything_is_read(tmp_path, capsys, l
     err = capsys.readouterr().err
     assert f"--lock {lock!r}: expected JOINT=VALUE with a finite VALUE in rad or m" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_a_chain_from_a_mid_link_is_the_arm_beyond_it(tmp_path, rng):
+    """``--base shoulder_link``: the UR5 without its first joint, in the shoulder link's frame.
+
+    Pinocchio's reference is the whole UR5 with the shoulder pan held at 0; its world frame is then the base
+    link's, which the shoulder link's frame only translates (by the pan joint's origin), so the torques, the mass
+    matrix and the Jacobian are the same, and the poses differ by that one translation.
+    """
+    urdf = _robots() / ROBOTS["ur5"][0]
+    out = tmp_path / "out"
+    assert main(["derive", str(urdf), "--out", str(out), "--quiet", "--no-compile", "--base", "shoulder_link"]) == 0
+    arm = twor_sym.load(out)
+    assert arm.n == 5
+    model, data, frame = _pinocchio(urdf, {"shoulder_pan_joint": 0.0}, "wrist_3_link")
+    lift = pin.buildModelFromUrdf(str(urdf))
+    shoulder = lift.jointPlacements[lift.getJointId("shoulder_pan_joint")].homogeneous
+    assert np.abs(shoulder[:3, :3] - np.eye(3)).max() < 1e-15 and shoulder[2, 3] > 0.08
+    for q, dq, ddq in _states(arm, rng, 20):
+        tau = pin.rnea(model, data, q, dq, ddq)
+        assert _relative(arm.inverse_dynamics(q, dq, ddq), tau) <= 1e-10
+        assert _relative(arm.mass_matrix(q), pin.crba(model, data, q)) <= 1e-10
+        pin.framesForwardKinematics(model, data, q)
+        assert _relative(arm.pose(q), np.linalg.inv(shoulder) @ data.oMf[frame].homogeneous) <= 1e-10
+        jac = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        assert _relative(arm.jacobian(q), jac) <= 1e-10
+
+
+def test_a_name_given_is_the_models_and_its_modules(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(random_urdf(3, joints=3))
+    out = tmp_path / "out"
+    assert main(["derive", str(urdf), "--out", str(out), "--quiet", "--no-compile", "--name", "arm_b"]) == 0
+    arm = twor_sym.load(tmp_path / "out")
+    assert arm.name == "arm_b"
+    assert sorted(p.name for p in (tmp_path / "out").glob("*.py") if "arm_b" in p.name), "modules named after it"
+    # the default: the URDF's robot name, made a valid model name
+    assert load_urdf(urdf).model.name == "random_arm"

@@ -141,14 +141,15 @@ def chain(arm: SerialArm) -> dict[str, Any]:
         rot = to_link[:3, :3]
         coms.append(rot @ t["com"][i] + to_link[:3, 3])
         inertias.append(rot @ tensor @ rot.T)
+    if "base" in t:  # frame 0 in the world frame: the first joint is placed in the world (base) link
+        placements[0] = _transform(t["base"]) @ placements[0]
+    last = trailing if arm.model.convention == "standard" else np.eye(4)
     return {
         "placements": np.array(placements),
         "masses": t["mass"],
         "coms": np.array(coms),
         "inertias": np.array(inertias),
-        "tool": _transform(t["tool"])
-        if arm.model.convention == "general"
-        else (trailing if arm.model.convention == "standard" else np.eye(4)),
+        "tool": last @ _transform(t["tool"]) if "tool" in t else last,
         "gravity": t["gravity"],
     }
 

@@ -1,6 +1,7 @@
-"""The ``twor-sym`` command: ``derive``, ``paper``, ``export``, ``verify``, ``plan``, ``map``, ``identify``, ``view``.
+"""The ``twor-sym`` command and its subcommands, each parsed here and run by the module that does its work.
 
-``derive`` generates the code of a description file, ``paper`` runs the paper's study, ``export`` writes URDF or
+``derive`` generates the code of a description file or a URDF, ``dh`` prints the D-H table of a URDF's chain and a
+description file for it, ``paper`` runs the paper's study, ``export`` writes URDF or
 MJCF, ``verify`` checks an arm against Pinocchio and MuJoCo, ``plan`` solves and certifies the optimal move of
 each posture of the 2-R, ``map`` draws which posture is cheaper over a grid of targets, ``identify`` estimates an
 arm's inertial parameters from measured motion. This module parses and dispatches; the options several
@@ -132,6 +133,11 @@ def _read_arm(args: argparse.Namespace, progress: Progress) -> Any:
         if given:
             raise InvalidArgumentError(f"{', '.join(given)}: only for a URDF (.urdf); {args.description} is not one")
         return load_description(args.description)
+    return _read_urdf(args.description, args, progress).model
+
+
+def _read_urdf(path: Path, args: argparse.Namespace, progress: Progress) -> Any:
+    """The ``UrdfArm`` of a URDF with the URDF options of ``args``, saying what was merged, left out, snapped."""
     from derive.urdf import load_urdf, pose_change
 
     locks = {}
@@ -144,7 +150,7 @@ def _read_arm(args: argparse.Namespace, progress: Progress) -> Any:
         if not sep or not joint or not math.isfinite(number):
             raise InvalidArgumentError(f"--lock {item!r}: expected JOINT=VALUE with a finite VALUE in rad or m")
         locks[joint] = number
-    read = load_urdf(args.description, base=args.base, tip=args.tip, locks=locks, snap=args.snap, name=args.name)
+    read = load_urdf(path, base=args.base, tip=args.tip, locks=locks, snap=args.snap, name=args.name)
     joints = ", ".join(read.joints)
     progress.step(f"chain {read.base} -> {read.tip}: {read.model.n} joints ({joints})")
     if read.merged:
@@ -152,14 +158,66 @@ def _read_arm(args: argparse.Namespace, progress: Progress) -> Any:
     if read.ignored:
         progress.step(f"not moving with the chain, not modelled: {', '.join(read.ignored)}")
     if read.snapped:
-        exact = load_urdf(args.description, base=args.base, tip=args.tip, locks=locks, name=args.name)
+        exact = load_urdf(path, base=args.base, tip=args.tip, locks=locks, name=args.name)
         moved, turned = pose_change(exact.model, read.model)
         for s in read.snapped:
             progress.step(f"snapped {s.where}: {s.value!r} -> {s.snapped!r} rad ({s.snapped - s.value:+.3g})")
         progress.step(
             f"snapping moves the tool pose by at most {moved:.3g} m and {turned:.3g} rad (1000 random states)"
         )
-    return read.model
+    return read
+
+
+def _cmd_dh(args: argparse.Namespace) -> int:
+    try:
+        from derive.dh_table import MARKER, description_text, dh_table, table_text
+    except ImportError as exc:
+        raise ImportError(
+            f"twor-sym dh needs the derive extra (SymPy, urdfdom-py): pip install 'twor-sym[derive]' ({exc})"
+        ) from None
+    if args.urdf.suffix.lower() != ".urdf":
+        raise InvalidArgumentError(f"twor-sym dh reads a URDF (.urdf); {args.urdf} is not one")
+    if args.output:
+        claim_file(Path(args.output), MARKER.encode())  # never replace a file that is not a table of ours
+    progress = Progress("twor-sym dh", quiet=args.quiet)
+    progress.step(f"reading {args.urdf}")
+    read = _read_urdf(args.urdf, args, progress)
+    table = dh_table(read.model)
+    text = description_text(table, args.urdf.name)
+    print(table_text(table))
+    if args.output:
+        write_atomic(Path(args.output), text.encode())
+        progress.step(
+            f"wrote the description file {args.output}; derive it with: twor-sym derive {args.output} --out DIR"
+        )
+    else:
+        print()
+        print(text, end="")
+    return 0
+
+
+def _add_urdf_options(parser: argparse.ArgumentParser) -> None:
+    """The options that choose a chain in a URDF (``derive`` and ``dh``)."""
+    urdf = parser.add_argument_group("URDF options (a .urdf file only)")
+    urdf.add_argument("--base", metavar="LINK", help="the chain's base link (default: the root link)")
+    urdf.add_argument(
+        "--tip", metavar="LINK", help="the chain's tip link, the end-effector frame (default: the end of the chain)"
+    )
+    urdf.add_argument(
+        "--lock",
+        action="append",
+        default=[],
+        metavar="JOINT=VALUE",
+        help="hold a joint at a value (rad or m), making it fixed there (a gripper's fingers, a mimic joint); repeat",
+    )
+    urdf.add_argument(
+        "--snap",
+        type=float,
+        metavar="TOL",
+        help="take angles within TOL rad of a multiple of pi/2 as that multiple (at most 0.1); says which and how far "
+        "the pose moves",
+    )
+    urdf.add_argument("--name", metavar="NAME", help="the model's name (default: the robot's name, as an identifier)")
 
 
 def _add_paper_options(parser: argparse.ArgumentParser) -> None:
@@ -358,26 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     derive.add_argument(
         "description", type=Path, help="the robot description file (TOML; see the README) or a URDF (.urdf)"
     )
-    urdf = derive.add_argument_group("URDF options (a .urdf file only)")
-    urdf.add_argument("--base", metavar="LINK", help="the chain's base link (default: the root link)")
-    urdf.add_argument(
-        "--tip", metavar="LINK", help="the chain's tip link, the end-effector frame (default: the end of the chain)"
-    )
-    urdf.add_argument(
-        "--lock",
-        action="append",
-        default=[],
-        metavar="JOINT=VALUE",
-        help="hold a joint at a value (rad or m), making it fixed there (a gripper's fingers, a mimic joint); repeat",
-    )
-    urdf.add_argument(
-        "--snap",
-        type=float,
-        metavar="TOL",
-        help="take angles within TOL rad of a multiple of pi/2 as that multiple (at most 0.1); says which and how far "
-        "the pose moves",
-    )
-    urdf.add_argument("--name", metavar="NAME", help="the model's name (default: the robot's name, as an identifier)")
+    _add_urdf_options(derive)
     derive.add_argument(
         "--out",
         type=Path,
@@ -396,6 +435,20 @@ def build_parser() -> argparse.ArgumentParser:
     derive.add_argument("--check", action="store_true", help="compare DIR with a fresh derivation; exit 1 if stale")
     derive.add_argument("--quiet", action="store_true", help="print nothing but errors")
     derive.set_defaults(func=_cmd_derive)
+
+    dh = sub.add_parser(
+        "dh", help="print the modified D-H table of a URDF's chain, and a description file that derives the same arm"
+    )
+    dh.add_argument("urdf", type=Path, help="the URDF (.urdf)")
+    _add_urdf_options(dh)
+    dh.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        help="write the description file (TOML) to FILE instead of printing it (new, or written by twor-sym dh)",
+    )
+    dh.add_argument("--quiet", action="store_true", help="print no progress, only the table and errors")
+    dh.set_defaults(func=_cmd_dh)
 
     paper = sub.add_parser("paper", help="reproduce the paper's elbow-up/elbow-down study and write a report")
     _add_paper_options(paper)
