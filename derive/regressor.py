@@ -39,8 +39,14 @@ An arm whose geometry holds a symbol needs ``K`` as a function of it. Where the 
 exact, the exact elimination stays cheap and is kept. Where a symbol is an angle (``alpha = { symbol = "al" }``,
 222 CPU-s for 2 joints by the elimination) the pivots are found numerically at random values of the symbols and
 each other column's coefficients solved exactly from a small system of exact samples (``_grouped_base_parameters``;
-1.4 s for that arm). The exact samples themselves still swell when one symbolic angle is shared by three or more
-joints (SymPy's ``expand`` of every temporary): such an arm derives slowly.
+1.4 s for that arm). The samples are polynomials in what stays unknown (a symbolic length, ``sin(al)``,
+``cos(al)``), evaluated in SymPy's sparse polynomial ring (``_evaluate_polys``: ``expand`` on expression trees had
+swelled past any budget once a twist was shared by three joints). Each small system is then solved by
+interpolation (``_interpolated_solve``): a regrouping coefficient is a polynomial in the twists' sines and cosines
+and in the lengths (Khalil's grouping rules), so it is solved in exact rationals at rational points, its degree in
+each unknown found, its weights fitted on a tensor grid and checked off the grid; only where that fails does a
+solve over rational functions of ``tan(al / 2)`` run (``_exact_solve``). A 4-joint arm with a twist shared by three
+joints: 1.5 s (had not finished in 300 s); a 6-joint one 10 s; 5 joints with two twists and a shared length 9-36 s.
 """
 
 from __future__ import annotations
@@ -202,22 +208,101 @@ def _evaluate(
     symbols: dict[sp.Symbol, sp.Expr],
 ) -> list[sp.Expr]:
     """The outputs of a program at exact values; the remaining symbols (D-H constants, gravity) stay symbols."""
-    values: dict[sp.Basic, sp.Expr] = dict(symbols)
+    _, polys = _evaluate_polys(assignments, outputs, trig, symbols)
+    return [p.as_expr() for p in polys]
+
+
+def _evaluate_polys(
+    assignments: list[tuple[sp.Symbol, sp.Expr]],
+    outputs: list[sp.Expr],
+    trig: dict[sp.Expr, sp.Expr],
+    symbols: dict[sp.Symbol, sp.Expr],
+    ring: Any = None,
+) -> tuple[Any, list[Any]]:
+    """``_evaluate``'s outputs as elements of a polynomial ring over the rationals (``ring``, or a new one).
+
+    Each value is a polynomial over the rationals in what remains (a symbolic length, ``sin(al)``, a stand-in),
+    held in SymPy's sparse polynomial ring: adding and multiplying polynomials there is what ``expand`` did on
+    expression trees, at a small fraction of the cost (a twist shared by three joints: minutes to a second).
+    """
     angles = {q: v for q, v in trig.items() if q.is_Symbol}
     functions = {f: v for f, v in trig.items() if not f.is_Symbol}
+    assigned = {lhs for lhs, _ in assignments}
+
+    def expanded(f: sp.Expr) -> sp.Expr:
+        # sin(phi_2 + phi_3) = sin phi_2 cos phi_3 + cos phi_2 sin phi_3, then the sampled values
+        return _rational(sp.expand_trig(f.xreplace(angles)).xreplace(functions))
+
+    given = {x for x, v in symbols.items() if sp.sympify(v).is_Number}
+
+    def free(e: sp.Expr) -> set[sp.Expr]:
+        """The atoms of ``e`` that stay unknown: symbols not given, and sines and cosines of them."""
+        out: set[sp.Expr] = set()
+        for x in e.free_symbols & (set(symbols) - given):
+            out |= free(sp.sympify(symbols[x]))
+        for f in e.atoms(sp.sin, sp.cos):
+            if f.free_symbols & set(angles):
+                out |= free(expanded(f))
+            elif not f.free_symbols & (assigned | set(symbols)):
+                out.add(f)
+        for x in e.free_symbols - assigned - set(symbols) - set(angles) - out:
+            if not any(x in f.free_symbols for f in out):
+                out.add(x)
+        return out
+
+    if ring is None:
+        unknown: set[sp.Expr] = set()
+        for _, rhs in assignments:
+            unknown |= free(rhs)
+        for e in outputs:
+            unknown |= free(sp.sympify(e))
+        atoms = sorted(unknown, key=sp.default_sort_key)
+        ring = sp.ring(atoms or [sp.Dummy("unused")], sp.QQ)[0]
+    generator = dict(zip(ring.symbols, ring.gens))
+    values: dict[sp.Basic, Any] = {}
+    trig_values: dict[sp.Expr, Any] = {}
+
+    def convert(e: sp.Expr) -> Any:
+        if e in generator:
+            return generator[e]
+        if e.is_Symbol:
+            if e not in values:
+                values[e] = convert(sp.sympify(symbols[e]))
+            return values[e]
+        if e.is_Number:
+            r = sp.Rational(str(e)) if isinstance(e, sp.Float) else sp.Rational(e)
+            return ring(sp.QQ(int(r.p), int(r.q)))
+        if isinstance(e, (sp.sin, sp.cos)):
+            if e not in trig_values:
+                trig_values[e] = convert(expanded(e))
+            return trig_values[e]
+        if isinstance(e, sp.Add):
+            total = ring.zero
+            for a in e.args:
+                total += convert(a)
+            return total
+        if isinstance(e, sp.Mul):
+            product = ring.one
+            for a in e.args:
+                product *= convert(a)
+            return product
+        if isinstance(e, sp.Pow) and e.exp.is_Integer:
+            base = convert(e.base)
+            if e.exp >= 0:
+                return base ** int(e.exp)
+            if base.is_ground:
+                return ring(1 / base.LC) ** int(-e.exp)
+        if isinstance(e, sp.Function):  # sign(dq) of friction: a function of known numbers is a number
+            args = [convert(a) for a in e.args]
+            if all(a.is_ground for a in args):
+                value = e.func(*(sp.Rational(int(a.LC.numerator), int(a.LC.denominator)) for a in args))
+                if value.is_Rational:
+                    return ring(sp.QQ(int(value.p), int(value.q)))
+        raise AssertionError(f"the exact evaluation meets {e}, which is not a polynomial in its unknowns")
+
     for lhs, rhs in assignments:
-        if rhs.has(sp.sin, sp.cos) and rhs.free_symbols & set(angles):
-            # sin(phi_2 + phi_3) = sin phi_2 cos phi_3 + cos phi_2 sin phi_3
-            e = sp.expand_trig(rhs.xreplace(angles)).xreplace(functions)
-        else:
-            e = rhs
-        e = _rational(e.xreplace(values))
-        values[lhs] = sp.expand(e) if e.free_symbols else e
-    out = []
-    for e in outputs:
-        v = _rational(sp.sympify(e).xreplace(values))
-        out.append(sp.expand(v) if v.free_symbols else v)
-    return out
+        values[lhs] = convert(rhs)
+    return ring, [convert(sp.sympify(e)) for e in outputs]
 
 
 def _exact(arm: ArmModel) -> ArmModel:
@@ -479,14 +564,18 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
     )
     stand_ins = {f: sp.Dummy(f"c{k}") for k, f in enumerate(numbers)}
     rng = random.Random(20261215)
-    rows: list[list[sp.Expr]] = []
+    rows: list[list[Any]] = []
+    ring = None
     for _ in range(math.ceil(p / n) + _EXTRA_SAMPLES):
         trig, state = _sample_values(exact, rng)
-        values = _evaluate(assignments, outputs, trig, {**state, **stand_ins})  # type: ignore[dict-item]
+        ring, values = _evaluate_polys(assignments, outputs, trig, {**state, **stand_ins}, ring)  # type: ignore[dict-item]
         rows += [values[i * p : (i + 1) * p] for i in range(n)]
     numbers_at = {d: sp.Float(f.evalf(17), 17) for f, d in stand_ins.items()}
     at = {**{s: sp.Float(v, 17) for s, v in constants.items()}, **numbers_at}
-    numeric_rows = np.array([[float(sp.sympify(e).xreplace(at).evalf(17)) for e in row] for row in rows])
+    assert ring is not None
+    point = [float(sp.sympify(g).xreplace(at).evalf(17)) for g in ring.symbols]
+    powers: dict[tuple[int, int], Any] = {}
+    numeric_rows = np.array([[float(_at(e, point, float, powers)) for e in row] for row in rows])
     grouping = sp.zeros(len(columns), p)
     for r, c in enumerate(columns):
         grouping[r, c] = 1
@@ -508,14 +597,12 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
                 break
         if len(chosen) < len(support):
             raise AssertionError(f"{arm.name}: no exact rows determine the regrouping of column {c}")
-        a = sp.Matrix([[rows[i][columns[r]] for r in support] for i in chosen])
-        b = sp.Matrix([rows[i][c] for i in chosen])
-        x = a.LUsolve(b)
+        x = _exact_solve(ring, [[rows[i][columns[r]] for r in support] for i in chosen], [rows[i][c] for i in chosen])
         for r, value in zip(support, x):
-            coefficient = sp.factor(sp.cancel(value))
+            coefficient = value
             if numbers_at:
                 coefficient = sp.expand(coefficient.xreplace(numbers_at))
-            coefficient = _decimal(_numbers_evaluated(sp.trigsimp(coefficient)))
+            coefficient = _decimal(_numbers_evaluated(coefficient))
             check = float(coefficient.xreplace(at).evalf(17))
             if not abs(check - k_numeric[r, c]) <= 1e-7 * max(1.0, abs(k_numeric[r, c])):
                 raise AssertionError(
@@ -524,6 +611,265 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
                 )
             grouping[r, c] = coefficient
     return _named(arm, columns, grouping)
+
+
+def _exact_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.Expr]:
+    """The solution of the small exact system ``a x = b`` whose entries are polynomials of ``ring``.
+
+    Where the only unknowns are one symbolic angle's sine and cosine (a twist shared by any number of joints), by
+    interpolation (``_interpolated_solve``); otherwise in the field of rational functions of the unknowns (SymPy's
+    ``DomainMatrix``), a symbolic angle's sine and cosine written through ``t = tan(angle / 2)``
+    (``sin = 2t/(1 + t^2)``, ``cos = (1 - t^2)/(1 + t^2)``) so that the field has no relation ``sin^2 + cos^2 = 1``
+    to miss, and the solution written back in the sine and cosine (``_from_half_angle``). An LU solve on
+    expression trees built fractions of fractions that ``cancel`` crawled on.
+    """
+    from sympy.polys.matrices import DomainMatrix
+
+    solved = _interpolated_solve(ring, a, b)
+    if solved is not None:
+        return solved
+    entries = [p.as_expr() for row in a for p in row] + [p.as_expr() for p in b]
+    trig = set().union(*(e.atoms(sp.sin, sp.cos) for e in entries))
+    angles = sorted({f.args[0] for f in trig}, key=sp.default_sort_key)
+    if not all(x.is_Symbol for x in angles):
+        raise AssertionError(f"the exact regrouping meets angles {angles} that are not symbols")
+    half = {x: sp.Dummy(f"t_{x}") for x in angles}
+    weierstrass = {}
+    for x, t in half.items():
+        weierstrass[sp.sin(x)] = 2 * t / (1 + t**2)
+        weierstrass[sp.cos(x)] = (1 - t**2) / (1 + t**2)
+    symbols = set().union(*(e.free_symbols for e in entries)) - set(angles)
+    gens = sorted(symbols, key=sp.default_sort_key) + list(half.values())
+    field = sp.QQ.frac_field(*gens) if gens else sp.QQ
+    k = len(b)
+    cells = [field.from_sympy(e.xreplace(weierstrass)) for e in entries]
+    matrix = DomainMatrix([cells[r * k : (r + 1) * k] for r in range(k)], (k, k), field)
+    rhs = DomainMatrix([[cell] for cell in cells[k * k :]], (k, 1), field)
+    return [_from_half_angle(sp.cancel(x), half) for x in matrix.lu_solve(rhs).to_Matrix()]
+
+
+def _at(p: Any, point: list[Any], number: Any, powers: dict[tuple[int, int], Any] | None = None) -> Any:
+    """The polynomial ``p`` (of a ``sp.ring``) at ``point``, one value per generator.
+
+    In the arithmetic of ``number`` (``float``, or the ring's rational type): a plain sum of terms, without SymPy's
+    domain conversions; ``powers`` caches the powers of the point's values between calls at the same point.
+    """
+    cache: dict[tuple[int, int], Any] = {} if powers is None else powers
+    total = number(0)
+    for monomial, coefficient in p.terms():
+        term = number(coefficient)
+        for g, e in enumerate(monomial):
+            if e:
+                key = (g, e)
+                if key not in cache:
+                    cache[key] = point[g] ** e
+                term *= cache[key]
+        total += term
+    return total
+
+
+_MAX_DEGREE = 16  # the interpolation tries degrees up to this in each unknown, then leaves it to the field
+_MAX_POINTS = 4000  # and grids of at most this many points
+
+
+class _Axis:
+    """One unknown of the interpolation: a symbolic angle (its sine and cosine) or a plain symbol."""
+
+    def __init__(self, gens: list[int], angle: sp.Symbol | None, symbol: sp.Symbol | None, sine: int = 0) -> None:
+        self.gens, self.angle, self.symbol, self.sine = gens, angle, symbol, sine
+
+    def basis(self, m: int) -> list[tuple[int, int]]:
+        """Exponents ``(i, j)``: ``sin^i cos^j`` (an angle: ``2m + 1`` of them) or ``symbol^j`` (``m + 1``)."""
+        if self.angle is None:
+            return [(0, j) for j in range(m + 1)]
+        return [(0, j) for j in range(m + 1)] + [(1, j) for j in range(m)]
+
+    def point(self, step: int) -> tuple[Any, ...]:
+        """The ``step``-th sample value: a rational point of the circle (sin, cos), or a rational number."""
+        t = sp.Rational(step, 2 * _MAX_DEGREE + 7)  # distinct, none at the angle pi
+        if self.angle is None:
+            return (sp.QQ(int(t.p) + int(t.q), int(t.q)),)
+        s, c = 2 * t / (1 + t**2), (1 - t**2) / (1 + t**2)
+        return (sp.QQ(int(s.p), int(s.q)), sp.QQ(int(c.p), int(c.q)))
+
+    def value(self, point: tuple[Any, ...], i: int, j: int) -> Any:
+        return point[0] ** j if self.angle is None else point[0] ** i * point[1] ** j
+
+    def expression(self, i: int, j: int) -> sp.Expr:
+        if self.angle is None:
+            return self.symbol**j  # type: ignore[operator]
+        return sp.sin(self.angle) ** i * sp.cos(self.angle) ** j
+
+
+def _interpolated_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.Expr] | None:
+    """``a x = b`` where the entries are polynomials in symbolic angles' sines and cosines and in symbols.
+
+    A regrouping coefficient is a polynomial in the sines and cosines of the twists and in the lengths (Khalil's
+    grouping rules): in each angle a trigonometric polynomial of some degree ``m`` (``sum_j u_j cos^j x +
+    sum_j v_j sin x cos^j x``, ``2m + 1`` weights), in each symbol an ordinary one. The system is solved exactly
+    (rationals only) at rational points, the degree in each unknown found along a line (the others held at
+    rational values: the fit of degree ``m`` checked at three more points), the weights fitted on the tensor grid
+    of those degrees, and the fit checked at three points off the grid. ``None`` when the unknowns are of another
+    kind or the degrees or the grid grow past their caps (then the field method runs instead).
+    """
+    from sympy.polys.matrices import DomainMatrix
+    from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
+
+    atoms = list(ring.symbols)
+    axes: list[_Axis] = []
+    for k_, g in enumerate(atoms):
+        if g.is_Symbol:
+            axes.append(_Axis([k_], None, g))
+        elif isinstance(g, sp.sin):
+            partner = [q for q, h in enumerate(atoms) if h == sp.cos(g.args[0])]
+            if not partner or not g.args[0].is_Symbol:
+                return None
+            axes.append(_Axis([k_, partner[0]], g.args[0], None))
+        elif not (isinstance(g, sp.cos) and sp.sin(g.args[0]) in atoms):
+            return None
+    if not axes:
+        return None
+    k = len(b)
+
+    memo: dict[tuple[Any, ...], list[Any] | None] = {}
+
+    def solve(points: list[tuple[Any, ...]]) -> list[Any] | None:
+        key = tuple(points)
+        if key not in memo:
+            memo[key] = _solve_at(points)
+        return memo[key]
+
+    def _solve_at(points: list[tuple[Any, ...]]) -> list[Any] | None:
+        at: list[Any] = [None] * len(atoms)
+        for axis, point in zip(axes, points):
+            for g, v in zip(axis.gens, point):
+                at[g] = v
+        powers: dict[tuple[int, int], Any] = {}
+        matrix = DomainMatrix([[_at(p, at, sp.QQ, powers) for p in row] for row in a], (k, k), sp.QQ)
+        rhs = DomainMatrix([[_at(p, at, sp.QQ, powers)] for p in b], (k, 1), sp.QQ)
+        try:
+            return list(matrix.lu_solve(rhs).to_list_flat())
+        except DMNonInvertibleMatrixError:
+            return None  # a point where the chosen rows happen to be dependent
+
+    def matrix_of(axis: _Axis, basis: list[tuple[int, int]], steps: list[int]) -> Any:
+        rows = [[axis.value(axis.point(t), i, j) for i, j in basis] for t in steps]
+        return DomainMatrix(rows, (len(steps), len(basis)), sp.QQ)
+
+    def fit(axis: _Axis, m: int, held: list[tuple[Any, ...]], which: int) -> bool:
+        """Whether the solution along ``axis`` (the others held) is of degree ``m`` in it."""
+        basis = axis.basis(m)
+        steps: list[int] = []
+        values: list[list[Any]] = []
+        step = 0
+        while len(steps) < len(basis) + 3 and step < 10 * (len(basis) + 3):
+            step += 1
+            points = list(held)
+            points[which] = axis.point(step)
+            x = solve(points)
+            if x is not None:
+                steps.append(step)
+                values.append(x)
+        if len(steps) < len(basis) + 3:
+            return False
+        n_ = len(basis)
+        weights = matrix_of(axis, basis, steps[:n_]).lu_solve(DomainMatrix(values[:n_], (n_, k), sp.QQ))
+        return bool(matrix_of(axis, basis, steps[n_:]).matmul(weights).to_list() == values[n_:])
+
+    held = [axis.point(3 * _MAX_DEGREE + 1 + q) for q, axis in enumerate(axes)]  # generic values, off the grid
+    degrees = []
+    for which, axis in enumerate(axes):
+        for m in range(_MAX_DEGREE + 1):
+            if fit(axis, m, held, which):
+                degrees.append(m)
+                break
+        else:
+            return None
+    bases = [axis.basis(m) for axis, m in zip(axes, degrees)]
+    if math.prod(len(basis) for basis in bases) > _MAX_POINTS:
+        return None
+    # the tensor grid: along each axis, steps 1, 2, ... skipping none (a dependent point is refit as a failure)
+    grids = [list(range(1, len(basis) + 1)) for basis in bases]
+    inverses = [matrix_of(axis, basis, grid).inv().to_list() for axis, basis, grid in zip(axes, bases, grids)]
+    import itertools
+
+    table: dict[tuple[int, ...], list[Any]] = {}
+    for index in itertools.product(*(range(len(g)) for g in grids)):
+        x = solve([axis.point(grid[q]) for axis, grid, q in zip(axes, grids, index)])
+        if x is None:
+            return None
+        table[index] = x
+    # weights: the inverse of each axis's basis matrix applied along that axis
+    for d, inverse in enumerate(inverses):
+        new: dict[tuple[int, ...], list[Any]] = {}
+        for index in table:
+            acc = [sp.QQ(0)] * k
+            for q in range(len(grids[d])):
+                source = table[index[:d] + (q,) + index[d + 1 :]]
+                w = inverse[index[d]][q]
+                if w:
+                    acc = [u + w * v for u, v in zip(acc, source)]
+            new[index] = acc
+        table = new
+    terms = [[] for _ in range(k)]  # type: list[list[sp.Expr]]
+    for index, weights in table.items():
+        monomial = sp.Mul(*(axis.expression(*bases[d][index[d]]) for d, axis in enumerate(axes)))
+        for r, w in enumerate(weights):
+            if w:
+                terms[r].append(sp.Rational(int(w.numerator), int(w.denominator)) * monomial)
+    out = [sp.Add(*t) for t in terms]
+    # checked exactly at three points off the grid
+    for q in range(3):
+        points = [axis.point(5 * _MAX_DEGREE + 3 + 7 * q + d) for d, axis in enumerate(axes)]
+        x = solve(points)
+        if x is None:
+            continue
+        at: dict[sp.Expr, Any] = {}
+        for axis, point in zip(axes, points):
+            if axis.angle is None:
+                at[axis.symbol] = sp.Rational(int(point[0].numerator), int(point[0].denominator))
+            else:
+                at[sp.sin(axis.angle)] = sp.Rational(int(point[0].numerator), int(point[0].denominator))
+                at[sp.cos(axis.angle)] = sp.Rational(int(point[1].numerator), int(point[1].denominator))
+        if [e.xreplace(at) for e in out] != [sp.Rational(int(v.numerator), int(v.denominator)) for v in x]:
+            return None
+    return out
+
+
+def _from_half_angle(e: sp.Expr, half: dict[sp.Symbol, sp.Dummy]) -> sp.Expr:
+    """A rational function of ``t = tan(x/2)`` written in ``sin x`` and ``cos x``, for each angle ``x`` of ``half``.
+
+    A polynomial ``P(t)`` of degree at most ``2m`` is ``(1 + t^2)^m`` times a unique combination of
+    ``cos^j x`` and ``sin x cos^j x`` (``2m + 1`` of them, degree at most ``m``); numerator and denominator are each
+    written so, and ``1 + t^2 = 2 / (1 + cos x)`` takes up the difference of their ``m``.
+    """
+    for x, t in half.items():
+        if t not in e.free_symbols:
+            continue
+        num, den = sp.fraction(sp.cancel(e))
+        parts = []
+        powers = []
+        for p in (num, den):
+            poly = sp.Poly(p, t)
+            m = (poly.degree() + 1) // 2
+            basis = [(i, j) for j in range(m + 1) for i in (0, 1) if i + j <= m]
+            columns = [
+                sp.Poly(sp.expand((2 * t) ** i * (1 - t**2) ** j * (1 + t**2) ** (m - i - j)), t).all_coeffs()[::-1]
+                for i, j in basis
+            ]
+            size = 2 * m + 1
+            basis_matrix = sp.Matrix(
+                size, size, lambda r, c, columns=columns: columns[c][r] if r < len(columns[c]) else 0
+            )
+            coeffs = poly.all_coeffs()[::-1]
+            target = sp.Matrix([coeffs[r] if r < len(coeffs) else 0 for r in range(size)])
+            weights = basis_matrix.inv() * target
+            parts.append(sp.Add(*(w * sp.sin(x) ** i * sp.cos(x) ** j for w, (i, j) in zip(weights, basis))))
+            powers.append(m)
+        e = parts[0] / parts[1] * (2 / (1 + sp.cos(x))) ** (powers[0] - powers[1])
+        if powers[0] <= powers[1] and not parts[1].has(sp.sin(x), sp.cos(x)):
+            e = sp.expand(e)  # a polynomial in sin x and cos x: the usual case, a regrouping coefficient
+    return e
 
 
 def _grouping_entry(value: float) -> sp.Expr:

@@ -135,6 +135,26 @@ def test_random_urdfs_agree_with_pinocchio(tmp_path, seed, rng):
     assert max(worst.values()) <= 1e-10, (kinds, worst)
 
 
+@pytest.mark.parametrize("name", ["ur5", "xarm7"])
+def test_real_arms_on_the_compiled_path_agree_with_pinocchio_and_their_numpy_path(tmp_path, rng, name):
+    """The compiled path of two example-robot-data arms (the UR5; the xArm7, whose 1.5708 are floats)."""
+    file, tip, locks = ROBOTS[name]
+    urdf = _robots() / file
+    _derive(urdf, tmp_path / "out", tip, locks)
+    arm = twor_sym.load(tmp_path / "out")
+    assert arm.compiled, "the arm was derived with a compiler: its extension must be built"
+    worst = _agrees_with_pinocchio(arm, urdf, load_urdf(urdf, tip=tip, locks=locks).tip, locks, rng)
+    assert max(worst.values()) <= 1e-10, worst
+    from conftest import numpy_only
+
+    slow = numpy_only(arm)
+    for q, dq, ddq in _states(arm, rng, 20):
+        np.testing.assert_allclose(arm.inverse_dynamics(q, dq, ddq), slow.inverse_dynamics(q, dq, ddq), rtol=1e-12)
+        np.testing.assert_allclose(arm.mass_matrix(q), slow.mass_matrix(q), rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(arm.forward_dynamics(q, dq, ddq), slow.forward_dynamics(q, dq, ddq), rtol=1e-11)
+        np.testing.assert_allclose(arm.pose(q), slow.pose(q), rtol=1e-12, atol=1e-15)
+
+
 def test_a_random_urdf_on_the_compiled_path_equals_its_numpy_path_and_pinocchio(tmp_path, rng):
     urdf = tmp_path / "arm.urdf"
     urdf.write_text(random_urdf(11, joints=4))
@@ -325,23 +345,49 @@ inertia = { xx = 0.01, yy = 0.02, zz = 0.025 }
 """
 
 
-def test_a_symbolic_twist_gets_exact_base_parameters_that_hold_at_every_value_of_it():
+def _joint_row(alpha: str, a: str, mass: float) -> str:
+    return (
+        f"[[joint]]\na = {a}\nalpha = {alpha}\nd = 0.12\ntheta = 0.3\nmass = {mass}\ncom = [0.05, 0.01, 0.02]\n"
+        "inertia = { xx = 0.02, yy = 0.03, zz = 0.04, xy = 0.001 }\n"
+    )
+
+
+AL, BE, L = '{ symbol = "al", deg = 80 }', '{ symbol = "be", deg = 70 }', '{ symbol = "l", value = 0.3 }'
+# a twist shared by three joints (an exact elimination of it had not finished in 30 minutes with two); two twists
+# and a length shared by two joints
+SHARED_TWIST = 'name = "shared"\nconvention = "modified"\n' + "".join(
+    _joint_row(alpha, a, m)
+    for alpha, a, m in (("0.0", "0.0", 2.0), (AL, "0.05", 1.5), (AL, "0.3", 1.0), (AL, "0.2", 0.5))
+)
+MIXED = 'name = "mixed"\nconvention = "modified"\n' + "".join(
+    _joint_row(alpha, a, m) for alpha, a, m in (("0.0", "0.0", 2.0), (AL, L, 1.5), (BE, L, 1.0))
+)
+
+
+@pytest.mark.parametrize("text", [SYMBOLIC_TWIST, SHARED_TWIST, MIXED], ids=["twist", "shared-twist", "mixed"])
+def test_a_symbolic_twist_gets_exact_base_parameters_that_hold_at_every_value_of_it(text, monkeypatch):
     """Exact row reduction over functions of the twist took 222 CPU-s; the pivots found numerically and each
-    regrouping solved exactly on a few samples give a grouping K(al) with Y = Y_base K at any al."""
+    regrouping solved exactly (interpolated in the twist's sine and cosine and in the lengths) give a grouping
+    K(al, ...) with Y = Y_base K at any value of the symbols."""
     import tomllib
 
     from derive import regressor
     from derive.description import parse_description
 
-    arm = parse_description(tomllib.loads(SYMBOLIC_TWIST), "symtwist.toml")
+    def field_method(*args):
+        raise AssertionError("the interpolation must serve these arms; the field method is the slow fallback")
+
+    monkeypatch.setattr(regressor, "_from_half_angle", field_method)
+    arm = parse_description(tomllib.loads(text), "symbolic.toml")
     base = regressor.base_parameters(arm)
-    (al,) = arm.params
-    assert any(e.has(al) for e in base.grouping), "the grouping must be a function of the twist"
+    assert all(any(e.has(p) for e in base.grouping) for p in arm.params), "the grouping is a function of each"
+    rng = np.random.default_rng(4)
     for value in (0.3, 1.2, 2.5, -0.7):
-        w = regressor._numeric_samples(arm, {al: value})
-        k = np.array(base.grouping.xreplace({al: value}).evalf(17).tolist(), dtype=float)
+        values = {p: value * rng.uniform(0.5, 1.5) for p in arm.params}
+        w = regressor._numeric_samples(arm, values)
+        k = np.array(base.grouping.xreplace(values).evalf(17).tolist(), dtype=float)
         residual = np.abs(w - w[:, list(base.columns)] @ k).max() / np.abs(w).max()
-        assert residual < 1e-12, (value, residual)
+        assert residual < 1e-12, (values, residual)
         # and no fewer columns would do: the base columns are independent at this value
         assert np.linalg.matrix_rank(w[:, list(base.columns)], tol=1e-9 * np.abs(w).max()) == len(base.columns)
 
