@@ -4,9 +4,12 @@
   xArm7, Kinova Jaco 2): seconds to read and derive it (all backends and LaTeX), seconds to compile its C
   (``--optimise quick``, every core, no object cache), and for the UR5 and the Panda one call of inverse dynamics,
   mass matrix and forward dynamics against Pinocchio's ``rnea``, ``crba`` and ``aba`` on the same file, same run.
-* Random description files of 4 to 7 joints (modified D-H) whose angles are generic floats (no multiple of pi/2):
-  seconds to derive each (the base parameters were the wall: an exact row reduction that had not finished in
-  300 s for 4 joints).
+* Random description files of 4 to 7 joints (modified D-H) whose angles are generic floats (no multiple of pi/2),
+  and the same with a symbolic twist shared by every joint after the first, and with two symbolic twists and a
+  symbolic length shared by two joints: seconds to derive each (the base parameters were the wall: an exact row
+  reduction that had not finished in 300 s for 4 joints, nor in 30 minutes for a twist shared by two).
+* For the UR5 and the Panda: the operation counts (multiplications, additions) of the inverse dynamics, mass
+  matrix and forward dynamics derived from the URDF and from the description file ``twor-sym dh`` writes for it.
 """
 
 from __future__ import annotations
@@ -30,8 +33,12 @@ from benchmarks.timing import time_call  # noqa: E402
 CALLS = ("ur5", "panda")
 
 
-def _random_description(seed: int, joints: int) -> str:
-    """A modified-D-H description file with generic float angles and lengths (no multiple of pi/2)."""
+def _random_description(seed: int, joints: int, symbols: str = "") -> str:
+    """A modified-D-H description file with generic float angles and lengths (no multiple of pi/2).
+
+    ``symbols``: "" (numbers only), "shared" (the twists of joints 2..n one symbol, al), "mixed" (twists al and be
+    alternating, and a length l shared by joints 3 and 5).
+    """
     rng = np.random.default_rng(seed)
 
     def r(lo: float, hi: float) -> float:
@@ -41,13 +48,19 @@ def _random_description(seed: int, joints: int) -> str:
     for _ in range(joints):
         xx, yy = r(0.01, 0.1), r(0.01, 0.1)
         zz = r(abs(xx - yy) + 1e-3, xx + yy)
-        alpha = r(0.2, 1.4) * (1 if rng.random() < 0.5 else -1)
+        alpha: str = repr(r(0.2, 1.4) * (1 if rng.random() < 0.5 else -1))
+        a: str = repr(r(0.05, 0.5))
+        if symbols and len(rows) > 0:
+            twin = symbols == "mixed" and len(rows) % 2 == 0
+            alpha = '{ symbol = "be", deg = 70 }' if twin else '{ symbol = "al", deg = 80 }'
+        if symbols == "mixed" and len(rows) in (2, 4):
+            a = '{ symbol = "l", value = 0.3 }'
         rows.append(
-            f"[[joint]]\na = {r(0.05, 0.5)!r}\nalpha = {alpha!r}\nd = {r(0.05, 0.5)!r}\ntheta = {r(-1, 1)!r}\n"
+            f"[[joint]]\na = {a}\nalpha = {alpha}\nd = {r(0.05, 0.5)!r}\ntheta = {r(-1, 1)!r}\n"
             f"mass = {r(0.5, 5)!r}\ncom = [{r(-0.1, 0.1)!r}, 0.01, 0.02]\n"
             f"inertia = {{ xx = {xx!r}, yy = {yy!r}, zz = {zz!r} }}\n"
         )
-    return f'name = "generic{joints}"\nconvention = "modified"\n' + "\n".join(rows)
+    return f'name = "generic{joints}{symbols}"\nconvention = "modified"\n' + "\n".join(rows)
 
 
 def run(quick: bool = False) -> dict[str, Any]:
@@ -100,11 +113,41 @@ def run(quick: bool = False) -> dict[str, Any]:
                 entry["calls"] = _calls(arm, model, rng, 5 if quick else 15)
                 entry["adam"] = _adam(arm, robots / file, read.joints, rng, 5 if quick else 15)
             out["robots"][name] = entry
-        for joints in (4, 5, 6, 7) if not quick else (4,):
-            start = time.perf_counter()
-            arm = parse_description(_tomllib().loads(_random_description(joints, joints)), f"generic{joints}")
-            render_model(arm)
-            out["generic"][f"{joints} joints"] = time.perf_counter() - start
+        for symbols in ("", "shared", "mixed"):
+            for joints in (4, 5, 6, 7) if not quick else (4,):
+                start = time.perf_counter()
+                text = _random_description(joints, joints, symbols)
+                arm = parse_description(_tomllib().loads(text), f"generic{joints}{symbols}")
+                render_model(arm)
+                out["generic"][f"{joints} joints, {symbols or 'numbers'}"] = time.perf_counter() - start
+        out["counts"] = _operation_counts(robots)
+    return out
+
+
+def _operation_counts(robots: Path) -> dict[str, Any]:
+    """Multiplications and additions of three functions, derived from the URDF and from its D-H table."""
+    from derive import newton_euler, regressor
+    from derive.description import parse_description
+    from derive.dh_table import description_text, dh_table
+    from derive.functions import function_specs
+    from derive.program import arithmetic_count, prune
+    from derive.urdf import load_urdf
+
+    def counts(arm: Any) -> dict[str, tuple[int, int]]:
+        newton_euler.clear_caches()
+        regressor.clear_caches()
+        found = {}
+        for spec in function_specs(arm):
+            if spec.name in ("inverse_dynamics", "mass_matrix", "forward_dynamics") and spec.program:
+                found[spec.name] = arithmetic_count(prune(spec.program, spec.exprs), spec.exprs)[:2]
+        return found
+
+    out: dict[str, Any] = {}
+    for name in CALLS:
+        file, tip, locks = ROBOTS[name]
+        chain = load_urdf(robots / file, tip=tip, locks=locks).model
+        table = parse_description(_tomllib().loads(description_text(dh_table(chain), file)), f"{name}.toml")
+        out[name] = {"urdf": counts(chain), "dh": counts(table)}
     return out
 
 
@@ -217,10 +260,21 @@ def markdown(results: dict[str, Any]) -> str:
                 lines.append(
                     f"| {name} | {op} | {c['twor_sym_s'] * 1e6:.3f} | {c['adam_s'] * 1e6:.3f} | {c['ratio']:.3f} |"
                 )
-    lines += ["", "Description files with generic float angles (modified D-H), derivation seconds:", ""]
-    lines += ["| joints | seconds |", "| --- | ---: |"]
+    lines += [
+        "",
+        "Description files (modified D-H) with generic float angles, with a symbolic twist shared by every joint "
+        "after the first, and with two symbolic twists and a shared symbolic length; derivation seconds:",
+        "",
+    ]
+    lines += ["| joints, numbers | seconds |", "| --- | ---: |"]
     for k, v in results["generic"].items():
         lines.append(f"| {k} | {v:.1f} |")
+    lines += ["", "Operations (multiplications / additions) from the URDF and from its `twor-sym dh` table:", ""]
+    lines += ["| arm | function | URDF | D-H table |", "| --- | --- | ---: | ---: |"]
+    for name, c in results.get("counts", {}).items():
+        for function, (mul, add) in c["urdf"].items():
+            dmul, dadd = c["dh"][function]
+            lines.append(f"| {name} | {function} | {mul} / {add} | {dmul} / {dadd} |")
     return "\n".join(lines) + "\n"
 
 

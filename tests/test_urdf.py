@@ -10,6 +10,7 @@ prismatic joints).
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -442,13 +443,20 @@ def test_a_chain_from_a_mid_link_is_the_arm_beyond_it(tmp_path, rng):
         assert _relative(arm.jacobian(q), jac) <= 1e-10
 
 
-def test_a_name_given_is_the_models_and_its_modules(tmp_path):
+def test_a_name_given_is_the_models_and_its_modules(tmp_path, capsys):
     urdf = tmp_path / "arm.urdf"
     urdf.write_text(random_urdf(3, joints=3))
     out = tmp_path / "out"
     assert main(["derive", str(urdf), "--out", str(out), "--quiet", "--no-compile", "--name", "arm_b"]) == 0
     arm = twor_sym.load(tmp_path / "out")
     assert arm.name == "arm_b"
+    # the manifest records how the chain was taken, and --check says so when other options are given
+    meta = json.loads((out / "twor-sym-manifest.json").read_text())["meta"]
+    assert meta["urdf_options"] == {"base": None, "tip": None, "lock": [], "snap": None, "name": "arm_b"}
+    assert main(["derive", str(urdf), "--out", str(out), "--check", "--name", "arm_b"]) == 0
+    capsys.readouterr()
+    assert main(["derive", str(urdf), "--out", str(out), "--check"]) == 1
+    assert 'derived with other URDF options: "--name arm_b"' in capsys.readouterr().err
     assert sorted(p.name for p in (tmp_path / "out").glob("*.py") if "arm_b" in p.name), "modules named after it"
     # the default: the URDF's robot name, made a valid model name
     assert load_urdf(urdf).model.name == "random_arm"

@@ -75,13 +75,25 @@ def _cmd_derive(args: argparse.Namespace) -> int:
         raise ImportError(
             f"twor-sym derive needs the derive extra (SymPy, Jinja2, ruff): pip install 'twor-sym[derive]' ({exc})"
         ) from None
+    from twor_sym import _manifest
     from twor_sym._compile import compile_into_tree, compiler, extension_path
     from twor_sym._manifest import digest
 
     progress = Progress("twor-sym derive", quiet=args.quiet)
     progress.step(f"reading {args.description}")
     arm = _read_arm(args, progress)
-    meta = {"description": Path(args.description).name, "description_sha256": digest(args.description.read_bytes())}
+    meta: dict[str, Any] = {
+        "description": Path(args.description).name,
+        "description_sha256": digest(args.description.read_bytes()),
+    }
+    if args.description.suffix.lower() == ".urdf":  # how the chain was taken from it: derive --check needs the same
+        meta["urdf_options"] = {
+            "base": args.base,
+            "tip": args.tip,
+            "lock": list(args.lock),
+            "snap": args.snap,
+            "name": args.name,
+        }
     if not args.check:
         claim_output(args.out, frozenset({extension_path(args.out, arm.name).name}))
     progress.step(f"deriving {arm.name} ({arm.n} joints, {arm.method.replace('_', '-')}) and rendering its code")
@@ -94,6 +106,12 @@ def _cmd_derive(args: argparse.Namespace) -> int:
         diff = compare_or_update_directory(files, args.out, update=False, built=built)
         if diff:
             sys.stdout.write(diff)
+            recorded = (_manifest.read(args.out) or {}).get("meta", {}).get("urdf_options")
+            if recorded is not None and recorded != meta.get("urdf_options"):
+                print(
+                    f"twor-sym derive: {args.out} was derived with other URDF options: {_options_text(recorded)}",
+                    file=sys.stderr,
+                )
             print(
                 f"twor-sym derive: {args.out} is stale: run twor-sym derive {args.description} --out {args.out}",
                 file=sys.stderr,
@@ -121,6 +139,16 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"load it with: twor_sym.load({str(args.out)!r})", file=sys.stderr)
     return 0
+
+
+def _options_text(options: dict[str, Any]) -> str:
+    """The URDF options a manifest records, as the command line that gives them (or "none")."""
+    words = []
+    for key in ("base", "tip", "snap", "name"):
+        if options.get(key) is not None:
+            words.append(f"--{key} {options[key]}")
+    words += [f"--lock {lock}" for lock in options.get("lock") or []]
+    return json.dumps(" ".join(words)) if words else "none"
 
 
 def _read_arm(args: argparse.Namespace, progress: Progress) -> Any:
