@@ -241,7 +241,9 @@ def _evaluate_polys(
         for x in e.free_symbols & (set(symbols) - given):
             out |= free(sp.sympify(symbols[x]))
         for f in e.atoms(sp.sin, sp.cos):
-            if f.free_symbols & set(angles):
+            if f in symbols:  # a stand-in for a sine of a number
+                out |= free(sp.sympify(symbols[f]))
+            elif f.free_symbols & set(angles):
                 out |= free(expanded(f))
             elif not f.free_symbols & (assigned | set(symbols)):
                 out.add(f)
@@ -273,6 +275,8 @@ def _evaluate_polys(
             r = sp.Rational(str(e)) if isinstance(e, sp.Float) else sp.Rational(e)
             return ring(sp.QQ(int(r.p), int(r.q)))
         if isinstance(e, (sp.sin, sp.cos)):
+            if e in symbols:
+                return convert(sp.sympify(symbols[e]))
             if e not in trig_values:
                 trig_values[e] = convert(expanded(e))
             return trig_values[e]
