@@ -117,8 +117,9 @@ def chain(arm: SerialArm) -> dict[str, Any]:
     """The numbers both formats are built from: joint placements, link inertias in the link frames, tool0.
 
     Returns ``placements`` (n, 4, 4): each joint frame in its parent link frame; ``masses`` (n,); ``coms``
-    (n, 3) and ``inertias`` (n, 3, 3) in the link frames; ``tool`` (4, 4): D-H frame n in link n's frame;
-    ``gravity`` (3,).
+    (n, 3) and ``inertias`` (n, 3, 3) in the link frames; ``tool`` (4, 4): the end-effector frame in link n's frame
+    (D-H frame n there, times the arm's tool transform); ``gravity`` (3,). An arm's base transform places its first
+    joint in the world (base) link.
     """
     t = arm.model.numpy.model_table(arm.params)
     n = arm.n
