@@ -111,7 +111,8 @@ def run(quick: bool = False) -> dict[str, Any]:
                 arm = load(directory)
                 model = pinocchio_model(robots / file, locks)
                 entry["calls"] = _calls(arm, model, rng, 5 if quick else 15)
-                entry["adam"] = _adam(arm, robots / file, read.joints, rng, 5 if quick else 15)
+                peer = _locked_urdf(robots / file, locks, Path(tmp) / f"{name}_locked.urdf")
+                entry["adam"] = _adam(arm, peer, read.joints, rng, 5 if quick else 15)
             out["robots"][name] = entry
         for symbols in ("", "shared", "mixed"):
             for joints in (4, 5, 6, 7) if not quick else (4,):
@@ -170,6 +171,45 @@ def _calls(arm: Any, model: Any, rng: np.random.Generator, repeats: int) -> dict
     for op, (ours, theirs) in pairs.items():
         a, b = time_call(ours, repeats), time_call(theirs, repeats)
         out[op] = {"twor_sym_s": a["median"], "pinocchio_s": b["median"], "ratio": a["median"] / b["median"]}
+    return out
+
+
+def _locked_urdf(urdf: Path, locks: dict[str, float], out: Path) -> Path:
+    """``urdf`` with each locked joint made fixed at its value (its origin moved along or turned about its axis).
+
+    adam takes a list of the joints that move and, for the Panda, fails on its fingers left out of that list ("Matrix
+    product with incompatible dimensions"); fixed at the same values as twor-sym locks them, the two arms are one.
+    """
+    if not locks:
+        return urdf
+    import xml.etree.ElementTree as ET
+
+    from scipy.spatial.transform import Rotation
+
+    tree = ET.parse(urdf)
+    for joint in tree.getroot().iter("joint"):
+        if joint.get("name") not in locks:
+            continue
+        value = locks[joint.get("name")]
+        origin = joint.find("origin")
+        if origin is None:
+            origin = ET.SubElement(joint, "origin")
+        xyz = np.array([float(v) for v in origin.get("xyz", "0 0 0").split()])
+        rpy = np.array([float(v) for v in origin.get("rpy", "0 0 0").split()])
+        axis_element = joint.find("axis")
+        axis = np.array([float(v) for v in (axis_element.get("xyz") if axis_element is not None else "1 0 0").split()])
+        turn = Rotation.from_euler("xyz", rpy)  # URDF's rpy: Rz(yaw) Ry(pitch) Rx(roll), fixed axes
+        if joint.get("type") == "prismatic":
+            xyz = xyz + turn.apply(axis * value)
+        else:
+            rpy = (turn * Rotation.from_rotvec(axis * value)).as_euler("xyz")
+        origin.set("xyz", " ".join(repr(float(v)) for v in xyz))
+        origin.set("rpy", " ".join(repr(float(v)) for v in rpy))
+        joint.set("type", "fixed")
+        for tag in ("axis", "limit", "mimic", "dynamics"):
+            for child in joint.findall(tag):
+                joint.remove(child)
+    tree.write(out)
     return out
 
 
@@ -260,6 +300,11 @@ def markdown(results: dict[str, Any]) -> str:
                 lines.append(
                     f"| {name} | {op} | {c['twor_sym_s'] * 1e6:.3f} | {c['adam_s'] * 1e6:.3f} | {c['ratio']:.3f} |"
                 )
+        if "mass_matrix_difference" in adam:
+            lines.append(
+                f"| {name} | largest difference of the mass matrices: {adam['mass_matrix_difference']:.1e} kg m^2; "
+                f"of the bias forces: {adam['bias_difference']:.1e} N m | | | |"
+            )
     lines += [
         "",
         "Description files (modified D-H) with generic float angles, with a symbolic twist shared by every joint "

@@ -196,6 +196,8 @@ def recursion_context(arm: ArmModel) -> dict[str, Any]:
         "dh_rows": dh_rows,
         "placement_rows": placement_table(arm, names),
         "convention": arm.convention,
+        "base": "" if arm.base == sp.eye(4) else matrix_latex(arm, arm.base),
+        "tool": "" if arm.tool == sp.eye(4) else matrix_latex(arm, arm.tool),
         "link_transforms": [matrix_latex(arm, a) for a in kinematics.link_transforms(arm)],
         "steps": [(sp.latex(s, symbol_names=xnames), sp.latex(e, symbol_names=xnames)) for s, e in steps],
         "torques": [sp.latex(t, symbol_names=xnames) for t in torques],

@@ -7,7 +7,8 @@ arithmetic drops the zeros and ones of the D-H table as the program is built (th
 Kleinfinger), and equal expressions share one temporary. Consecutive parallel revolute joints (standard D-H,
 ``alpha = 0``) entered from a link turning about a normal axis rotate as one joint through the sum of their angles
 (the PUMA's ``S23``, ``C23``), in both passes. Its size is linear in the number of joints for the
-inverse dynamics and the gravity torques, quadratic for the mass matrix (one pass per column) and cubic for the
+inverse dynamics and the gravity torques, quadratic for the mass matrix (composite rigid bodies, or one pass per
+column for the standard convention) and cubic for the
 Coriolis matrix (the Christoffel symbols, by forward-mode differentiation of the mass matrix program) and the
 forward dynamics (an LDL^T solve of ``M ddq = tau - h``, never a symbolic inverse).
 
@@ -396,7 +397,31 @@ def bias_torques(arm: ArmModel) -> tuple[sp.Expr, ...]:
 
 @cache
 def mass_matrix(arm: ArmModel) -> sp.Matrix:
-    """``M(q)``: column j is Newton-Euler at rest, without gravity, with ``ddq = e_j``; shape (n, n), kg m^2.
+    """``M(q)``, shape (n, n), kg m^2: by composite rigid bodies or by Newton-Euler columns, whichever costs less.
+
+    Both are built in the arm's program (the one not chosen is pruned away with everything else no output
+    reads). The composite-rigid-body form (``_composite_mass_matrix``) serves arms whose joint ``i`` turns about
+    frame ``i``'s own ``z`` axis (modified D-H, a URDF's placements) and is the cheaper for most of them (the
+    Panda's: 196 multiplications and 155 additions, the columns' 712 and 488). The columns
+    (``_column_mass_matrix``) keep the standard convention's runs of parallel joints (the PUMA's ``S23``).
+    """
+    from derive.program import arithmetic_count, prune
+
+    columns = _column_mass_matrix(arm)
+    if arm.convention == "standard" and not any(isinstance(r, Placement) for r in arm.dh):
+        return columns
+    composite = _composite_mass_matrix(arm)
+    assignments = recursion(arm).program.assignments
+
+    def cost(m: sp.Matrix) -> int:
+        outputs = [m[i, j] for j in range(arm.n) for i in range(j + 1)]
+        return sum(arithmetic_count(prune(assignments, outputs), outputs)[:2])
+
+    return composite if cost(composite) < cost(columns) else columns
+
+
+def _column_mass_matrix(arm: ArmModel) -> sp.Matrix:
+    """``M(q)``: column j is Newton-Euler at rest, without gravity, with ``ddq = e_j``.
 
     Only the upper triangle is computed (``M[i, j]`` for ``i <= j``); the lower is its mirror.
     """
@@ -408,6 +433,93 @@ def mass_matrix(arm: ArmModel) -> sp.Matrix:
         column = rnea(arm, zero, unit, gravity=False)
         for i in range(j + 1):
             m[i, j] = m[j, i] = column[i]
+    return m
+
+
+def _joint_turn(arm: ArmModel, i: int) -> tuple[sp.Matrix, sp.Expr, sp.Expr]:
+    """``R_{i-1}^{i} = F Rz(theta_i)``: the fixed rotation ``F`` and the program's sine and cosine of ``theta_i``.
+
+    Modified D-H: ``F = Rx(alpha_i)``; a placement: its rotation. Only where joint ``i`` turns about frame ``i``'s
+    ``z`` axis through its origin (not the standard convention's D-H rows).
+    """
+    prog = recursion(arm).program
+    row = arm.dh[i]
+    st, ct = prog.let(sp.sin(row.theta)), prog.let(sp.cos(row.theta))
+    if isinstance(row, Placement):
+        return sp.Matrix(row.rotation), st, ct
+    sa, ca = prog.let(sp.sin(row.alpha)), prog.let(sp.cos(row.alpha))
+    return sp.Matrix([[1, 0, 0], [0, ca, -sa], [0, sa, ca]]), st, ct
+
+
+def _composite_mass_matrix(arm: ArmModel) -> sp.Matrix:
+    """``M(q)`` by the composite-rigid-body algorithm, in frame coordinates.
+
+    Walker and Orin (1982); Featherstone, *Rigid Body Dynamics Algorithms*, ch. 6.
+
+    Backward: the links ``i..n`` as one body in frame ``i`` about its origin: mass, first moment ``h`` and inertia
+    ``J``, each link's own plus the next composite turned by ``R_{i-1}^{i} = F Rz(theta)`` (``Rz`` conjugates the
+    inertia through ``cos 2theta`` and ``sin 2theta``: 11 multiplications; ``F`` costs nothing when it is a signed
+    permutation) and moved to the new origin by the parallel-axis theorem with its first moment. Column ``j``: the
+    wrench that a unit acceleration of joint ``j`` asks of that body (revolute: force ``z x h``, moment ``J z``;
+    prismatic: force ``m z``, moment ``h x z``), carried back frame by frame; ``M[i, j]`` is its component along
+    joint ``i``'s axis.
+    """
+    rec = recursion(arm)
+    prog = rec.program
+    n = arm.n
+    turns = [_joint_turn(arm, i) for i in range(n)]
+    eye = sp.eye(3)
+
+    def turned_vector(i: int, v: sp.Matrix) -> sp.Matrix:
+        fixed, st, ct = turns[i]
+        return prog.vector(fixed * sp.Matrix([ct * v[0] - st * v[1], st * v[0] + ct * v[1], v[2]]))
+
+    def turned_inertia(i: int, j: sp.Matrix) -> sp.Matrix:
+        fixed, st, ct = turns[i]
+        c2, s2 = prog.let(ct * ct - st * st), prog.let(2 * st * ct)
+        mean, half = prog.let((j[0, 0] + j[1, 1]) / 2), prog.let((j[0, 0] - j[1, 1]) / 2)
+        u, v = prog.let(half * c2 - j[0, 1] * s2), prog.let(half * s2 + j[0, 1] * c2)
+        xz, yz = prog.let(ct * j[0, 2] - st * j[1, 2]), prog.let(st * j[0, 2] + ct * j[1, 2])
+        rz = sp.Matrix([[mean + u, v, xz], [v, mean - u, yz], [xz, yz, j[2, 2]]])
+        return prog.matrix(fixed * rz * fixed.T)
+
+    masses: list[sp.Expr] = [sp.S.Zero] * n
+    firsts: list[sp.Matrix] = [sp.zeros(3, 1)] * n
+    inertias: list[sp.Matrix] = [sp.zeros(3, 3)] * n
+    for i in reversed(range(n)):
+        link = arm.links[i]
+        c = sp.Matrix(link.com)
+        mass = link.mass
+        first = mass * c
+        inertia = sp.Matrix(link.inertia) + mass * ((c.T * c)[0, 0] * eye - c * c.T)
+        if i + 1 < n:
+            p = rec.offsets[i + 1]  # origin of frame i+1 in frame i
+            h = turned_vector(i + 1, firsts[i + 1])
+            j = turned_inertia(i + 1, inertias[i + 1])
+            m_next = masses[i + 1]
+            mp = prog.vector(m_next * p)
+            mass = mass + m_next
+            first = first + h + mp
+            shift = ((p.T * mp)[0, 0] + 2 * (p.T * h)[0, 0]) * eye - p * mp.T - p * h.T - h * p.T
+            inertia = inertia + j + shift
+        masses[i] = prog.let(mass)
+        firsts[i] = prog.vector(first)
+        upper = inertia
+        inertias[i] = prog.matrix(sp.Matrix(3, 3, [upper[min(r, k), max(r, k)] for r in range(3) for k in range(3)]))
+    m = sp.zeros(n, n)
+    for j in range(n):
+        h, jj = firsts[j], inertias[j]
+        if arm.dh[j].joint == "revolute":
+            force, moment = sp.Matrix([-h[1], h[0], 0]), jj[:, 2]
+        else:
+            force, moment = sp.Matrix([0, 0, masses[j]]), sp.Matrix([h[1], -h[0], 0])
+        for i in range(j, -1, -1):
+            m[i, j] = m[j, i] = prog.let(moment[2] if arm.dh[i].joint == "revolute" else force[2])
+            if i == 0:
+                break
+            force_back = turned_vector(i, force)
+            moment = prog.vector(turned_vector(i, moment) + cross(rec.offsets[i], force_back))
+            force = force_back
     return m
 
 

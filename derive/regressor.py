@@ -41,12 +41,16 @@ exact, the exact elimination stays cheap and is kept. Where a symbol is an angle
 each other column's coefficients solved exactly from a small system of exact samples (``_grouped_base_parameters``;
 1.4 s for that arm). The samples are polynomials in what stays unknown (a symbolic length, ``sin(al)``,
 ``cos(al)``), evaluated in SymPy's sparse polynomial ring (``_evaluate_polys``: ``expand`` on expression trees had
-swelled past any budget once a twist was shared by three joints). Each small system is then solved by
+swelled past any budget once a twist was shared by three joints) and kept reduced by ``sin^2 = 1 - cos^2``
+(``_Circle``); a float angle beside the symbols is the angle of a rational point of the unit circle within 1e-30 of
+it (``_circle_point``), so that the samples stay rational. Each small system is then solved by
 interpolation (``_interpolated_solve``): a regrouping coefficient is a polynomial in the twists' sines and cosines
 and in the lengths (Khalil's grouping rules), so it is solved in exact rationals at rational points, its degree in
-each unknown found, its weights fitted on a tensor grid and checked off the grid; only where that fails does a
+each unknown found, its weights fitted on a tensor grid and checked off the grid (the samples evaluated one unknown
+at a time, each partial result shared by every column's solve: ``_Values``); only where that fails does a
 solve over rational functions of ``tan(al / 2)`` run (``_exact_solve``). A 4-joint arm with a twist shared by three
-joints: 1.5 s (had not finished in 300 s); a 6-joint one 10 s; 5 joints with two twists and a shared length 9-36 s.
+joints: 1.5 s (had not finished in 300 s); a 7-joint one 10-14 s; 5 joints with two twists and a shared length
+12-17 s, 6 joints 52 s: the exact solves at the grid's points (a system of 31 unknowns at 351 points) are the cost.
 """
 
 from __future__ import annotations
@@ -221,7 +225,7 @@ def _evaluate_polys(
 ) -> tuple[Any, list[Any]]:
     """``_evaluate``'s outputs as elements of a polynomial ring over the rationals (``ring``, or a new one).
 
-    Each value is a polynomial over the rationals in what remains (a symbolic length, ``sin(al)``, a stand-in),
+    Each value is a polynomial over the rationals in what remains (a symbolic length, ``sin(al)``, ``cos(al)``),
     held in SymPy's sparse polynomial ring: adding and multiplying polynomials there is what ``expand`` did on
     expression trees, at a small fraction of the cost (a twist shared by three joints: minutes to a second).
     """
@@ -241,7 +245,7 @@ def _evaluate_polys(
         for x in e.free_symbols & (set(symbols) - given):
             out |= free(sp.sympify(symbols[x]))
         for f in e.atoms(sp.sin, sp.cos):
-            if f in symbols:  # a stand-in for a sine of a number
+            if f in symbols:  # a sine of a number, given (a point of the unit circle)
                 out |= free(sp.sympify(symbols[f]))
             elif f.free_symbols & set(angles):
                 out |= free(expanded(f))
@@ -263,6 +267,7 @@ def _evaluate_polys(
     generator = dict(zip(ring.symbols, ring.gens))
     values: dict[sp.Basic, Any] = {}
     trig_values: dict[sp.Expr, Any] = {}
+    circle = _Circle(ring)
 
     def convert(e: sp.Expr) -> Any:
         if e in generator:
@@ -288,12 +293,12 @@ def _evaluate_polys(
         if isinstance(e, sp.Mul):
             product = ring.one
             for a in e.args:
-                product *= convert(a)
+                product = circle.reduced(product * convert(a))
             return product
         if isinstance(e, sp.Pow) and e.exp.is_Integer:
             base = convert(e.base)
             if e.exp >= 0:
-                return base ** int(e.exp)
+                return circle.reduced(base ** int(e.exp))
             if base.is_ground:
                 return ring(1 / base.LC) ** int(-e.exp)
         if isinstance(e, sp.Function):  # sign(dq) of friction: a function of known numbers is a number
@@ -307,6 +312,43 @@ def _evaluate_polys(
     for lhs, rhs in assignments:
         values[lhs] = convert(rhs)
     return ring, [convert(sp.sympify(e)) for e in outputs]
+
+
+class _Circle:
+    """Polynomials of a ring reduced by ``sin^2 x = 1 - cos^2 x`` for each angle ``x`` whose sine and cosine it has.
+
+    Reduced, a polynomial is linear in each sine (``A(cos x) + sin x B(cos x)``): the same function of the angle with
+    far fewer terms (a 7-joint arm with a twist shared by six joints: a degree-12 polynomial in two generators has up
+    to 91 terms, reduced at most 25), which is what the exact samples cost to build and to evaluate.
+    """
+
+    def __init__(self, ring: Any) -> None:
+        self.ring = ring
+        atoms = list(ring.symbols)
+        self.pairs = [
+            (k, atoms.index(sp.cos(g.args[0])))
+            for k, g in enumerate(atoms)
+            if isinstance(g, sp.sin) and sp.cos(g.args[0]) in atoms
+        ]
+
+    def reduced(self, p: Any) -> Any:
+        if not self.pairs or not any(m[s] > 1 for m in p for s, _ in self.pairs):
+            return p
+        terms = dict(p.items())
+        for s, c in self.pairs:
+            if not any(m[s] > 1 for m in terms):
+                continue
+            out: dict[tuple[int, ...], Any] = {}
+            for m, coefficient in terms.items():
+                half, odd = divmod(m[s], 2)
+                for i in range(half + 1):  # sin^(2h) = (1 - cos^2)^h = sum_i C(h, i) (-cos^2)^i
+                    n = list(m)
+                    n[s], n[c] = odd, m[c] + 2 * i
+                    key = tuple(n)
+                    value = coefficient * (-1) ** i * math.comb(half, i)
+                    out[key] = out[key] + value if key in out else value
+            terms = {m: v for m, v in out.items() if v}
+        return self.ring.from_dict(terms) if terms else self.ring.zero
 
 
 def _exact(arm: ArmModel) -> ArmModel:
@@ -532,6 +574,23 @@ def _generic_values(arm: ArmModel, symbols: list[sp.Symbol]) -> dict[sp.Basic, f
     return out
 
 
+def _circle_point(x: sp.Expr) -> tuple[sp.Rational, sp.Rational]:
+    """``(sin x', cos x')``, rational: ``x' = 2 atan(t)`` for a rational ``t`` within 1e-30 of ``tan(x/2)``.
+
+    ``t`` is the best rational approximation of ``tan(x/2)`` (40 digits) whose denominator is at most 1e18, so
+    ``x'`` is within about 1e-36 of ``x``, and its sine ``2t/(1 + t^2)`` and cosine ``(1 - t^2)/(1 + t^2)`` are
+    rationals of some 40 digits that lie exactly on the unit circle.
+    """
+    from fractions import Fraction
+
+    half = sp.tan(x / 2).evalf(40)
+    if not half.is_finite:  # x = pi: the point (0, -1)
+        return sp.Integer(0), sp.Integer(-1)
+    f = Fraction(str(half)).limit_denominator(10**18)
+    t = sp.Rational(f.numerator, f.denominator)
+    return 2 * t / (1 + t**2), (1 - t**2) / (1 + t**2)
+
+
 def _numbers_evaluated(e: sp.Expr) -> sp.Expr:
     """``e`` with every function of numbers alone (``sin(1963/1250)``) as its 17-digit float."""
     functions = [f for f in e.atoms(sp.Function) if not f.free_symbols]
@@ -559,23 +618,23 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
     y = regressor(exact)
     outputs = list(y)
     assignments = prune(ne.recursion(exact).program.assignments, outputs)
-    # The sines and cosines of numbers (a float twist, 1.5708, written exactly as 19635/12500) stand as symbols of
-    # their own in the exact samples: exact arithmetic on them crawled, and the solution of each small system is
-    # exact in them (unique, so right at their values); their values go in at the end.
-    numbers = sorted(
-        {f for _, rhs in assignments for f in rhs.atoms(sp.sin, sp.cos) if not f.free_symbols},
-        key=sp.default_sort_key,
-    )
-    stand_ins = {f: sp.Dummy(f"c{k}") for k, f in enumerate(numbers)}
+    # The sines and cosines of numbers (a float twist, 1.5708, written exactly as 19635/12500) are irrational: exact
+    # arithmetic on them crawled, and as symbols of their own they were two more unknowns for the interpolation. Each
+    # such angle x is instead the angle of a rational point of the unit circle within 1e-30 of it
+    # (``_circle_point``): the samples stay rational and keep sin^2 + cos^2 = 1 exactly, and a grouping coefficient,
+    # a polynomial in that point, is the coefficient at x to far below a double's rounding.
+    numbers = {f for _, rhs in assignments for f in rhs.atoms(sp.sin, sp.cos) if not f.free_symbols}
+    on_circle: dict[sp.Expr, sp.Expr] = {}
+    for x in sorted({f.args[0] for f in numbers}, key=sp.default_sort_key):
+        on_circle[sp.sin(x)], on_circle[sp.cos(x)] = _circle_point(x)
     rng = random.Random(20261215)
     rows: list[list[Any]] = []
     ring = None
     for _ in range(math.ceil(p / n) + _EXTRA_SAMPLES):
         trig, state = _sample_values(exact, rng)
-        ring, values = _evaluate_polys(assignments, outputs, trig, {**state, **stand_ins}, ring)  # type: ignore[dict-item]
+        ring, values = _evaluate_polys(assignments, outputs, trig, {**state, **on_circle}, ring)  # type: ignore[dict-item]
         rows += [values[i * p : (i + 1) * p] for i in range(n)]
-    numbers_at = {d: sp.Float(f.evalf(17), 17) for f, d in stand_ins.items()}
-    at = {**{s: sp.Float(v, 17) for s, v in constants.items()}, **numbers_at}
+    at = {s: sp.Float(v, 17) for s, v in constants.items()}
     assert ring is not None
     point = [float(sp.sympify(g).xreplace(at).evalf(17)) for g in ring.symbols]
     powers: dict[tuple[int, int], Any] = {}
@@ -583,6 +642,7 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
     grouping = sp.zeros(len(columns), p)
     for r, c in enumerate(columns):
         grouping[r, c] = 1
+    evaluated = _Values()
     for c in range(p):
         if c in columns:
             continue
@@ -601,12 +661,11 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
                 break
         if len(chosen) < len(support):
             raise AssertionError(f"{arm.name}: no exact rows determine the regrouping of column {c}")
-        x = _exact_solve(ring, [[rows[i][columns[r]] for r in support] for i in chosen], [rows[i][c] for i in chosen])
+        x = _exact_solve(
+            ring, [[rows[i][columns[r]] for r in support] for i in chosen], [rows[i][c] for i in chosen], evaluated
+        )
         for r, value in zip(support, x):
-            coefficient = value
-            if numbers_at:
-                coefficient = sp.expand(coefficient.xreplace(numbers_at))
-            coefficient = _decimal(_numbers_evaluated(coefficient))
+            coefficient = _decimal(_numbers_evaluated(value))
             check = float(coefficient.xreplace(at).evalf(17))
             if not abs(check - k_numeric[r, c]) <= 1e-7 * max(1.0, abs(k_numeric[r, c])):
                 raise AssertionError(
@@ -617,7 +676,7 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
     return _named(arm, columns, grouping)
 
 
-def _exact_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.Expr]:
+def _exact_solve(ring: Any, a: list[list[Any]], b: list[Any], values: _Values | None = None) -> list[sp.Expr]:
     """The solution of the small exact system ``a x = b`` whose entries are polynomials of ``ring``.
 
     Where the only unknowns are one symbolic angle's sine and cosine (a twist shared by any number of joints), by
@@ -629,7 +688,7 @@ def _exact_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.Expr]:
     """
     from sympy.polys.matrices import DomainMatrix
 
-    solved = _interpolated_solve(ring, a, b)
+    solved = _interpolated_solve(ring, a, b, values or _Values())
     if solved is not None:
         return solved
     entries = [p.as_expr() for row in a for p in row] + [p.as_expr() for p in b]
@@ -655,13 +714,15 @@ def _exact_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.Expr]:
 def _at(p: Any, point: list[Any], number: Any, powers: dict[tuple[int, int], Any] | None = None) -> Any:
     """The polynomial ``p`` (of a ``sp.ring``) at ``point``, one value per generator.
 
-    In the arithmetic of ``number`` (``float``, or the ring's rational type): a plain sum of terms, without SymPy's
-    domain conversions; ``powers`` caches the powers of the point's values between calls at the same point.
+    In the arithmetic of ``number`` (``float``, or the ring's domain ``sp.QQ``, whose elements the coefficients already
+    are): a plain sum of terms, without SymPy's domain conversions or its sorting of the terms; ``powers`` caches the
+    powers of the point's values between calls at the same point.
     """
     cache: dict[tuple[int, int], Any] = {} if powers is None else powers
+    exact = number is sp.QQ
     total = number(0)
-    for monomial, coefficient in p.terms():
-        term = number(coefficient)
+    for monomial, coefficient in p.items():
+        term = coefficient if exact else number(coefficient)
         for g, e in enumerate(monomial):
             if e:
                 key = (g, e)
@@ -670,6 +731,81 @@ def _at(p: Any, point: list[Any], number: Any, powers: dict[tuple[int, int], Any
                 term *= cache[key]
         total += term
     return total
+
+
+class _Values:
+    """The sample polynomials with some unknowns set to the interpolation's values, shared by every column's solve.
+
+    An interpolation visits points that share most of their values (a line holds every unknown but one; the tensor
+    grid varies the last unknown fastest), so a polynomial is evaluated one unknown at a time, each partial result
+    kept: the unknowns held are substituted once, and each further step costs the few terms left in the last unknown
+    instead of the polynomial's every term. The columns' small systems are made of the same sample polynomials at
+    the same points, so what one column's solve found serves the others.
+    """
+
+    def __init__(self) -> None:
+        self.partials: dict[tuple[int, int], Any] = {}
+        # a prefix of set generators is a node of a tree, numbered once: the root 0 (nothing set), and each node
+        # (its parent, the generators it sets, their values), so that a lookup hashes two small integers, not points
+        self.nodes: dict[tuple[int, tuple[int, ...], tuple[Any, ...]], int] = {}
+        self.parents: list[tuple[int, tuple[int, ...], tuple[Any, ...]]] = [(0, (), ())]
+        self.powers: list[dict[tuple[int, int], Any]] = [{}]
+
+    def node(self, parent: int, gens: tuple[int, ...], point: tuple[Any, ...]) -> int:
+        """The prefix ``parent`` with ``gens`` set to ``point``."""
+        key = (parent, gens, point)
+        found = self.nodes.get(key)
+        if found is None:
+            found = self.nodes[key] = len(self.parents)
+            self.parents.append(key)
+            self.powers.append({})
+        return found
+
+    def _term(self, node: int, monomial: tuple[int, ...], coefficient: Any) -> Any:
+        """The term's coefficient times the values ``node`` sets its generators to, raised to their exponents."""
+        _, gens, point = self.parents[node]
+        powers = self.powers[node]
+        for q, g in enumerate(gens):
+            e = monomial[g]
+            if e:
+                factor = powers.get((q, e))
+                if factor is None:
+                    factor = powers[(q, e)] = point[q] ** e
+                coefficient = coefficient * factor
+        return coefficient
+
+    def at(self, p: Any, node: int) -> Any:
+        """``p`` with the generators of the prefix ``node`` set: a dict of monomials."""
+        if node == 0:
+            return p
+        key = (id(p), node)
+        found = self.partials.get(key)
+        if found is not None:
+            return found
+        parent, gens, _ = self.parents[node]
+        terms: dict[tuple[int, ...], Any] = {}
+        for monomial, coefficient in self.at(p, parent).items():
+            if any(monomial[g] for g in gens):
+                coefficient = self._term(node, monomial, coefficient)
+                monomial = tuple(0 if g in gens else e for g, e in enumerate(monomial))
+            terms[monomial] = terms[monomial] + coefficient if monomial in terms else coefficient
+        self.partials[key] = terms
+        return terms
+
+    def value(self, p: Any, node: int) -> Any:
+        """``p`` at the point the prefix ``node`` sets every generator of: a rational.
+
+        The last generators' terms are summed as they are met, without the dict of monomials the other levels keep.
+        """
+        key = (id(p), -node)
+        found = self.partials.get(key)
+        if found is None:
+            parent = self.parents[node][0]
+            total = sp.QQ(0)
+            for monomial, coefficient in self.at(p, parent).items():
+                total += self._term(node, monomial, coefficient)
+            found = self.partials[key] = total
+        return found
 
 
 _MAX_DEGREE = 16  # the interpolation tries degrees up to this in each unknown, then leaves it to the field
@@ -705,7 +841,7 @@ class _Axis:
         return sp.sin(self.angle) ** i * sp.cos(self.angle) ** j
 
 
-def _interpolated_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.Expr] | None:
+def _interpolated_solve(ring: Any, a: list[list[Any]], b: list[Any], values: _Values) -> list[sp.Expr] | None:
     """``a x = b`` where the entries are polynomials in symbolic angles' sines and cosines and in symbols.
 
     A regrouping coefficient is a polynomial in the sines and cosines of the twists and in the lengths (Khalil's
@@ -737,24 +873,21 @@ def _interpolated_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.
 
     memo: dict[tuple[Any, ...], list[Any] | None] = {}
 
-    def solve(points: list[tuple[Any, ...]]) -> list[Any] | None:
+    def solve(points: list[tuple[Any, ...]], last: int | None = None) -> list[Any] | None:
+        """The exact solution at ``points`` (one per axis), the axis ``last`` (default: the last) set last."""
         key = tuple(points)
         if key not in memo:
-            memo[key] = _solve_at(points)
+            order = [d for d in range(len(axes)) if d != last] + ([] if last is None else [last])
+            node = 0
+            for d in order:
+                node = values.node(node, tuple(axes[d].gens), points[d])
+            matrix = DomainMatrix([[values.value(p, node) for p in row] for row in a], (k, k), sp.QQ)
+            rhs = DomainMatrix([[values.value(p, node)] for p in b], (k, 1), sp.QQ)
+            try:
+                memo[key] = list(matrix.lu_solve(rhs).to_list_flat())
+            except DMNonInvertibleMatrixError:
+                memo[key] = None  # a point where the chosen rows happen to be dependent
         return memo[key]
-
-    def _solve_at(points: list[tuple[Any, ...]]) -> list[Any] | None:
-        at: list[Any] = [None] * len(atoms)
-        for axis, point in zip(axes, points):
-            for g, v in zip(axis.gens, point):
-                at[g] = v
-        powers: dict[tuple[int, int], Any] = {}
-        matrix = DomainMatrix([[_at(p, at, sp.QQ, powers) for p in row] for row in a], (k, k), sp.QQ)
-        rhs = DomainMatrix([[_at(p, at, sp.QQ, powers)] for p in b], (k, 1), sp.QQ)
-        try:
-            return list(matrix.lu_solve(rhs).to_list_flat())
-        except DMNonInvertibleMatrixError:
-            return None  # a point where the chosen rows happen to be dependent
 
     def matrix_of(axis: _Axis, basis: list[tuple[int, int]], steps: list[int]) -> Any:
         rows = [[axis.value(axis.point(t), i, j) for i, j in basis] for t in steps]
@@ -770,7 +903,7 @@ def _interpolated_solve(ring: Any, a: list[list[Any]], b: list[Any]) -> list[sp.
             step += 1
             points = list(held)
             points[which] = axis.point(step)
-            x = solve(points)
+            x = solve(points, which)
             if x is not None:
                 steps.append(step)
                 values.append(x)

@@ -587,7 +587,7 @@ def mass_matrix():
     Inputs: q (6: joint positions, m/rad); params (0: physical parameters ).
     Output: M (6, 6) (symmetric positive definite matrix).
 
-    Derivation: derive.newton_euler.mass_matrix: ``M(q)``: column j is Newton-Euler at rest, without gravity, with ``ddq = e_j``; shape (n, n), kg m^2.
+    Derivation: derive.newton_euler.mass_matrix: ``M(q)``, shape (n, n), kg m^2: by composite rigid bodies or by Newton-Euler columns, whichever costs less.
     """
     q = ca.SX.sym("q", 6)
     params = ca.SX.sym("params", 0)

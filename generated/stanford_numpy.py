@@ -1164,7 +1164,7 @@ def mass_matrix(q, params):
     M : ndarray, shape (..., 6, 6)
         symmetric positive definite matrix
 
-    Derivation: derive.newton_euler.mass_matrix: ``M(q)``: column j is Newton-Euler at rest, without gravity, with ``ddq = e_j``; shape (n, n), kg m^2.
+    Derivation: derive.newton_euler.mass_matrix: ``M(q)``, shape (n, n), kg m^2: by composite rigid bodies or by Newton-Euler columns, whichever costs less.
     """
     q2 = q[..., 1]
     q3 = q[..., 2]

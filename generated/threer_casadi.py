@@ -437,7 +437,7 @@ def mass_matrix():
     Inputs: q (3: joint positions, rad); params (13: physical parameters l1, l2, l3, m1, m2, m3, lc1, lc2, lc3, I1, I2, I3, g).
     Output: M (3, 3) (symmetric positive definite matrix).
 
-    Derivation: derive.newton_euler.mass_matrix: ``M(q)``: column j is Newton-Euler at rest, without gravity, with ``ddq = e_j``; shape (n, n), kg m^2.
+    Derivation: derive.newton_euler.mass_matrix: ``M(q)``, shape (n, n), kg m^2: by composite rigid bodies or by Newton-Euler columns, whichever costs less.
     """
     q = ca.SX.sym("q", 3)
     params = ca.SX.sym("params", 13)

@@ -360,7 +360,7 @@ void threer_com_velocities_batch(size_t count, const double *q, size_t q_stride,
 }
 
 // Joint-space mass matrix M(q), kg m^2.
-// Derivation: derive.newton_euler.mass_matrix: ``M(q)``: column j is Newton-Euler at rest, without gravity, with ``ddq = e_j``; shape (n, n), kg m^2.
+// Derivation: derive.newton_euler.mass_matrix: ``M(q)``, shape (n, n), kg m^2: by composite rigid bodies or by Newton-Euler columns, whichever costs less.
 void threer_mass_matrix(const double *q, const double *params, double *M) {
   const double q2 = q[1];
   const double q3 = q[2];

@@ -1,5 +1,6 @@
 """Any serial arm: the shipped models and a user's description file, against Pinocchio, MuJoCo and identities."""
 
+import re
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -9,6 +10,7 @@ import pytest
 import sympy as sp
 from conftest import error_lines, numpy_only
 from numpy.testing import assert_allclose
+from sympy.parsing.latex import parse_latex
 
 from derive import dynamics, newton_euler
 from derive.description import DescriptionError, load_description, parse_description
@@ -333,6 +335,68 @@ def test_newton_euler_equals_euler_lagrange_symbolically(arm):
         assert simplify_trig(a - b) == 0
 
 
+def test_the_composite_rigid_body_mass_matrix_is_the_lagrangian_one_symbolically():
+    """CRBA (the mass matrix of every modified-D-H or URDF arm where it is the cheaper) against M of the Euler-Lagrange
+    derivation, symbolic parameters throughout, a prismatic joint with an angle offset among the joints."""
+    arm = replace(parse_description(SYMBOLIC_SPATIAL), convention="modified", name="spatial3m")
+    composite = newton_euler._composite_mass_matrix(arm)
+    inlined = _inline(newton_euler.recursion(arm).program.assignments, list(composite))
+    lagrange = dynamics.mass_matrix(replace(arm, method="lagrange"))
+    for a, b in zip(inlined, lagrange):
+        assert simplify_trig(a - b) == 0
+
+
+@pytest.mark.parametrize("source", ["panda", "random-urdf", "user-arm"])
+def test_the_composite_rigid_body_mass_matrix_is_the_newton_euler_columns(source):
+    """CRBA against one Newton-Euler pass per column, at random states and parameters: the shipped Panda (where
+    the mass matrix is CRBA's, 196 multiplications against the columns' 712), a random URDF (placements, fixed
+    joints with masses, a prismatic joint), and the user arm (a symbolic mass, a prismatic joint)."""
+    from urdf_samples import random_urdf
+
+    from derive.program import arithmetic_count, prune
+    from derive.shipped import shipped_models
+    from derive.urdf import load_urdf
+
+    if source == "panda":
+        arm = next(a for a in shipped_models() if a.name == "panda")
+    elif source == "random-urdf":
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "arm.urdf"
+            path.write_text(random_urdf(7, joints=5))
+            arm = load_urdf(path).model
+    else:
+        arm = parse_description(_tomllib().loads(USER_ARM), "mine.toml")
+    assert any(row.joint == "prismatic" for row in arm.dh) or source == "panda"
+    columns, composite = newton_euler._column_mass_matrix(arm), newton_euler._composite_mass_matrix(arm)
+    assignments = newton_euler.recursion(arm).program.assignments
+    outputs = [*columns, *composite]
+    steps = prune(assignments, outputs)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        values = {q: rng.uniform(-2, 2) for q in arm.q}
+        values.update({p: v * rng.uniform(0.8, 1.2) for p, (_, v) in zip(arm.params, arm.defaults)})
+        for sym, expr in steps:
+            values[sym] = sp.Float(float(expr.xreplace(values)))
+        got = np.array([float(sp.sympify(e).xreplace(values)) for e in outputs]).reshape(2, arm.n, arm.n)
+        assert_allclose(got[1], got[0], rtol=1e-12, atol=1e-12 * np.abs(got[0]).max())
+    if source == "panda":
+
+        def cost(m):
+            out = list(m)
+            return arithmetic_count(prune(assignments, out), out)[:2]
+
+        assert cost(composite) == (196, 155) and cost(columns) == (712, 488)
+        assert newton_euler.mass_matrix(arm) == composite
+
+
+def _tomllib():
+    import tomllib
+
+    return tomllib
+
+
 def test_newton_euler_equals_euler_lagrange_on_a_planar_4r_numerically():
     """Four joints: the expanded Lagrangian is checked at random points (exact expansion would take minutes)."""
     arm = planar_nr(
@@ -543,6 +607,16 @@ def test_a_base_and_a_tool_transform_place_the_arm_in_the_world(tmp_path):
         np.testing.assert_allclose(b.mass_matrix(q), a.mass_matrix(q), atol=1e-13)
     for check in verify.pinocchio_checks(b, samples=20, seed=3):
         assert check.passed, check
+    # the LaTeX says so: T_base and T_tool, each entry parsed back, against the reference written out above
+    tex = (tmp_path / "placed" / "latex" / "mine_equations.tex").read_text()
+    for name, reference in (("base", base), ("tool", tool)):
+        block = re.search(r"T_\{\\mathrm\{" + name + r"\}\} = \\begin\{bmatrix\}(.*?)\\end\{bmatrix\}", tex, re.S)
+        assert block, f"no T_{name} in the LaTeX"
+        entries = [[cell.strip() for cell in row.split("&")] for row in block.group(1).strip().split("\\\\")]
+        parsed = np.array([[float(parse_latex(cell).evalf()) for cell in row] for row in entries])
+        assert_allclose(parsed, reference, atol=1e-12)
+    bare_tex = (tmp_path / "bare" / "latex" / "mine_equations.tex").read_text()
+    assert "mathrm{base}" not in bare_tex and "mathrm{tool}" not in bare_tex
 
 
 def test_the_lagrangian_method_is_refused_beyond_four_joints(tmp_path):

@@ -355,7 +355,8 @@ def _joint_row(alpha: str, a: str, mass: float) -> str:
 
 AL, BE, L = '{ symbol = "al", deg = 80 }', '{ symbol = "be", deg = 70 }', '{ symbol = "l", value = 0.3 }'
 # a twist shared by three joints (an exact elimination of it had not finished in 30 minutes with two); two twists
-# and a length shared by two joints, beside a float twist (its sine and cosine stand in as unknowns of their own)
+# and a length shared by two joints, beside a float twist (taken as the angle of a rational point of the unit
+# circle within 1e-30 of it)
 SHARED_TWIST = 'name = "shared"\nconvention = "modified"\n' + "".join(
     _joint_row(alpha, a, m)
     for alpha, a, m in (("0.0", "0.0", 2.0), (AL, "0.05", 1.5), (AL, "0.3", 1.0), (AL, "0.2", 0.5))
