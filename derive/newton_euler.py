@@ -504,8 +504,8 @@ def _composite_mass_matrix(arm: ArmModel) -> sp.Matrix:
             inertia = inertia + j + shift
         masses[i] = prog.let(mass)
         firsts[i] = prog.vector(first)
-        upper = inertia
-        inertias[i] = prog.matrix(sp.Matrix(3, 3, [upper[min(r, k), max(r, k)] for r in range(3) for k in range(3)]))
+        symmetric = [inertia[min(r, k), max(r, k)] for r in range(3) for k in range(3)]  # the upper triangle, held
+        inertias[i] = prog.matrix(sp.Matrix(3, 3, symmetric))
     m = sp.zeros(n, n)
     for j in range(n):
         h, jj = firsts[j], inertias[j]

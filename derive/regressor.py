@@ -637,8 +637,8 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
     at = {s: sp.Float(v, 17) for s, v in constants.items()}
     assert ring is not None
     point = [float(sp.sympify(g).xreplace(at).evalf(17)) for g in ring.symbols]
-    powers: dict[tuple[int, int], Any] = {}
-    numeric_rows = np.array([[float(_at(e, point, float, powers)) for e in row] for row in rows])
+    powers: dict[tuple[int, int], float] = {}
+    numeric_rows = np.array([[_at(e, point, powers) for e in row] for row in rows])
     grouping = sp.zeros(len(columns), p)
     for r, c in enumerate(columns):
         grouping[r, c] = 1
@@ -711,18 +711,16 @@ def _exact_solve(ring: Any, a: list[list[Any]], b: list[Any], values: _Values | 
     return [_from_half_angle(sp.cancel(x), half) for x in matrix.lu_solve(rhs).to_Matrix()]
 
 
-def _at(p: Any, point: list[Any], number: Any, powers: dict[tuple[int, int], Any] | None = None) -> Any:
-    """The polynomial ``p`` (of a ``sp.ring``) at ``point``, one value per generator.
+def _at(p: Any, point: list[float], powers: dict[tuple[int, int], float] | None = None) -> float:
+    """The polynomial ``p`` (of a ``sp.ring``) at ``point`` in floating point, one value per generator.
 
-    In the arithmetic of ``number`` (``float``, or the ring's domain ``sp.QQ``, whose elements the coefficients already
-    are): a plain sum of terms, without SymPy's domain conversions or its sorting of the terms; ``powers`` caches the
-    powers of the point's values between calls at the same point.
+    A plain sum of terms, without SymPy's domain conversions or its sorting of the terms; ``powers`` caches the powers
+    of the point's values between calls at the same point.
     """
-    cache: dict[tuple[int, int], Any] = {} if powers is None else powers
-    exact = number is sp.QQ
-    total = number(0)
+    cache: dict[tuple[int, int], float] = {} if powers is None else powers
+    total = 0.0
     for monomial, coefficient in p.items():
-        term = coefficient if exact else number(coefficient)
+        term = float(coefficient)
         for g, e in enumerate(monomial):
             if e:
                 key = (g, e)

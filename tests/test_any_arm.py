@@ -347,7 +347,7 @@ def test_the_composite_rigid_body_mass_matrix_is_the_lagrangian_one_symbolically
 
 
 @pytest.mark.parametrize("source", ["panda", "random-urdf", "user-arm"])
-def test_the_composite_rigid_body_mass_matrix_is_the_newton_euler_columns(source):
+def test_the_composite_rigid_body_mass_matrix_is_the_newton_euler_columns(source, tmp_path):
     """CRBA against one Newton-Euler pass per column, at random states and parameters: the shipped Panda (where
     the mass matrix is CRBA's, 196 multiplications against the columns' 712), a random URDF (placements, fixed
     joints with masses, a prismatic joint), and the user arm (a symbolic mass, a prismatic joint)."""
@@ -360,14 +360,13 @@ def test_the_composite_rigid_body_mass_matrix_is_the_newton_euler_columns(source
     if source == "panda":
         arm = next(a for a in shipped_models() if a.name == "panda")
     elif source == "random-urdf":
-        import tempfile
-
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "arm.urdf"
-            path.write_text(random_urdf(7, joints=5))
-            arm = load_urdf(path).model
+        path = tmp_path / "arm.urdf"
+        path.write_text(random_urdf(7, joints=5))
+        arm = load_urdf(path).model
     else:
-        arm = parse_description(_tomllib().loads(USER_ARM), "mine.toml")
+        path = tmp_path / "mine.toml"
+        path.write_text(USER_ARM)
+        arm = load_description(path)
     assert any(row.joint == "prismatic" for row in arm.dh) or source == "panda"
     columns, composite = newton_euler._column_mass_matrix(arm), newton_euler._composite_mass_matrix(arm)
     assignments = newton_euler.recursion(arm).program.assignments
@@ -389,12 +388,6 @@ def test_the_composite_rigid_body_mass_matrix_is_the_newton_euler_columns(source
 
         assert cost(composite) == (196, 155) and cost(columns) == (712, 488)
         assert newton_euler.mass_matrix(arm) == composite
-
-
-def _tomllib():
-    import tomllib
-
-    return tomllib
 
 
 def test_newton_euler_equals_euler_lagrange_on_a_planar_4r_numerically():
