@@ -30,8 +30,8 @@ def _chromium(page: Path, *flags: str, fragment: str = "") -> subprocess.Complet
     )  # fmt: skip
 
 
-def _dom(page: Path, fragment: str = "") -> dict:
-    run = _chromium(page, "--dump-dom", "--enable-logging=stderr", "--v=0", fragment=fragment)
+def _dom(page: Path, fragment: str = "", *flags: str) -> dict:
+    run = _chromium(page, "--dump-dom", "--enable-logging=stderr", "--v=0", *flags, fragment=fragment)
     # Chromium logs every console message (console.error, an uncaught exception) as ":CONSOLE"; the page has none
     console = [line for line in run.stderr.splitlines() if ":CONSOLE" in line]
     assert not console, console
@@ -76,7 +76,9 @@ def test_a_motion_is_shown_at_any_moment_by_interpolation_and_plays(tmp_path):
     assert f"{moment:.3f} s" in seen["dom"]
     after = _dom(page, "#motion=0&t=5")  # past the end: the last sample of that motion
     assert_allclose(after["tool"], arm.pose(q[0])[:3, 3], atol=2e-9)
-    played = _dom(page, "#play=0")
+    # the dump waits for Chromium's virtual clock to run 1.5 s of the page (its animation frames): without it the DOM
+    # was taken after however many frames the machine had drawn by then, once only one
+    played = _dom(page, "#play=0", "--virtual-time-budget=1500")
     assert played["errors"] == "" and played["frames"] >= 2
 
 
