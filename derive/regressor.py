@@ -591,12 +591,6 @@ def _circle_point(x: sp.Expr) -> tuple[sp.Rational, sp.Rational]:
     return 2 * t / (1 + t**2), (1 - t**2) / (1 + t**2)
 
 
-def _numbers_evaluated(e: sp.Expr) -> sp.Expr:
-    """``e`` with every function of numbers alone (``sin(1963/1250)``) as its 17-digit float."""
-    functions = [f for f in e.atoms(sp.Function) if not f.free_symbols]
-    return e.xreplace({f: sp.Float(f.evalf(17), 17) for f in functions}) if functions else e
-
-
 def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
     """A symbol in an angle (or a float angle beside a symbol): numerical pivots, exact coefficients.
 
@@ -665,7 +659,7 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
             ring, [[rows[i][columns[r]] for r in support] for i in chosen], [rows[i][c] for i in chosen], evaluated
         )
         for r, value in zip(support, x):
-            coefficient = _decimal(_numbers_evaluated(value))
+            coefficient = _decimal(value)  # rational: a float angle is a point of the circle (_circle_point)
             check = float(coefficient.xreplace(at).evalf(17))
             if not abs(check - k_numeric[r, c]) <= 1e-7 * max(1.0, abs(k_numeric[r, c])):
                 raise AssertionError(
