@@ -65,10 +65,9 @@ def _random_description(seed: int, joints: int, symbols: str = "") -> str:
 
 def run(quick: bool = False) -> dict[str, Any]:
     """Derive, compile and call the URDF arms; derive the generic description files."""
-    from derive.codegen import render_model, write_tree
+    from derive.codegen import render_model
     from derive.description import parse_description
     from derive.urdf import load_urdf
-    from twor_sym._compile import build_extension, extension_path
     from twor_sym.models import load
 
     robots = robots_directory()
@@ -85,25 +84,8 @@ def run(quick: bool = False) -> dict[str, Any]:
                 continue
             start = time.perf_counter()
             read = load_urdf(robots / file, tip=tip, locks=locks)
-            files = render_model(read.model)
             directory = Path(tmp) / name
-            built: dict[str, Any] = {}
-
-            def compile_into(
-                d: Path, model: str = read.model.name, built: dict[str, Any] = built, start: float = start
-            ) -> None:
-                built["derive_s"] = time.perf_counter() - start  # read, derive, render, write and format
-                begin = time.perf_counter()
-                built["path"], built["log"] = build_extension(d, model, "quick")
-                built["compile_s"] = time.perf_counter() - begin
-
-            write_tree(
-                files,
-                directory,
-                finish=compile_into,
-                built=frozenset({extension_path(directory, read.model.name).name}),
-            )
-            path, log, derive_s, compile_s = built["path"], built["log"], built["derive_s"], built["compile_s"]
+            path, log, derive_s, compile_s = _derive_and_compile(read.model, directory, start)
             entry: dict[str, Any] = {"joints": read.model.n, "derive_s": derive_s, "compile_s": compile_s}
             if path is None:
                 entry["compile_error"] = log[:500]
@@ -119,10 +101,36 @@ def run(quick: bool = False) -> dict[str, Any]:
                 start = time.perf_counter()
                 text = _random_description(joints, joints, symbols)
                 arm = parse_description(_tomllib().loads(text), f"generic{joints}{symbols}")
-                render_model(arm)
-                out["generic"][f"{joints} joints, {symbols or 'numbers'}"] = time.perf_counter() - start
+                key = f"{joints} joints, {symbols or 'numbers'}"
+                if joints == 7:  # the issue's 7-joint arm: derived, written and compiled
+                    path, log, derive_s, compile_s = _derive_and_compile(arm, Path(tmp) / arm.name, start)
+                    out["generic"][key] = {"derive_s": derive_s, "compile_s": compile_s, "compiled": path is not None}
+                else:
+                    render_model(arm)
+                    out["generic"][key] = {"derive_s": time.perf_counter() - start}
         out["counts"] = _operation_counts(robots)
     return out
+
+
+def _derive_and_compile(model: Any, directory: Path, start: float) -> tuple[Path | None, str, float, float]:
+    """Derive ``model`` into ``directory`` and compile it there: (extension or None, log, derive s, compile s).
+
+    The derivation's seconds count from ``start`` (reading the file included) to the tree written and formatted.
+    """
+    from derive.codegen import render_model, write_tree
+    from twor_sym._compile import build_extension, extension_path
+
+    files = render_model(model)
+    built: dict[str, Any] = {}
+
+    def compile_into(d: Path) -> None:
+        built["derive_s"] = time.perf_counter() - start  # read, derive, render, write and format
+        begin = time.perf_counter()
+        built["path"], built["log"] = build_extension(d, model.name, "quick")
+        built["compile_s"] = time.perf_counter() - begin
+
+    write_tree(files, directory, finish=compile_into, built=frozenset({extension_path(directory, model.name).name}))
+    return built["path"], built["log"], built["derive_s"], built["compile_s"]
 
 
 def _operation_counts(robots: Path) -> dict[str, Any]:
@@ -308,12 +316,18 @@ def markdown(results: dict[str, Any]) -> str:
     lines += [
         "",
         "Description files (modified D-H) with generic float angles, with a symbolic twist shared by every joint "
-        "after the first, and with two symbolic twists and a shared symbolic length; derivation seconds:",
+        "after the first, and with two symbolic twists and a shared symbolic length; seconds to derive (read, derive, "
+        "render, write and format), and for 7 joints to compile (quick, every core, no cache):",
         "",
     ]
-    lines += ["| joints, numbers | seconds |", "| --- | ---: |"]
+    lines += ["| joints, numbers | derive (s) | compile (s) | derive + compile (s) |", "| --- | ---: | ---: | ---: |"]
     for k, v in results["generic"].items():
-        lines.append(f"| {k} | {v:.1f} |")
+        if "compile_s" in v:
+            failed = "" if v["compiled"] else " (no extension)"
+            both = v["derive_s"] + v["compile_s"]
+            lines.append(f"| {k} | {v['derive_s']:.1f} | {v['compile_s']:.1f}{failed} | {both:.1f} |")
+        else:
+            lines.append(f"| {k} | {v['derive_s']:.1f} | | |")
     lines += ["", "Operations (multiplications / additions) from the URDF and from its `twor-sym dh` table:", ""]
     lines += ["| arm | function | URDF | D-H table |", "| --- | --- | ---: | ---: |"]
     for name, c in results.get("counts", {}).items():

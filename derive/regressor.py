@@ -38,19 +38,22 @@ of the program and one small least-squares problem, whatever the numbers.
 An arm whose geometry holds a symbol needs ``K`` as a function of it. Where the symbols are lengths and the angles
 exact, the exact elimination stays cheap and is kept. Where a symbol is an angle (``alpha = { symbol = "al" }``,
 222 CPU-s for 2 joints by the elimination) the pivots are found numerically at random values of the symbols and
-each other column's coefficients solved exactly from a small system of exact samples (``_grouped_base_parameters``;
-1.4 s for that arm). The samples are polynomials in what stays unknown (a symbolic length, ``sin(al)``,
-``cos(al)``), evaluated in SymPy's sparse polynomial ring (``_evaluate_polys``: ``expand`` on expression trees had
-swelled past any budget once a twist was shared by three joints) and kept reduced by ``sin^2 = 1 - cos^2``
-(``_Circle``); a float angle beside the symbols is the angle of a rational point of the unit circle within 1e-30 of
-it (``_circle_point``), so that the samples stay rational. Each small system is then solved by
-interpolation (``_interpolated_solve``): a regrouping coefficient is a polynomial in the twists' sines and cosines
-and in the lengths (Khalil's grouping rules), so it is solved in exact rationals at rational points, its degree in
-each unknown found, its weights fitted on a tensor grid and checked off the grid (the samples evaluated one unknown
-at a time, each partial result shared by every column's solve: ``_Values``); only where that fails does a
-solve over rational functions of ``tan(al / 2)`` run (``_exact_solve``). A 4-joint arm with a twist shared by three
-joints: 1.5 s (had not finished in 300 s); a 7-joint one 10-14 s; 5 joints with two twists and a shared length
-12-17 s, 6 joints 52 s: the exact solves at the grid's points (a system of 31 unknowns at 351 points) are the cost.
+the coefficients exactly, link by link as Khalil's grouping rules regroup them (``_grouped_base_parameters``): each
+column that is not a pivot is a combination of a few earlier columns of its own link and the one before
+(``_relation``), whose coefficients, polynomials of low degree in the twists' sines and cosines and in the lengths,
+solve a small system of exact samples; its ``K`` is that combination of theirs, composed in the polynomial ring.
+The samples are polynomials in what stays unknown (a symbolic length, ``sin(al)``, ``cos(al)``), evaluated in
+SymPy's sparse polynomial ring (``_evaluate_polys``: ``expand`` on expression trees had swelled past any budget once
+a twist was shared by three joints), kept reduced by ``sin^2 = 1 - cos^2`` (``_Circle``) and built one state at a
+time as the systems need rows (``_ExactSamples``); a float angle beside the symbols is the angle of a rational point
+of the unit circle within 1e-30 of it (``_circle_point``), so that the samples stay rational. Each small system is
+solved by interpolation (``_interpolated_solve``): solved in exact rationals at rational points, its degree in each
+unknown found, its weights fitted on a tensor grid and checked off the grid (the samples evaluated one unknown at a
+time, each partial result shared by every solve: ``_Values``); only where that fails with every earlier column does
+a solve over rational functions of ``tan(al / 2)`` run (``_exact_solve``). Solved at once in terms of the pivots, a
+column of a 6-joint arm with two twists and a shared length was one system of 31 unknowns of degree 6 in a twist at
+351 points (its base parameters took 40 s, a 7-joint arm's 127 s); link by link the systems have at most 10 unknowns
+of degree at most 2 (4.5 s and 7.5 s, the same ``K``).
 """
 
 from __future__ import annotations
@@ -591,75 +594,74 @@ def _circle_point(x: sp.Expr) -> tuple[sp.Rational, sp.Rational]:
     return 2 * t / (1 + t**2), (1 - t**2) / (1 + t**2)
 
 
-def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
+def _grouped_base_parameters(arm: ArmModel, window: int | None = 1) -> BaseParameters:
     """A symbol in an angle (or a float angle beside a symbol): numerical pivots, exact coefficients.
 
     Exact row reduction over rational functions of a symbolic angle crawled (a 2-joint arm with a symbolic twist
     took 222 CPU-s, and with the symbol shared by two joints did not finish in 30 minutes). Instead the pivots are
-    the numerical method's, at random values of the symbols, and each other column's coefficients in terms of the
-    few pivots it regroups into (``k``, at most a handful) are the solution of a ``k x k`` system of exact samples
-    of ``Y``, the rows chosen where that system is best conditioned numerically; every coefficient is checked
-    against the numerical one.
+    the numerical method's, at random values of the symbols, and the coefficients are found exactly link by link,
+    as Khalil's grouping rules regroup them: each column that is not a pivot is, identically in the state, a
+    combination of a few earlier columns of its own link and of the ``window`` links before it (``_relation``).
+    Those few coefficients, polynomials of low degree in the twist's sine and cosine and in the lengths, are the
+    solution of a small system of exact samples of ``Y`` (the rows chosen where it is best conditioned numerically),
+    and the column's grouping ``K`` is that combination of the groupings of the columns it names, composed in the
+    polynomial ring. Where the columns of the window do not hold the column, or hold it only with a rational
+    function (a column of the window that carries one of an earlier link divided by a sine), the window widens by
+    a link, up to every earlier column (``window=None`` starts there): the column's ``K`` in terms of the pivots at
+    once, one system of up to 31 unknowns whose coefficients reach degree 6 in a twist (for every column so, the
+    base parameters of a 6-joint arm took 40 s and of a 7-joint one 127 s; link by link 4.5 s and 7.5 s). Every
+    coefficient is checked against the numerical one.
     """
     import numpy as np
 
     symbols = _geometry_symbols(arm)
     constants = _generic_values(arm, symbols)
     w = _numeric_samples(arm, constants)
-    n, p = arm.n, w.shape[1]
+    p = w.shape[1]
     columns, k_numeric = _numerical_pivots(w)
-    exact = _exact(arm)
-    y = regressor(exact)
-    outputs = list(y)
-    assignments = prune(ne.recursion(exact).program.assignments, outputs)
-    # The sines and cosines of numbers (a float twist, 1.5708, written exactly as 19635/12500) are irrational: exact
-    # arithmetic on them crawled, and as symbols of their own they were two more unknowns for the interpolation. Each
-    # such angle x is instead the angle of a rational point of the unit circle within 1e-30 of it
-    # (``_circle_point``): the samples stay rational and keep sin^2 + cos^2 = 1 exactly, and a grouping coefficient,
-    # a polynomial in that point, is the coefficient at x to far below a double's rounding.
-    numbers = {f for _, rhs in assignments for f in rhs.atoms(sp.sin, sp.cos) if not f.free_symbols}
-    on_circle: dict[sp.Expr, sp.Expr] = {}
-    for x in sorted({f.args[0] for f in numbers}, key=sp.default_sort_key):
-        on_circle[sp.sin(x)], on_circle[sp.cos(x)] = _circle_point(x)
-    rng = random.Random(20261215)
-    rows: list[list[Any]] = []
-    ring = None
-    for _ in range(math.ceil(p / n) + _EXTRA_SAMPLES):
-        trig, state = _sample_values(exact, rng)
-        ring, values = _evaluate_polys(assignments, outputs, trig, {**state, **on_circle}, ring)  # type: ignore[dict-item]
-        rows += [values[i * p : (i + 1) * p] for i in range(n)]
-    at = {s: sp.Float(v, 17) for s, v in constants.items()}
-    assert ring is not None
-    point = [float(sp.sympify(g).xreplace(at).evalf(17)) for g in ring.symbols]
-    powers: dict[tuple[int, int], float] = {}
-    numeric_rows = np.array([[_at(e, point, powers) for e in row] for row in rows])
-    grouping = sp.zeros(len(columns), p)
-    for r, c in enumerate(columns):
-        grouping[r, c] = 1
+    samples = _ExactSamples(arm, constants)
+    ring = samples.ring
+    circle = _Circle(ring)
     evaluated = _Values()
-    for c in range(p):
-        if c in columns:
+    norms = np.linalg.norm(w, axis=0)
+    nonzero = [k for k in range(p) if norms[k] > _ZERO * float(norms.max())]
+    # each column's grouping: pivot row -> a polynomial of the ring (an expression where the field method found a
+    # rational function, every earlier column at once)
+    grouping_of: dict[int, dict[int, Any]] = {c: {r: ring.one} for r, c in enumerate(columns)}
+    for c in nonzero:
+        if c in columns or not k_numeric[:, c].any():
             continue
-        support = [r for r in range(len(columns)) if k_numeric[r, c] != 0]
-        if not support:
-            continue
-        block = numeric_rows[:, [columns[r] for r in support]]
-        chosen: list[int] = []
-        basis = np.zeros((0, len(support)))
-        for i in np.argsort(-np.linalg.norm(block, axis=1), kind="stable"):  # greedy: the best-conditioned rows
-            v = block[i] - basis.T @ (basis @ block[i]) if len(basis) else block[i].copy()
-            if np.linalg.norm(v) > 1e-6 * max(float(np.linalg.norm(block[i])), 1e-300):
-                chosen.append(int(i))
-                basis = np.vstack([basis, v / np.linalg.norm(v)])
-            if len(chosen) == len(support):
+        first = 0 if window is None else max(c // PER_LINK - window, 0)
+        while True:
+            support = _relation(w, nonzero, c, first * PER_LINK)
+            x = None
+            if support is not None:
+                chosen = samples.rows_for(support, c)
+                a = [[samples.rows[i][b] for b in support] for i in chosen]
+                rhs = [samples.rows[i][c] for i in chosen]
+                x = _interpolated_solve(ring, a, rhs, evaluated) if first else _exact_solve(ring, a, rhs, evaluated)
+            if x is not None:
                 break
-        if len(chosen) < len(support):
-            raise AssertionError(f"{arm.name}: no exact rows determine the regrouping of column {c}")
-        x = _exact_solve(
-            ring, [[rows[i][columns[r]] for r in support] for i in chosen], [rows[i][c] for i in chosen], evaluated
-        )
-        for r, value in zip(support, x):
-            coefficient = _decimal(value)  # rational: a float angle is a point of the circle (_circle_point)
+            if first == 0:
+                raise AssertionError(f"{arm.name}: column {c} is no combination of the earlier ones exactly")
+            first -= 1
+        assert support is not None  # x is a solution for it
+        total: dict[int, Any] = {}
+        for b, value in zip(support, x):
+            coefficient = _polynomial(ring, value)
+            for r, k in grouping_of[b].items():
+                if isinstance(coefficient, sp.Expr) or isinstance(k, sp.Expr) or isinstance(total.get(r), sp.Expr):
+                    sum_ = total[r].as_expr() if r in total else sp.Integer(0)
+                    total[r] = sp.cancel(sum_ + coefficient.as_expr() * k.as_expr())
+                else:
+                    term = circle.reduced(coefficient * k)
+                    total[r] = total[r] + term if r in total else term
+        grouping_of[c] = {r: k for r, k in total.items() if k}
+    at = samples.at
+    grouping = sp.zeros(len(columns), p)
+    for c, entries in grouping_of.items():
+        for r in range(len(columns)):
+            coefficient = _decimal(entries[r].as_expr()) if r in entries else sp.Integer(0)
             check = float(coefficient.xreplace(at).evalf(17))
             if not abs(check - k_numeric[r, c]) <= 1e-7 * max(1.0, abs(k_numeric[r, c])):
                 raise AssertionError(
@@ -668,6 +670,108 @@ def _grouped_base_parameters(arm: ArmModel) -> BaseParameters:
                 )
             grouping[r, c] = coefficient
     return _named(arm, columns, grouping)
+
+
+def _polynomial(ring: Any, e: sp.Expr) -> Any:
+    """``e`` as a polynomial of ``ring``, or ``e`` itself where it is a rational function."""
+    try:
+        return ring(e)
+    except ValueError:
+        return e
+
+
+def _relation(w: Any, nonzero: list[int], c: int, start: int) -> list[int] | None:
+    """The columns from ``start`` on and before ``c`` whose combination column ``c`` of ``w`` is, or ``None``.
+
+    The nonzero ones are taken in order and kept while they add to the numerical rank (Gram-Schmidt, as
+    ``_numerical_pivots``), so that the combination is unique; ``None`` when the kept ones do not hold ``c``. Of the
+    combination only the columns with a coefficient are returned.
+    """
+    import numpy as np
+
+    norms = np.linalg.norm(w, axis=0)
+    kept: list[int] = []
+    basis = np.zeros((w.shape[0], 0))
+    for b in [b for b in nonzero if start <= b < c] + [c]:
+        v = w[:, b].copy()
+        for _ in range(2):  # twice is enough (Kahan): the residual is then orthogonal to the basis
+            v -= basis @ (basis.T @ v)
+        independent = np.linalg.norm(v) > _RANK_TOLERANCE * norms[b]
+        if b == c:
+            if independent:
+                return None
+            break
+        if independent:
+            kept.append(b)
+            basis = np.column_stack([basis, v / np.linalg.norm(v)])
+    coefficients = np.linalg.lstsq(w[:, kept], w[:, c], rcond=None)[0]
+    return [b for b, x in zip(kept, coefficients) if abs(x) > _ZERO]
+
+
+class _ExactSamples:
+    """Exact samples of ``Y`` at random rational states, polynomials in what stays unknown, built as they are needed.
+
+    Each sample is the regressor's program evaluated in the polynomial ring (``_evaluate_polys``), the bulk of the
+    cost, so a state is added only when the rows so far do not determine a relation.
+    """
+
+    def __init__(self, arm: ArmModel, constants: dict[sp.Basic, float]) -> None:
+        import numpy as np
+
+        exact = _exact(arm)
+        self.arm, self.exact = arm, exact
+        y = regressor(exact)
+        self.outputs = list(y)
+        self.n, self.p = y.shape
+        self.assignments = prune(ne.recursion(exact).program.assignments, self.outputs)
+        # The sines and cosines of numbers (a float twist, 1.5708, written exactly as 19635/12500) are irrational:
+        # exact arithmetic on them crawled, and as symbols of their own they were two more unknowns for the
+        # interpolation. Each such angle x is instead the angle of a rational point of the unit circle within 1e-30
+        # of it (``_circle_point``): the samples stay rational and keep sin^2 + cos^2 = 1 exactly, and a grouping
+        # coefficient, a polynomial in that point, is the coefficient at x to far below a double's rounding.
+        numbers = {f for _, rhs in self.assignments for f in rhs.atoms(sp.sin, sp.cos) if not f.free_symbols}
+        self.on_circle: dict[sp.Expr, sp.Expr] = {}
+        for x in sorted({f.args[0] for f in numbers}, key=sp.default_sort_key):
+            self.on_circle[sp.sin(x)], self.on_circle[sp.cos(x)] = _circle_point(x)
+        self.at = {s: sp.Float(v, 17) for s, v in constants.items()}
+        self.rng = random.Random(20261215)  # fixed: the generated text must not change between runs
+        self.rows: list[list[Any]] = []
+        self.numeric = np.zeros((0, self.p))
+        self.powers: dict[tuple[int, int], float] = {}
+        self.ring: Any = None
+        self._add()
+
+    def _add(self) -> None:
+        import numpy as np
+
+        trig, state = _sample_values(self.exact, self.rng)
+        values: dict[sp.Symbol, Any] = {**state, **self.on_circle}  # type: ignore[dict-item]
+        self.ring, polys = _evaluate_polys(self.assignments, self.outputs, trig, values, self.ring)
+        if not self.rows:
+            self.point = [float(sp.sympify(g).xreplace(self.at).evalf(17)) for g in self.ring.symbols]
+        new = [polys[i * self.p : (i + 1) * self.p] for i in range(self.n)]
+        self.rows += new
+        self.numeric = np.vstack([self.numeric, [[_at(e, self.point, self.powers) for e in row] for row in new]])
+
+    def rows_for(self, support: list[int], c: int) -> list[int]:
+        """``len(support)`` rows on which the columns ``support`` are independent, best-conditioned first."""
+        import numpy as np
+
+        k = len(support)
+        while True:
+            block = self.numeric[:, support]
+            chosen: list[int] = []
+            basis = np.zeros((0, k))
+            for i in np.argsort(-np.linalg.norm(block, axis=1), kind="stable"):  # greedy: Gram-Schmidt of the rows
+                v = block[i] - basis.T @ (basis @ block[i]) if len(basis) else block[i].copy()
+                if np.linalg.norm(v) > 1e-6 * max(float(np.linalg.norm(block[i])), 1e-300):
+                    chosen.append(int(i))
+                    basis = np.vstack([basis, v / np.linalg.norm(v)])
+                if len(chosen) == k:
+                    return chosen
+            if len(self.rows) >= (math.ceil(self.p / self.n) + _EXTRA_SAMPLES) * self.n:
+                raise AssertionError(f"{self.arm.name}: no exact rows determine the regrouping of column {c}")
+            self._add()
 
 
 def _exact_solve(ring: Any, a: list[list[Any]], b: list[Any], values: _Values | None = None) -> list[sp.Expr]:

@@ -394,6 +394,37 @@ def test_a_symbolic_twist_gets_exact_base_parameters_that_hold_at_every_value_of
         assert np.linalg.matrix_rank(w[:, list(base.columns)], tol=1e-9 * np.abs(w).max()) == len(base.columns)
 
 
+def test_the_grouping_composed_link_by_link_is_the_one_solved_in_the_pivots_at_once(monkeypatch):
+    """Each column's few coefficients on its own and the previous link's columns, composed, give exactly the K that
+    one system in terms of the pivots gives; where the window's columns hold a column only through a rational
+    function (the shared twist: one column of link 3), the window widens, and the answer is still that K."""
+    import tomllib
+
+    from derive import regressor
+    from derive.description import parse_description
+
+    starts: list[tuple[int, int]] = []
+    relation = regressor._relation
+
+    def spy(w, nonzero, c, start):
+        starts.append((c, start))
+        return relation(w, nonzero, c, start)
+
+    monkeypatch.setattr(regressor, "_relation", spy)
+    for text, widens in ((SHARED_TWIST, True), (MIXED, False)):
+        arm = parse_description(tomllib.loads(text), "symbolic.toml")
+        starts.clear()
+        linked = regressor._grouped_base_parameters(arm)
+        widened = [c for c, start in starts if start < (c // regressor.PER_LINK - 1) * regressor.PER_LINK]
+        assert bool(widened) == widens, widened
+        starts.clear()
+        at_once = regressor._grouped_base_parameters(arm, window=None)
+        assert {start for _, start in starts} == {0}
+        assert linked.columns == at_once.columns and linked.names == at_once.names
+        assert linked.grouping == at_once.grouping
+        assert any(len(e.free_symbols) > 1 for e in linked.grouping) == (not widens), "al, be and l compose"
+
+
 def test_an_external_entity_is_never_read(tmp_path):
     secret = tmp_path / "secret.txt"
     secret.write_text("do-not-read")
