@@ -373,13 +373,13 @@ def test_a_symbolic_twist_gets_exact_base_parameters_that_hold_at_every_value_of
     K(al, ...) with Y = Y_base K at any value of the symbols."""
     import tomllib
 
-    from derive import regressor
+    from derive import grouping, regressor
     from derive.description import parse_description
 
     def field_method(*args):
         raise AssertionError("the interpolation must serve these arms; the field method is the slow fallback")
 
-    monkeypatch.setattr(regressor, "_from_half_angle", field_method)
+    monkeypatch.setattr(grouping, "_from_half_angle", field_method)
     arm = parse_description(tomllib.loads(text), "symbolic.toml")
     base = regressor.base_parameters(arm)
     assert all(any(e.has(p) for e in base.grouping) for p in arm.params), "the grouping is a function of each"
@@ -400,17 +400,17 @@ def test_the_grouping_composed_link_by_link_is_the_one_solved_in_the_pivots_at_o
     function (the shared twist: one column of link 3), the window widens, and the answer is still that K."""
     import tomllib
 
-    from derive import regressor
+    from derive import grouping, regressor
     from derive.description import parse_description
 
     starts: list[tuple[int, int]] = []
-    relation = regressor._relation
+    relation = grouping._relation
 
     def spy(w, nonzero, c, start):
         starts.append((c, start))
         return relation(w, nonzero, c, start)
 
-    monkeypatch.setattr(regressor, "_relation", spy)
+    monkeypatch.setattr(grouping, "_relation", spy)
     for text, widens in ((SHARED_TWIST, True), (MIXED, False)):
         arm = parse_description(tomllib.loads(text), "symbolic.toml")
         starts.clear()
