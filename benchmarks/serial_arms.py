@@ -98,22 +98,7 @@ def puma(quick: bool = False) -> dict[str, Any]:
             "twor-sym": time_call(lambda: arm.mass_matrix(q), repeats),
             "Pinocchio crba": time_call(lambda: pin.crba(model, data, q), repeats),
         },
-        # the generated partials d tau/d q, d tau/d dq (one call), and the three matrices Pinocchio returns
-        "inverse_dynamics_partials": {
-            "twor-sym": time_call(lambda: arm.inverse_dynamics_partials(q, dq, x), repeats),
-            "twor-sym, (d/dq, d/d dq, M) as a tuple": time_call(
-                lambda: arm.inverse_dynamics_derivatives(q, dq, x), repeats
-            ),
-            "Pinocchio computeRNEADerivatives": time_call(
-                lambda: pin.computeRNEADerivatives(model, data, q, dq, x), repeats
-            ),
-        },
-        "forward_dynamics_derivatives": {
-            "twor-sym": time_call(lambda: arm.forward_dynamics_derivatives(q, dq, tau), repeats),
-            "Pinocchio computeABADerivatives": time_call(
-                lambda: pin.computeABADerivatives(model, data, q, dq, tau), repeats
-            ),
-        },
+        **_derivative_calls(arm, model, data, (q, dq, x, tau), repeats),
     }
     n = 100_000 if quick else 1_000_000
     qs, dqs, xs = (np.ascontiguousarray(a) for a in rng.uniform(-1, 1, (3, n, 6)))
@@ -144,6 +129,54 @@ def puma(quick: bool = False) -> dict[str, Any]:
     return {"single_call_s": single, "batch": {"n": n, "seconds": batch}}
 
 
+def derivatives(name: str, quick: bool = False) -> dict[str, Any]:
+    """The generated partial derivatives of one shipped arm against Pinocchio's, one state, compiled path."""
+    import pinocchio as pin
+
+    from twor_sym import models
+    from twor_sym.verify import pinocchio_model
+
+    arm = models.by_name(name)
+    if not arm.compiled:
+        raise SystemExit(f"the compiled extension of {name} is not built; the benchmark measures the compiled path")
+    model = pinocchio_model(arm)
+    data = model.createData()
+    rng = np.random.default_rng(4)
+    q, dq, x = rng.uniform(-1, 1, (3, arm.n))
+    tau = arm.inverse_dynamics(q, dq, x)
+    theirs = [np.array(m) for m in pin.computeABADerivatives(model, data, q, dq, tau)]
+    for ours, ref in zip(arm.forward_dynamics_derivatives(q, dq, tau), theirs[:2]):
+        np.testing.assert_allclose(ours, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
+    return {"single_call_s": _derivative_calls(arm, model, data, (q, dq, x, tau), 5 if quick else 15)}
+
+
+def _derivative_calls(arm: Any, model: Any, data: Any, state: tuple[Any, ...], repeats: int) -> dict[str, Any]:
+    """One call of the generated partials (and of the tuples of three matrices) against Pinocchio's."""
+    import pinocchio as pin
+
+    q, dq, x, tau = state
+    return {
+        "inverse_dynamics_partials": {
+            "twor-sym": time_call(lambda: arm.inverse_dynamics_partials(q, dq, x), repeats),
+            "twor-sym, (d/dq, d/d dq, M) as a tuple": time_call(
+                lambda: arm.inverse_dynamics_derivatives(q, dq, x), repeats
+            ),
+            "Pinocchio computeRNEADerivatives": time_call(
+                lambda: pin.computeRNEADerivatives(model, data, q, dq, x), repeats
+            ),
+        },
+        "forward_dynamics_partials": {
+            "twor-sym": time_call(lambda: arm.forward_dynamics_partials(q, dq, tau), repeats),
+            "twor-sym, (d/dq, d/d dq, M^-1) as a tuple": time_call(
+                lambda: arm.forward_dynamics_derivatives(q, dq, tau), repeats
+            ),
+            "Pinocchio computeABADerivatives": time_call(
+                lambda: pin.computeABADerivatives(model, data, q, dq, tau), repeats
+            ),
+        },
+    }
+
+
 def run(quick: bool = False) -> dict[str, Any]:
     """Every figure of this part."""
-    return {"derivation": derivation(), "puma560": puma(quick)}
+    return {"derivation": derivation(), "puma560": puma(quick), "panda": derivatives("panda", quick)}

@@ -139,6 +139,29 @@ def forward_dynamics(arm: ArmModel) -> sp.ImmutableMatrix:
 
 
 @cache
+def forward_dynamics_partials(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``d ddq / d q``, ``d ddq / d dq`` and ``M^-1`` of the closed-form forward dynamics, from shape (3, n, n).
+
+    ``d FD/d x = -M^-1 d ID/d x`` at ``ddq = FD(q, dq, tau)`` (differentiating ``ID(q, dq, FD) = tau``), with
+    ``M^-1`` the adjugate over the determinant up to three joints (as ``forward_dynamics``), SymPy's LU inverse
+    beyond.
+    """
+    n = arm.n
+    m = mass_matrix(arm)
+    if n <= 3:
+        minv = simplify_matrix(m.adjugate()) / mass_matrix_determinant(arm)
+    else:
+        minv = m.inv(method="LU")
+    at = dict(zip(arm.ddq, forward_dynamics(arm)))
+    partials = inverse_dynamics_partials(arm)
+    out = []
+    for block in range(2):
+        d = sp.Matrix(n, n, [partials[block * n * n + k].xreplace(at) for k in range(n * n)])
+        out += list(-minv * d)
+    return (*out, *minv)
+
+
+@cache
 def mass_matrix_determinant(arm: ArmModel) -> sp.Expr:
     """``det M(q)``, simplified."""
     return simplify_trig(mass_matrix(arm).det(method="berkowitz"))
@@ -155,6 +178,7 @@ def clear_caches() -> None:
         potential_energies,
         euler_lagrange_torques,
         inverse_dynamics_partials,
+        forward_dynamics_partials,
         mass_matrix,
         coriolis_matrix,
         gravity_vector,

@@ -104,6 +104,9 @@ def _lagrange_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> di
             dynamics.inverse_dynamics_partials(arm), dynamics.inverse_dynamics_partials
         ),
         "forward_dynamics": _Derived(_flat(dynamics.forward_dynamics(arm)), dynamics.forward_dynamics),
+        "forward_dynamics_partials": _Derived(
+            dynamics.forward_dynamics_partials(arm), dynamics.forward_dynamics_partials
+        ),
         "kinetic_energy": _Derived((dynamics.kinetic_energy(arm),), dynamics.kinetic_energies),
         "potential_energy": _Derived((dynamics.potential_energy(arm),), dynamics.potential_energies),
     }
@@ -144,6 +147,7 @@ def _recursive_sources(arm: ArmModel, rows: list[int], jac_rows: list[int]) -> d
         "inverse_dynamics": _Derived(ne.inverse_dynamics(arm), ne.rnea),
         "inverse_dynamics_partials": _Derived(ne.inverse_dynamics_partials(arm), ne.inverse_dynamics_partials),
         "forward_dynamics": _Derived(ne.forward_dynamics(arm), ne.forward_dynamics),
+        "forward_dynamics_partials": _Derived(ne.forward_dynamics_partials(arm), ne.forward_dynamics_partials),
         "kinetic_energy": _Derived((ne.kinetic_energy(arm),), ne.kinetic_energy),
         "potential_energy": _Derived((ne.potential_energy(arm),), ne.potential_energy),
     }
@@ -279,6 +283,15 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
             "ddq",
             "accelerations, rad/s^2",
             (n,),
+        ),
+        spec(
+            "forward_dynamics_partials",
+            "Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, "
+            "which is M^-1 (third).",
+            (q, dq, tau, params),
+            "dddq",
+            "[d ddq_i/d q_j, d ddq_i/d dq_j, (M^-1)_ij], 1/s^2, 1/s and 1/(kg m^2)",
+            (3, n, n),
         ),
         spec("kinetic_energy", "Total kinetic energy K = sum K_i, J.", (q, dq, params), "K", "energy, J", ()),
         spec(

@@ -555,8 +555,8 @@ def coriolis_matrix(arm: ArmModel) -> sp.Matrix:
 
 
 @cache
-def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
-    """``ddq`` solving ``M ddq = tau - h`` by a generated LDL^T factorisation of ``M``, shape (n,), rad/s^2.
+def _ldl(arm: ArmModel) -> tuple[list[list[sp.Expr]], list[sp.Expr], list[sp.Expr]]:
+    """``M = L D L^T``, generated: the unit lower triangle ``L``, the pivots ``D`` and their reciprocals.
 
     ``M`` is symmetric positive definite for a physical arm, so the factorisation needs no pivoting; the
     runtime refuses models whose ``M`` is not positive definite.
@@ -564,10 +564,9 @@ def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
     prog = recursion(arm).program
     n = arm.n
     m = mass_matrix(arm)
-    h = bias_torques(arm)
-    rhs = [prog.let(t - b) for t, b in zip(arm.tau, h)]
     lower = [[sp.S.Zero] * n for _ in range(n)]
     diag: list[sp.Expr] = [sp.S.Zero] * n
+    inverse: list[sp.Expr] = [sp.S.Zero] * n
     for j in range(n):
         diag[j] = prog.let(m[j, j] - sp.Add(*[lower[j][k] ** 2 * diag[k] for k in range(j)]))
         if diag[j] == 0:
@@ -576,9 +575,22 @@ def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
                 f"factorisation is 0): joint {j + 1} moves no mass or inertia that the other joints do not; give "
                 "the links beyond it a mass off its axis or an inertia about it"
             )
-        inv = prog.let(1 / diag[j])
+        inverse[j] = prog.let(1 / diag[j])
         for i in range(j + 1, n):
-            lower[i][j] = prog.let((m[i, j] - sp.Add(*[lower[i][k] * lower[j][k] * diag[k] for k in range(j)])) * inv)
+            lower[i][j] = prog.let(
+                (m[i, j] - sp.Add(*[lower[i][k] * lower[j][k] * diag[k] for k in range(j)])) * inverse[j]
+            )
+    return lower, diag, inverse
+
+
+@cache
+def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``ddq`` solving ``M ddq = tau - h`` by the generated LDL^T factorisation of ``M`` (``_ldl``), (n,), rad/s^2."""
+    prog = recursion(arm).program
+    n = arm.n
+    h = bias_torques(arm)
+    rhs = [prog.let(t - b) for t, b in zip(arm.tau, h)]
+    lower, diag, _ = _ldl(arm)  # after the right-hand side, as the program has always held them
     y: list[sp.Expr] = [sp.S.Zero] * n
     for i in range(n):
         y[i] = prog.let(rhs[i] - sp.Add(*[lower[i][k] * y[k] for k in range(i)]))
@@ -586,6 +598,53 @@ def forward_dynamics(arm: ArmModel) -> tuple[sp.Expr, ...]:
     for i in reversed(range(n)):
         x[i] = prog.let(y[i] / diag[i] - sp.Add(*[lower[k][i] * x[k] for k in range(i + 1, n)]))
     return tuple(x)
+
+
+@cache
+def inverse_mass_matrix(arm: ArmModel) -> sp.Matrix:
+    """``M^-1 = L^-T D^-1 L^-1`` from the generated factorisation (``_ldl``), shape (n, n), symmetric.
+
+    ``W = L^-1`` is unit lower triangular (``W_ij = -sum_{j <= k < i} L_ik W_kj``), and
+    ``(M^-1)_ab = sum_{k >= max(a, b)} W_ka W_kb / D_k``: about ``n^3 / 3`` multiplications.
+    """
+    prog = recursion(arm).program
+    n = arm.n
+    lower, _, inverse = _ldl(arm)
+    w = [[sp.S.One if i == j else sp.S.Zero for j in range(n)] for i in range(n)]
+    for j in range(n):
+        for i in range(j + 1, n):
+            w[i][j] = prog.let(-sp.Add(*[lower[i][k] * w[k][j] for k in range(j, i)]))
+    out = sp.zeros(n, n)
+    for a in range(n):
+        for b in range(a, n):
+            out[a, b] = out[b, a] = prog.let(sp.Add(*[w[k][a] * w[k][b] * inverse[k] for k in range(b, n)]))
+    return out
+
+
+@cache
+def forward_dynamics_partials(arm: ArmModel) -> tuple[sp.Expr, ...]:
+    """``d ddq / d q``, ``d ddq / d dq`` and ``d ddq / d tau = M^-1`` of the forward dynamics, from shape (3, n, n).
+
+    Differentiating ``ID(q, dq, FD(q, dq, tau)) = tau`` gives ``d FD/d x = -M^-1 d ID/d x`` with ``d ID/d x`` the
+    partial derivative at ``ddq = FD(q, dq, tau)``: the inverse dynamics at the generated accelerations, its
+    program differentiated forward in ``q`` and ``dq`` with those accelerations held (``Program.derivatives``),
+    and the products with ``M^-1`` (``inverse_mass_matrix``). Entry ``[0, i, j]`` is ``d ddq_i / d q_j``,
+    ``[1, i, j]`` is ``d ddq_i / d dq_j``, ``[2, i, j]`` is ``(M^-1)_ij``.
+    """
+    rec = recursion(arm)
+    prog = rec.program
+    n = arm.n
+    ddq = list(forward_dynamics(arm))
+    minv = inverse_mass_matrix(arm)
+    tau = rnea(arm, list(arm.dq), ddq, gravity=True)
+    held = set().union(*(sp.sympify(x).free_symbols for x in ddq))  # the temporaries holding FD
+    columns = prog.derivatives(tau, [*arm.q, *arm.dq], rec.known, held)
+    out = []
+    for block in (columns[:n], columns[n:]):  # block[j][k] = d ID_k / d x_j
+        for i in range(n):
+            for j in range(n):
+                out.append(prog.let(-sp.Add(*[minv[i, k] * block[j][k] for k in range(n)])))
+    return (*out, *minv)
 
 
 _CACHED = (
@@ -601,7 +660,10 @@ _CACHED = (
     bias_torques,
     mass_matrix,
     coriolis_matrix,
+    _ldl,
     forward_dynamics,
+    inverse_mass_matrix,
+    forward_dynamics_partials,
 )
 
 

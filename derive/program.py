@@ -83,7 +83,11 @@ class Program:
         return self._defs.get(sym)
 
     def derivatives(
-        self, outputs: Sequence[sp.Expr], variables: Sequence[sp.Symbol], known: dict[sp.Expr, sp.Expr]
+        self,
+        outputs: Sequence[sp.Expr],
+        variables: Sequence[sp.Symbol],
+        known: dict[sp.Expr, sp.Expr],
+        held: Iterable[sp.Symbol] = (),
     ) -> list[list[sp.Expr]]:
         """``d outputs / d v`` for every ``v`` of ``variables`` (forward mode, all directions in one pass).
 
@@ -92,8 +96,12 @@ class Program:
         took the Coriolis matrix of a 7-joint arm 64 of its 118 profiled seconds). Only the assignments the
         outputs read are differentiated. ``known`` maps functions of the variables to the atoms that already
         hold them (``cos(q1) -> t3``), so that the derivative of ``sin(q1)`` reads the existing ``cos(q1)``.
+        ``held`` are temporaries taken as independent of the variables (a partial derivative at a point that a
+        function of the variables gives: ``d ID/d q`` at ``ddq = FD(q, dq, tau)``): their derivative is zero, and
+        what they read is not differentiated.
         """
         outputs = [sp.sympify(e) for e in outputs]
+        fixed = frozenset(held)
         free: dict[sp.Basic, frozenset[sp.Basic]] = {}
         cone: set[sp.Basic] = set()  # the temporaries the outputs read, directly or through others
         stack = [s for e in outputs for s in e.free_symbols]
@@ -102,15 +110,15 @@ class Program:
             if s in cone:
                 continue
             cone.add(s)
-            d = self._defs.get(s)
+            d = None if s in fixed else self._defs.get(s)
             if d is not None:
                 free[s] = frozenset(d.free_symbols)
                 stack.extend(free[s])
         tangents: list[dict[sp.Basic, sp.Expr]] = [{v: sp.S.One} for v in variables]
         depends: dict[sp.Basic, tuple[int, ...]] = {v: (k,) for k, v in enumerate(variables)}
         for sym, expr in list(self.assignments):
-            if sym not in cone:
-                continue  # the outputs do not read it: its derivative would be dead code
+            if sym not in cone or sym in fixed:
+                continue  # the outputs do not read it (its derivative would be dead code), or it is held
             directions = sorted({k for s in free[sym] for k in depends.get(s, ())})
             if not directions:
                 continue

@@ -80,6 +80,7 @@ FUNCTIONS = (
     "inverse_dynamics",
     "inverse_dynamics_partials",
     "forward_dynamics",
+    "forward_dynamics_partials",
     "kinetic_energy",
     "potential_energy",
     "regressor",
@@ -99,6 +100,7 @@ FUNCTION_INPUTS = {
     "inverse_dynamics": ("q", "dq", "ddq", "params"),
     "inverse_dynamics_partials": ("q", "dq", "ddq", "params"),
     "forward_dynamics": ("q", "dq", "tau", "params"),
+    "forward_dynamics_partials": ("q", "dq", "tau", "params"),
     "kinetic_energy": ("q", "dq", "params"),
     "potential_energy": ("q", "params"),
     "regressor": ("q", "dq", "ddq", "params"),
@@ -118,6 +120,7 @@ OUTPUT_SHAPES = {
     "inverse_dynamics": (3,),
     "inverse_dynamics_partials": (2, 3, 3),
     "forward_dynamics": (3,),
+    "forward_dynamics_partials": (3, 3, 3),
     "kinetic_energy": (),
     "potential_energy": (),
     "regressor": (3, 39),
@@ -1356,7 +1359,7 @@ def forward_dynamics(q, dq, tau, params):
     ddq : ndarray, shape (..., 3)
         accelerations, rad/s^2
 
-    Derivation: derive.newton_euler.forward_dynamics: ``ddq`` solving ``M ddq = tau - h`` by a generated LDL^T factorisation of ``M``, shape (n,), rad/s^2.
+    Derivation: derive.newton_euler.forward_dynamics: ``ddq`` solving ``M ddq = tau - h`` by the generated LDL^T factorisation of ``M`` (``_ldl``), (n,), rad/s^2.
     """
     q1 = q[..., 0]
     q2 = q[..., 1]
@@ -1473,6 +1476,296 @@ def forward_dynamics(q, dq, tau, params):
     return out
 
 
+def forward_dynamics_partials(q, dq, tau, params):
+    """Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, which is M^-1 (third).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 3)
+        joint positions, rad
+    dq : ndarray, shape (..., 3)
+        joint velocities, rad/s
+    tau : ndarray, shape (..., 3)
+        joint torques, N m
+    params : ndarray, shape (..., 13)
+        physical parameters l1, l2, l3, m1, m2, m3, lc1, lc2, lc3, I1, I2, I3, g
+
+    Returns
+    -------
+    dddq : ndarray, shape (..., 3, 3, 3)
+        [d ddq_i/d q_j, d ddq_i/d dq_j, (M^-1)_ij], 1/s^2, 1/s and 1/(kg m^2)
+
+    Derivation: derive.newton_euler.forward_dynamics_partials: ``d ddq / d q``, ``d ddq / d dq`` and ``d ddq / d tau = M^-1`` of the forward dynamics, from shape (3, n, n).
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    q3 = q[..., 2]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    dq3 = dq[..., 2]
+    tau1 = tau[..., 0]
+    tau2 = tau[..., 1]
+    tau3 = tau[..., 2]
+    l1 = params[..., 0]
+    l2 = params[..., 1]
+    l3 = params[..., 2]
+    m1 = params[..., 3]
+    m2 = params[..., 4]
+    m3 = params[..., 5]
+    lc1 = params[..., 6]
+    lc2 = params[..., 7]
+    lc3 = params[..., 8]
+    I1 = params[..., 9]
+    I2 = params[..., 10]
+    I3 = params[..., 11]
+    g = params[..., 12]
+    t0 = np.sin(q1)
+    t1 = np.cos(q1)
+    t4 = np.sin(q2)
+    t5 = np.cos(q2)
+    t12 = np.sin(q3)
+    t13 = np.cos(q3)
+    t42 = t4 * l1
+    t43 = l2 + t5 * l1
+    t44 = t12 * t43 + t13 * t42
+    t45 = l3 + t13 * t43 - t12 * t42
+    t46 = lc1 * m1
+    t47 = t43 + lc2 - l2
+    t48 = t42 * m2
+    t49 = t47 * m2
+    t50 = t45 + lc3 - l3
+    t51 = t44 * m3
+    t52 = t50 * m3
+    t53 = I3 + t52 * lc3
+    t54 = t13 * t51 - t12 * t52
+    t55 = t12 * t51 + t13 * t52
+    t56 = t48 + t54
+    t57 = t49 + t55
+    t58 = t53 + I2 + t49 * lc2 + t55 * l2
+    t60 = t4 * t56 + t5 * t57
+    t62 = t58 + I1 + t46 * lc1 + t60 * l1
+    t63 = t12 * l2
+    t64 = l3 + t13 * l2
+    t65 = lc2 * m2
+    t66 = t64 + lc3 - l3
+    t67 = t63 * m3
+    t68 = t66 * m3
+    t69 = I3 + t68 * lc3
+    t70 = t13 * t67 - t12 * t68
+    t71 = t12 * t67 + t13 * t68
+    t72 = t65 + t71
+    t73 = t69 + I2 + t65 * lc2 + t71 * l2
+    t75 = t4 * t70 + t5 * t72
+    t76 = t73 + t75 * l1
+    t77 = lc3 * m3
+    t78 = I3 + t77 * lc3
+    t79 = t12 * t77
+    t80 = t13 * t77
+    t81 = t78 + t80 * l2
+    t83 = t5 * t80 - t4 * t79
+    t84 = t81 + t83 * l1
+    t127 = t0 * g
+    t128 = t1 * g
+    t129 = t127 * t5 + t128 * t4
+    t130 = t128 * t5 - t127 * t4
+    t131 = t12 * t130 + t129 * t13
+    t132 = t13 * t130 - t12 * t129
+    t133 = t127 * m1
+    t134 = t128 * m1
+    t135 = t129 * m2
+    t136 = t130 * m2
+    t137 = t131 * m3
+    t138 = t132 * m3
+    t140 = t13 * t137 - t12 * t138
+    t141 = t12 * t137 + t13 * t138
+    t142 = t135 + t140
+    t143 = t136 + t141
+    t145 = t142 * t5 - t143 * t4
+    t150 = dq1**2
+    t151 = t0 * g - t150 * l1
+    t153 = dq1 + dq2
+    t155 = t153**2
+    t158 = t153 + dq3
+    t160 = t158**2
+    t189 = -2 * dq1 * l1
+    t191 = t189 * t5 - 2 * t153 * l2
+    t192 = -2 * t153 * l2
+    t194 = t189 * t4
+    t197 = t13 * t191 - t12 * t194 - 2 * t158 * l3
+    t198 = t13 * t192 - 2 * t158 * l3
+    t199 = -2 * t158 * l3
+    t202 = -t12 * t191 - t13 * t194
+    t203 = t12 * t192
+    t204 = t191 - 2 * t153 * (lc2 - l2)
+    t205 = t192 - 2 * t153 * (lc2 - l2)
+    t207 = t204 * m2
+    t208 = t205 * m2
+    t210 = t194 * m2
+    t211 = t197 - 2 * t158 * (lc3 - l3)
+    t212 = t198 - 2 * t158 * (lc3 - l3)
+    t213 = t199 - 2 * t158 * (lc3 - l3)
+    t216 = t211 * m3
+    t217 = t212 * m3
+    t218 = t213 * m3
+    t221 = t202 * m3
+    t222 = t203 * m3
+    t223 = t137 * lc3
+    t226 = t221 * lc3
+    t227 = t222 * lc3
+    t230 = t13 * t216 - t12 * t221
+    t231 = t12 * t222 + t13 * t217
+    t232 = t13 * t218
+    t235 = t12 * t216 + t13 * t221
+    t236 = t12 * t217 - t13 * t222
+    t237 = t12 * t218
+    t239 = t207 + t230
+    t240 = t208 + t231
+    t242 = t235 - t210
+    t243 = -t223 - t135 * lc2 - t140 * l2
+    t246 = t226 + t235 * l2 - t210 * lc2
+    t247 = -t227 + t236 * l2
+    t248 = t237 * l2
+    t251 = t239 * t4 + t242 * t5
+    t252 = t236 * t5 + t240 * t4
+    t253 = t232 * t4 + t237 * t5
+    t254 = t243 - t133 * lc1 - t145 * l1
+    t257 = t246 + t251 * l1
+    t258 = t247 + t252 * l1
+    t259 = t248 + t253 * l1
+    t260 = t128 * t4 + t151 * t5 - t155 * l2
+    t261 = t128 * t5 - t151 * t4
+    t262 = t12 * t261 + t13 * t260 - t160 * l3
+    t263 = t13 * t261 - t12 * t260
+    t264 = t260 - t155 * (lc2 - l2)
+    t265 = t264 * m2
+    t266 = t261 * m2
+    t267 = t262 - t160 * (lc3 - l3)
+    t268 = t267 * m3
+    t269 = t263 * m3
+    t270 = t269 * lc3
+    t271 = t13 * t268 - t12 * t269
+    t272 = t12 * t268 + t13 * t269
+    t273 = t265 + t271
+    t274 = t266 + t272
+    t275 = t270 + t266 * lc2 + t272 * l2
+    t277 = t273 * t4 + t274 * t5
+    t280 = t275 + t134 * lc1 + t277 * l1
+    t281 = tau1 - t280
+    t282 = tau2 - t275
+    t283 = tau3 - t270
+    t284 = t62 ** (-1.0)
+    t285 = t284 * t76
+    t286 = t284 * t84
+    t287 = t73 - t62 * t285**2
+    t288 = t287 ** (-1.0)
+    t289 = t288 * (t81 - t285 * t286 * t62)
+    t290 = t78 - t287 * t289**2 - t62 * t286**2
+    t291 = t290 ** (-1.0)
+    t292 = t282 - t281 * t285
+    t293 = t283 - t281 * t286 - t289 * t292
+    t294 = t293 / t290
+    t295 = t292 / t287 - t289 * t294
+    t296 = t281 / t62 - t285 * t295 - t286 * t294
+    t297 = -t286 + t285 * t289
+    t298 = t284 + t288 * t285**2 + t291 * t297**2
+    t299 = -t285 * t288 - t289 * t291 * t297
+    t300 = t291 * t297
+    t301 = t288 + t291 * t289**2
+    t302 = t289 * t291
+    t303 = t1 * g + t296 * l1
+    t304 = t295 + t296
+    t305 = t151 * t5 + t303 * t4 - t155 * l2
+    t306 = t303 * t5 + t304 * l2 - t151 * t4
+    t307 = t294 + t304
+    t308 = t12 * t306 + t13 * t305 - t160 * l3
+    t309 = t13 * t306 + t307 * l3 - t12 * t305
+    t313 = t305 - t155 * (lc2 - l2)
+    t314 = t306 + t304 * (lc2 - l2)
+    t315 = t313 * m2
+    t316 = t314 * m2
+    t318 = t308 - t160 * (lc3 - l3)
+    t319 = t309 + t307 * (lc3 - l3)
+    t320 = t318 * m3
+    t321 = t319 * m3
+    t324 = t13 * t320 - t12 * t321
+    t325 = t12 * t320 + t13 * t321
+    t326 = t315 + t324
+    t327 = t316 + t325
+    t334 = t303 * t5 - t151 * t4
+    t335 = -t151 * t5 - t303 * t4
+    t336 = t12 * t335 + t13 * t334
+    t337 = t13 * t306 - t12 * t305
+    t338 = t13 * t335 - t12 * t334
+    t339 = -t12 * t306 - t13 * t305
+    t340 = t334 * m2
+    t341 = t335 * m2
+    t342 = t336 * m3
+    t343 = t337 * m3
+    t344 = t338 * m3
+    t345 = t339 * m3
+    t346 = t344 * lc3
+    t347 = t345 * lc3
+    t348 = t13 * t342 - t12 * t344
+    t349 = t13 * t343 - t12 * t320 - t12 * t345 - t13 * t321
+    t350 = t12 * t342 + t13 * t344
+    t351 = t12 * t343 + t13 * t320 + t13 * t345 - t12 * t321
+    t352 = t340 + t348
+    t353 = t341 + t350
+    t354 = t346 + t341 * lc2 + t350 * l2
+    t355 = t347 + t351 * l2
+    t356 = t326 * t5 + t352 * t4 + t353 * t5 - t327 * t4
+    t357 = t349 * t4 + t351 * t5
+    t358 = t354 + t356 * l1
+    t359 = t355 + t357 * l1
+    t360 = t223 * t300 - t243 * t299 - t254 * t298
+    t361 = -t298 * t358 - t299 * t354 - t300 * t346
+    t362 = -t298 * t359 - t299 * t355 - t300 * t347
+    t363 = -t223 * t302 - t243 * t301 - t254 * t299
+    t364 = t302 * t346 - t299 * t358 - t301 * t354
+    t365 = t302 * t347 - t299 * t359 - t301 * t355
+    t366 = t223 * t291 + t243 * t302 - t254 * t300
+    t367 = t302 * t354 - t291 * t346 - t300 * t358
+    t368 = t302 * t355 - t291 * t347 - t300 * t359
+    t369 = -t226 * t300 - t246 * t299 - t257 * t298
+    t370 = t227 * t300 - t247 * t299 - t258 * t298
+    t371 = -t248 * t299 - t259 * t298
+    t372 = t226 * t302 - t246 * t301 - t257 * t299
+    t373 = -t227 * t302 - t247 * t301 - t258 * t299
+    t374 = -t248 * t301 - t259 * t299
+    t375 = t246 * t302 - t226 * t291 - t257 * t300
+    t376 = t227 * t291 + t247 * t302 - t258 * t300
+    t377 = t248 * t302 - t259 * t300
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], tau.shape[:-1], params.shape[:-1]) + (3, 3, 3))
+    out[..., 0, 0, 0] = t360
+    out[..., 0, 0, 1] = t361
+    out[..., 0, 0, 2] = t362
+    out[..., 0, 1, 0] = t363
+    out[..., 0, 1, 1] = t364
+    out[..., 0, 1, 2] = t365
+    out[..., 0, 2, 0] = t366
+    out[..., 0, 2, 1] = t367
+    out[..., 0, 2, 2] = t368
+    out[..., 1, 0, 0] = t369
+    out[..., 1, 0, 1] = t370
+    out[..., 1, 0, 2] = t371
+    out[..., 1, 1, 0] = t372
+    out[..., 1, 1, 1] = t373
+    out[..., 1, 1, 2] = t374
+    out[..., 1, 2, 0] = t375
+    out[..., 1, 2, 1] = t376
+    out[..., 1, 2, 2] = t377
+    out[..., 2, 0, 0] = t298
+    out[..., 2, 0, 1] = t299
+    out[..., 2, 0, 2] = t300
+    out[..., 2, 1, 0] = t299
+    out[..., 2, 1, 1] = t301
+    out[..., 2, 1, 2] = -t302
+    out[..., 2, 2, 0] = t300
+    out[..., 2, 2, 1] = -t302
+    out[..., 2, 2, 2] = t291
+    return out
+
+
 def kinetic_energy(q, dq, params):
     """Total kinetic energy K = sum K_i, J.
 
@@ -1550,15 +1843,15 @@ def kinetic_energy(q, dq, params):
     t41 = t28 * dq1 + t37 * dq2 + t39 * dq3
     t153 = dq1 + dq2
     t158 = t153 + dq3
-    t297 = (1 / 2) * m1 * (t30**2 + t31**2)
-    t298 = (1 / 2) * I1 * dq1**2
-    t299 = (1 / 2) * m2 * (t34**2 + t35**2)
-    t300 = (1 / 2) * I2 * t153**2
-    t301 = (1 / 2) * m3 * (t40**2 + t41**2)
-    t302 = (1 / 2) * I3 * t158**2
-    t303 = t297 + t298 + t299 + t300 + t301 + t302
+    t378 = (1 / 2) * m1 * (t30**2 + t31**2)
+    t379 = (1 / 2) * I1 * dq1**2
+    t380 = (1 / 2) * m2 * (t34**2 + t35**2)
+    t381 = (1 / 2) * I2 * t153**2
+    t382 = (1 / 2) * m3 * (t40**2 + t41**2)
+    t383 = (1 / 2) * I3 * t158**2
+    t384 = t378 + t379 + t380 + t381 + t382 + t383
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], params.shape[:-1]) + ())
-    out[...] = t303
+    out[...] = t384
     return out
 
 
@@ -1611,9 +1904,9 @@ def potential_energy(q, params):
     t25 = t3 + t0 * (lc1 - l1)
     t27 = t11 - t9 * (lc2 - l2)
     t29 = t19 - t17 * (lc3 - l3)
-    t304 = t25 * g * m1 + t27 * g * m2 + t29 * g * m3
+    t385 = t25 * g * m1 + t27 * g * m2 + t29 * g * m3
     out = np.empty(np.broadcast_shapes(q.shape[:-1], params.shape[:-1]) + ())
-    out[...] = t304
+    out[...] = t385
     return out
 
 
@@ -1670,37 +1963,37 @@ def regressor(q, dq, ddq, params):
     t160 = t158**2
     t161 = t12 * t157 + t13 * t156 - t160 * l3
     t162 = t13 * t157 + t159 * l3 - t12 * t156
-    t305 = t152 + ddq1 * l1
-    t306 = -t151 - t150 * l1
-    t307 = t152 * l1
-    t308 = np.sign(dq1)
-    t309 = t154 * t5 - t155 * t4
-    t310 = t154 * t4 + t155 * t5
-    t311 = t157 + t154 * l2
-    t312 = t311 + t309 * l1
-    t313 = -t156 - t155 * l2
-    t314 = t313 - t310 * l1
-    t315 = -t156 * t4 - t157 * t5
-    t317 = t157 * l2
-    t318 = t317 - t315 * l1
-    t319 = np.sign(dq2)
-    t320 = t13 * t159 - t12 * t160
-    t321 = t12 * t159 + t13 * t160
-    t322 = t320 * t5 - t321 * t4
-    t323 = t320 * t4 + t321 * t5
-    t324 = t162 + t159 * l3
-    t325 = t324 + t320 * l2
-    t326 = t325 + t322 * l1
-    t327 = -t161 - t160 * l3
-    t328 = t327 - t321 * l2
-    t329 = t328 - t323 * l1
-    t330 = -t12 * t161 - t13 * t162
-    t331 = t13 * t161 - t12 * t162
-    t332 = t330 * t5 - t331 * t4
-    t334 = t162 * l3
-    t335 = t334 - t330 * l2
-    t336 = t335 - t332 * l1
-    t337 = np.sign(dq3)
+    t386 = t152 + ddq1 * l1
+    t387 = -t151 - t150 * l1
+    t388 = t152 * l1
+    t389 = np.sign(dq1)
+    t390 = t154 * t5 - t155 * t4
+    t391 = t154 * t4 + t155 * t5
+    t392 = t157 + t154 * l2
+    t393 = t392 + t390 * l1
+    t394 = -t156 - t155 * l2
+    t395 = t394 - t391 * l1
+    t396 = -t156 * t4 - t157 * t5
+    t398 = t157 * l2
+    t399 = t398 - t396 * l1
+    t400 = np.sign(dq2)
+    t401 = t13 * t159 - t12 * t160
+    t402 = t12 * t159 + t13 * t160
+    t403 = t401 * t5 - t4 * t402
+    t404 = t4 * t401 + t402 * t5
+    t405 = t162 + t159 * l3
+    t406 = t405 + t401 * l2
+    t407 = t406 + t403 * l1
+    t408 = -t161 - t160 * l3
+    t409 = t408 - t402 * l2
+    t410 = t409 - t404 * l1
+    t411 = -t12 * t161 - t13 * t162
+    t412 = t13 * t161 - t12 * t162
+    t413 = t411 * t5 - t4 * t412
+    t415 = t162 * l3
+    t416 = t415 - t411 * l2
+    t417 = t416 - t413 * l1
+    t418 = np.sign(dq3)
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (3, 39))
     out[..., 0, 0] = 0
     out[..., 0, 1] = 0
@@ -1708,23 +2001,23 @@ def regressor(q, dq, ddq, params):
     out[..., 0, 3] = 0
     out[..., 0, 4] = 0
     out[..., 0, 5] = ddq1
-    out[..., 0, 6] = t305
-    out[..., 0, 7] = t306
+    out[..., 0, 6] = t386
+    out[..., 0, 7] = t387
     out[..., 0, 8] = 0
-    out[..., 0, 9] = t307
+    out[..., 0, 9] = t388
     out[..., 0, 10] = ddq1
     out[..., 0, 11] = dq1
-    out[..., 0, 12] = t308
+    out[..., 0, 12] = t389
     out[..., 0, 13] = 0
     out[..., 0, 14] = 0
     out[..., 0, 15] = 0
     out[..., 0, 16] = 0
     out[..., 0, 17] = 0
     out[..., 0, 18] = t154
-    out[..., 0, 19] = t312
-    out[..., 0, 20] = t314
+    out[..., 0, 19] = t393
+    out[..., 0, 20] = t395
     out[..., 0, 21] = 0
-    out[..., 0, 22] = t318
+    out[..., 0, 22] = t399
     out[..., 0, 23] = 0
     out[..., 0, 24] = 0
     out[..., 0, 25] = 0
@@ -1734,10 +2027,10 @@ def regressor(q, dq, ddq, params):
     out[..., 0, 29] = 0
     out[..., 0, 30] = 0
     out[..., 0, 31] = t159
-    out[..., 0, 32] = t326
-    out[..., 0, 33] = t329
+    out[..., 0, 32] = t407
+    out[..., 0, 33] = t410
     out[..., 0, 34] = 0
-    out[..., 0, 35] = t336
+    out[..., 0, 35] = t417
     out[..., 0, 36] = 0
     out[..., 0, 37] = 0
     out[..., 0, 38] = 0
@@ -1760,23 +2053,23 @@ def regressor(q, dq, ddq, params):
     out[..., 1, 16] = 0
     out[..., 1, 17] = 0
     out[..., 1, 18] = t154
-    out[..., 1, 19] = t311
-    out[..., 1, 20] = t313
+    out[..., 1, 19] = t392
+    out[..., 1, 20] = t394
     out[..., 1, 21] = 0
-    out[..., 1, 22] = t317
+    out[..., 1, 22] = t398
     out[..., 1, 23] = ddq2
     out[..., 1, 24] = dq2
-    out[..., 1, 25] = t319
+    out[..., 1, 25] = t400
     out[..., 1, 26] = 0
     out[..., 1, 27] = 0
     out[..., 1, 28] = 0
     out[..., 1, 29] = 0
     out[..., 1, 30] = 0
     out[..., 1, 31] = t159
-    out[..., 1, 32] = t325
-    out[..., 1, 33] = t328
+    out[..., 1, 32] = t406
+    out[..., 1, 33] = t409
     out[..., 1, 34] = 0
-    out[..., 1, 35] = t335
+    out[..., 1, 35] = t416
     out[..., 1, 36] = 0
     out[..., 1, 37] = 0
     out[..., 1, 38] = 0
@@ -1812,13 +2105,13 @@ def regressor(q, dq, ddq, params):
     out[..., 2, 29] = 0
     out[..., 2, 30] = 0
     out[..., 2, 31] = t159
-    out[..., 2, 32] = t324
-    out[..., 2, 33] = t327
+    out[..., 2, 32] = t405
+    out[..., 2, 33] = t408
     out[..., 2, 34] = 0
-    out[..., 2, 35] = t334
+    out[..., 2, 35] = t415
     out[..., 2, 36] = ddq3
     out[..., 2, 37] = dq3
-    out[..., 2, 38] = t337
+    out[..., 2, 38] = t418
     return out
 
 
@@ -1875,42 +2168,42 @@ def base_regressor(q, dq, ddq, params):
     t160 = t158**2
     t161 = t12 * t157 + t13 * t156 - t160 * l3
     t162 = t13 * t157 + t159 * l3 - t12 * t156
-    t305 = t152 + ddq1 * l1
-    t306 = -t151 - t150 * l1
-    t308 = np.sign(dq1)
-    t309 = t154 * t5 - t155 * t4
-    t310 = t154 * t4 + t155 * t5
-    t311 = t157 + t154 * l2
-    t312 = t311 + t309 * l1
-    t313 = -t156 - t155 * l2
-    t314 = t313 - t310 * l1
-    t319 = np.sign(dq2)
-    t320 = t13 * t159 - t12 * t160
-    t321 = t12 * t159 + t13 * t160
-    t322 = t320 * t5 - t321 * t4
-    t323 = t320 * t4 + t321 * t5
-    t324 = t162 + t159 * l3
-    t325 = t324 + t320 * l2
-    t326 = t325 + t322 * l1
-    t327 = -t161 - t160 * l3
-    t328 = t327 - t321 * l2
-    t329 = t328 - t323 * l1
-    t337 = np.sign(dq3)
+    t386 = t152 + ddq1 * l1
+    t387 = -t151 - t150 * l1
+    t389 = np.sign(dq1)
+    t390 = t154 * t5 - t155 * t4
+    t391 = t154 * t4 + t155 * t5
+    t392 = t157 + t154 * l2
+    t393 = t392 + t390 * l1
+    t394 = -t156 - t155 * l2
+    t395 = t394 - t391 * l1
+    t400 = np.sign(dq2)
+    t401 = t13 * t159 - t12 * t160
+    t402 = t12 * t159 + t13 * t160
+    t403 = t401 * t5 - t4 * t402
+    t404 = t4 * t401 + t402 * t5
+    t405 = t162 + t159 * l3
+    t406 = t405 + t401 * l2
+    t407 = t406 + t403 * l1
+    t408 = -t161 - t160 * l3
+    t409 = t408 - t402 * l2
+    t410 = t409 - t404 * l1
+    t418 = np.sign(dq3)
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], ddq.shape[:-1], params.shape[:-1]) + (3, 17))
     out[..., 0, 0] = ddq1
-    out[..., 0, 1] = t305
-    out[..., 0, 2] = t306
+    out[..., 0, 1] = t386
+    out[..., 0, 2] = t387
     out[..., 0, 3] = dq1
-    out[..., 0, 4] = t308
+    out[..., 0, 4] = t389
     out[..., 0, 5] = t154
-    out[..., 0, 6] = t312
-    out[..., 0, 7] = t314
+    out[..., 0, 6] = t393
+    out[..., 0, 7] = t395
     out[..., 0, 8] = 0
     out[..., 0, 9] = 0
     out[..., 0, 10] = 0
     out[..., 0, 11] = t159
-    out[..., 0, 12] = t326
-    out[..., 0, 13] = t329
+    out[..., 0, 12] = t407
+    out[..., 0, 13] = t410
     out[..., 0, 14] = 0
     out[..., 0, 15] = 0
     out[..., 0, 16] = 0
@@ -1920,14 +2213,14 @@ def base_regressor(q, dq, ddq, params):
     out[..., 1, 3] = 0
     out[..., 1, 4] = 0
     out[..., 1, 5] = t154
-    out[..., 1, 6] = t311
-    out[..., 1, 7] = t313
+    out[..., 1, 6] = t392
+    out[..., 1, 7] = t394
     out[..., 1, 8] = ddq2
     out[..., 1, 9] = dq2
-    out[..., 1, 10] = t319
+    out[..., 1, 10] = t400
     out[..., 1, 11] = t159
-    out[..., 1, 12] = t325
-    out[..., 1, 13] = t328
+    out[..., 1, 12] = t406
+    out[..., 1, 13] = t409
     out[..., 1, 14] = 0
     out[..., 1, 15] = 0
     out[..., 1, 16] = 0
@@ -1943,9 +2236,9 @@ def base_regressor(q, dq, ddq, params):
     out[..., 2, 9] = 0
     out[..., 2, 10] = 0
     out[..., 2, 11] = t159
-    out[..., 2, 12] = t324
-    out[..., 2, 13] = t327
+    out[..., 2, 12] = t405
+    out[..., 2, 13] = t408
     out[..., 2, 14] = ddq3
     out[..., 2, 15] = dq3
-    out[..., 2, 16] = t337
+    out[..., 2, 16] = t418
     return out

@@ -97,6 +97,11 @@ void twor_forward_dynamics(const double *q, const double *dq, const double *tau,
 void twor_forward_dynamics_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *tau, size_t tau_stride, const double *params, size_t params_stride, double *ddq);
 void twor_forward_dynamics_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict tau, const double *restrict params, double *restrict ddq);
 
+// Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, which is M^-1 (third). Output dddq: 12 doubles, shape (3, 2, 2).
+void twor_forward_dynamics_partials(const double *q, const double *dq, const double *tau, const double *params, double *dddq);
+void twor_forward_dynamics_partials_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *tau, size_t tau_stride, const double *params, size_t params_stride, double *dddq);
+void twor_forward_dynamics_partials_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict tau, const double *restrict params, double *restrict dddq);
+
 // Total kinetic energy K = sum K_i, J. Output K: 1 doubles, shape ().
 void twor_kinetic_energy(const double *q, const double *dq, const double *params, double *K);
 void twor_kinetic_energy_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *params, size_t params_stride, double *K);

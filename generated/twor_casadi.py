@@ -539,6 +539,94 @@ def forward_dynamics():
     )
 
 
+def forward_dynamics_partials():
+    """Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, which is M^-1 (third).
+
+    Inputs: q (2: joint positions, rad); dq (2: joint velocities, rad/s); tau (2: joint torques, N m); params (9: physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g).
+    Output: dddq (3, 2, 2) ([d ddq_i/d q_j, d ddq_i/d dq_j, (M^-1)_ij], 1/s^2, 1/s and 1/(kg m^2)).
+
+    Derivation: derive.dynamics.forward_dynamics_partials: ``d ddq / d q``, ``d ddq / d dq`` and ``M^-1`` of the closed-form forward dynamics, from shape (3, n, n).
+    """
+    q = ca.SX.sym("q", 2)
+    dq = ca.SX.sym("dq", 2)
+    tau = ca.SX.sym("tau", 2)
+    params = ca.SX.sym("params", 9)
+    q1 = q[0]
+    q2 = q[1]
+    dq1 = dq[0]
+    dq2 = dq[1]
+    tau1 = tau[0]
+    tau2 = tau[1]
+    l1 = params[0]
+    m1 = params[2]
+    m2 = params[3]
+    lc1 = params[4]
+    lc2 = params[5]
+    I1 = params[6]
+    I2 = params[7]
+    g = params[8]
+    x0 = ca.cos(q2)
+    x1 = lc2 * m2
+    x2 = l1 * x1
+    x3 = x0 * x2
+    x4 = lc2**2
+    x5 = m2 * x4
+    x6 = I2 + x5
+    x7 = -x3 - x6
+    x8 = l1**2
+    x9 = m2 * x8
+    x10 = lc1**2 * m1
+    x11 = (1 / 2) * m2**2 * x4 * x8
+    x12 = 1 / (I1 * I2 + I1 * x5 + I2 * x10 + I2 * x9 + x10 * x5 - x11 * ca.cos(2 * q2) + x11)
+    x13 = x12 * x7
+    x14 = q1 + q2
+    x15 = g * x1
+    x16 = x15 * ca.sin(x14)
+    x17 = g * ca.sin(q1)
+    x18 = l1 * m2
+    x19 = lc1 * m1
+    x20 = -x16 - x17 * x18 - x17 * x19
+    x21 = x12 * x6
+    x22 = dq1**2
+    x23 = x15 * ca.cos(x14)
+    x24 = ca.sin(q2)
+    x25 = x2 * x24
+    x26 = tau2 - x22 * x25 - x23
+    x27 = g * ca.cos(q1)
+    x28 = dq1 * x25
+    x29 = dq2 * x25
+    x30 = dq1 * dq2 * l1 * lc2 * m2 * x24 - dq2 * (-x28 - x29) + tau1 - x18 * x27 - x19 * x27 - x23
+    x31 = x12 * x25
+    x32 = x31 * (x26 * x7 + x30 * x6)
+    x33 = l1 * lc2 * m2 * x0 * x22 - x16 - x32
+    x34 = 2 * x3
+    x35 = I1 + x10 + x34 + x6 + x9
+    x36 = -dq1 * dq2 * x34 - dq2**2 * x3 - x16 - x31 * (x26 * x35 + x30 * x7) - 2 * x32
+    x37 = x12 * x35
+    x38 = 2 * x28
+    x39 = -2 * x29 - x38
+    out = ca.SX.zeros(6, 2)
+    out[0, 0] = x13 * x16 - x20 * x21
+    out[0, 1] = -x13 * x33 - x21 * x36
+    out[1, 0] = -x13 * x20 + x16 * x37
+    out[1, 1] = -x13 * x36 - x33 * x37
+    out[2, 0] = 2 * dq2 * l1 * lc2 * m2 * x12 * x24 * x6 - x13 * x38
+    out[2, 1] = -x21 * x39
+    out[3, 0] = 2 * dq2 * l1 * lc2 * m2 * x12 * x24 * x7 - x37 * x38
+    out[3, 1] = -x13 * x39
+    out[4, 0] = x21
+    out[4, 1] = x13
+    out[5, 0] = x13
+    out[5, 1] = x37
+    return ca.Function(
+        "forward_dynamics_partials",
+        [q, dq, tau, params],
+        [out],
+        ["q", "dq", "tau", "params"],
+        ["dddq"],
+    )
+
+
 def kinetic_energy():
     """Total kinetic energy K = sum K_i, J.
 
@@ -915,6 +1003,7 @@ BUILDERS = {
     "inverse_dynamics": inverse_dynamics,
     "inverse_dynamics_partials": inverse_dynamics_partials,
     "forward_dynamics": forward_dynamics,
+    "forward_dynamics_partials": forward_dynamics_partials,
     "kinetic_energy": kinetic_energy,
     "potential_energy": potential_energy,
     "regressor": regressor,

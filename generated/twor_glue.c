@@ -781,6 +781,66 @@ static PyObject *py_forward_dynamics(PyObject *self, PyObject *const *args, Py_s
   return PyArray_Return((PyArrayObject *)out);
 }
 
+static PyObject *py_forward_dynamics_partials(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
+  (void)self;
+  if (nargs != 4) {
+    PyErr_SetString(PyExc_TypeError, "forward_dynamics_partials() takes 4 arguments (q, dq, tau, params)");
+    return NULL;
+  }
+  PyArrayObject *q_a = fast_array(args[0], 2);
+  if (q_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *dq_a = fast_array(args[1], 2);
+  if (dq_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *tau_a = fast_array(args[2], 2);
+  if (tau_a == NULL) Py_RETURN_NOTIMPLEMENTED;
+  PyArrayObject *params_a = fast_array(args[3], 9);
+  if (params_a == NULL || PyArray_NDIM(params_a) != 1) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, dq_a)) Py_RETURN_NOTIMPLEMENTED;
+  if (!same_shape(q_a, tau_a)) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp count = PyArray_SIZE(q_a) / 2;
+  const double *q = (const double *)PyArray_DATA(q_a);
+  const double *dq = (const double *)PyArray_DATA(dq_a);
+  const double *tau = (const double *)PyArray_DATA(tau_a);
+  const double *params = (const double *)PyArray_DATA(params_a);
+  // Finite inputs only. Large batches are checked block by block just before each block is computed, while the
+  // block is in cache (one pass over memory, not two).
+  if (!all_finite(params, PyArray_SIZE(params_a))) Py_RETURN_NOTIMPLEMENTED;
+  if (count == 1 && (!all_finite(q, PyArray_SIZE(q_a)) || !all_finite(dq, PyArray_SIZE(dq_a)) || !all_finite(tau, PyArray_SIZE(tau_a)))) Py_RETURN_NOTIMPLEMENTED;
+  const npy_intp tail[3] = { 3, 2, 2 };
+  PyObject *out = new_output(q_a, PyArray_NDIM(q_a) - 1, tail, 3);
+  if (out == NULL) return NULL;
+  double *dddq = (double *)PyArray_DATA((PyArrayObject *)out);
+  // A result that overflowed (finite inputs too large) declines too: the validated path names the input.
+  if (count == 1) {
+    twor_forward_dynamics_partials(q, dq, tau, params, dddq);
+    if (!all_finite(dddq, 12)) {
+      Py_DECREF(out);
+      Py_RETURN_NOTIMPLEMENTED;
+    }
+    return PyArray_Return((PyArrayObject *)out);
+  }
+  int finite = 1;
+  PyThreadState *released = count >= GIL_RELEASE_COUNT ? PyEval_SaveThread() : NULL;
+  for (npy_intp base = 0; base < count; base += BLOCK) {
+    const npy_intp m = count - base < BLOCK ? count - base : BLOCK;
+    if (!all_finite(q + base * 2, m * 2) || !all_finite(dq + base * 2, m * 2) || !all_finite(tau + base * 2, m * 2)) {
+      finite = 0;
+      break;
+    }
+    twor_forward_dynamics_partials_packed((size_t)m, q + base * 2, dq + base * 2, tau + base * 2, params, dddq + base * 12);
+    if (!all_finite(dddq + base * 12, m * 12)) {
+      finite = 0;
+      break;
+    }
+  }
+  if (released != NULL) PyEval_RestoreThread(released);
+  if (!finite) {
+    Py_DECREF(out);
+    Py_RETURN_NOTIMPLEMENTED;
+  }
+  return PyArray_Return((PyArrayObject *)out);
+}
+
 static PyObject *py_kinetic_energy(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
   (void)self;
   if (nargs != 3) {
@@ -1273,6 +1333,12 @@ static int one_forward_dynamics(const double *const *in, const double *params, d
   return 1;
 }
 
+// One sample of forward_dynamics_partials: 1 when computed into `out`, 0 when it declines.
+static int one_forward_dynamics_partials(const double *const *in, const double *params, double *out) {
+  twor_forward_dynamics_partials(in[0], in[1], in[2], params, out);
+  return 1;
+}
+
 // One sample of kinetic_energy: 1 when computed into `out`, 0 when it declines.
 static int one_kinetic_energy(const double *const *in, const double *params, double *out) {
   twor_kinetic_energy(in[0], in[1], params, out);
@@ -1345,6 +1411,7 @@ static const struct {
     {"inverse_dynamics", py_inverse_dynamics, one_inverse_dynamics, 3, { 2, 2, 2 }, 1, { 2 }, 2, 9},
     {"inverse_dynamics_partials", py_inverse_dynamics_partials, one_inverse_dynamics_partials, 3, { 2, 2, 2 }, 3, { 2, 2, 2 }, 8, 9},
     {"forward_dynamics", py_forward_dynamics, one_forward_dynamics, 3, { 2, 2, 2 }, 1, { 2 }, 2, 9},
+    {"forward_dynamics_partials", py_forward_dynamics_partials, one_forward_dynamics_partials, 3, { 2, 2, 2 }, 3, { 3, 2, 2 }, 12, 9},
     {"kinetic_energy", py_kinetic_energy, one_kinetic_energy, 2, { 2, 2 }, 0, { 0 }, 1, 9},
     {"potential_energy", py_potential_energy, one_potential_energy, 1, { 2 }, 0, { 0 }, 1, 9},
     {"regressor", py_regressor, one_regressor, 3, { 2, 2, 2 }, 2, { 2, 26 }, 52, 9},
@@ -1507,32 +1574,36 @@ static PyObject *bound_forward_dynamics(PyObject *obj, PyObject *const *args, si
   return bound_call(obj, args, nargsf, kwnames, 12);
 }
 
-static PyObject *bound_kinetic_energy(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+static PyObject *bound_forward_dynamics_partials(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   return bound_call(obj, args, nargsf, kwnames, 13);
 }
 
-static PyObject *bound_potential_energy(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+static PyObject *bound_kinetic_energy(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   return bound_call(obj, args, nargsf, kwnames, 14);
 }
 
-static PyObject *bound_regressor(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+static PyObject *bound_potential_energy(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   return bound_call(obj, args, nargsf, kwnames, 15);
 }
 
-static PyObject *bound_base_regressor(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+static PyObject *bound_regressor(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   return bound_call(obj, args, nargsf, kwnames, 16);
 }
 
-static PyObject *bound_reach_margin(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+static PyObject *bound_base_regressor(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   return bound_call(obj, args, nargsf, kwnames, 17);
 }
 
-static PyObject *bound_ik_elbow_up(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+static PyObject *bound_reach_margin(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   return bound_call(obj, args, nargsf, kwnames, 18);
 }
 
-static PyObject *bound_ik_elbow_down(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+static PyObject *bound_ik_elbow_up(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
   return bound_call(obj, args, nargsf, kwnames, 19);
+}
+
+static PyObject *bound_ik_elbow_down(PyObject *obj, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+  return bound_call(obj, args, nargsf, kwnames, 20);
 }
 
 // Each function's own vectorcall, in the order of KERNELS.
@@ -1550,6 +1621,7 @@ static const vectorcallfunc BOUND_CALLS[] = {
     bound_inverse_dynamics,
     bound_inverse_dynamics_partials,
     bound_forward_dynamics,
+    bound_forward_dynamics_partials,
     bound_kinetic_energy,
     bound_potential_energy,
     bound_regressor,
@@ -1690,6 +1762,7 @@ static PyMethodDef methods[] = {
     {"inverse_dynamics", (PyCFunction)(void (*)(void))py_inverse_dynamics, METH_FASTCALL, "Joint torques from the Euler-Lagrange equations, N m."},
     {"inverse_dynamics_partials", (PyCFunction)(void (*)(void))py_inverse_dynamics_partials, METH_FASTCALL, "Partial derivatives of the inverse dynamics: d tau/d q (first) and d tau/d dq (second); d tau/d ddq is M."},
     {"forward_dynamics", (PyCFunction)(void (*)(void))py_forward_dynamics, METH_FASTCALL, "Joint accelerations ddq = M^-1 (tau - C dq - G), rad/s^2."},
+    {"forward_dynamics_partials", (PyCFunction)(void (*)(void))py_forward_dynamics_partials, METH_FASTCALL, "Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, which is M^-1 (third)."},
     {"kinetic_energy", (PyCFunction)(void (*)(void))py_kinetic_energy, METH_FASTCALL, "Total kinetic energy K = sum K_i, J."},
     {"potential_energy", (PyCFunction)(void (*)(void))py_potential_energy, METH_FASTCALL, "Total potential energy V = sum m_i g y_ci (zero at y = 0), J."},
     {"regressor", (PyCFunction)(void (*)(void))py_regressor, METH_FASTCALL, "Inertial-parameter regressor Y(q, dq, ddq): tau = Y pi, pi the 26 standard parameters (XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M of each link about its frame origin, in its axes; Ia, Fv, Fc of its joint's drive)."},

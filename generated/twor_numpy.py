@@ -68,6 +68,7 @@ FUNCTIONS = (
     "inverse_dynamics",
     "inverse_dynamics_partials",
     "forward_dynamics",
+    "forward_dynamics_partials",
     "kinetic_energy",
     "potential_energy",
     "regressor",
@@ -90,6 +91,7 @@ FUNCTION_INPUTS = {
     "inverse_dynamics": ("q", "dq", "ddq", "params"),
     "inverse_dynamics_partials": ("q", "dq", "ddq", "params"),
     "forward_dynamics": ("q", "dq", "tau", "params"),
+    "forward_dynamics_partials": ("q", "dq", "tau", "params"),
     "kinetic_energy": ("q", "dq", "params"),
     "potential_energy": ("q", "params"),
     "regressor": ("q", "dq", "ddq", "params"),
@@ -112,6 +114,7 @@ OUTPUT_SHAPES = {
     "inverse_dynamics": (2,),
     "inverse_dynamics_partials": (2, 2, 2),
     "forward_dynamics": (2,),
+    "forward_dynamics_partials": (3, 2, 2),
     "kinetic_energy": (),
     "potential_energy": (),
     "regressor": (2, 26),
@@ -835,6 +838,97 @@ def forward_dynamics(q, dq, tau, params):
     out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], tau.shape[:-1], params.shape[:-1]) + (2,))
     out[..., 0] = x6 * (x10 * x17 + x11 * x15)
     out[..., 1] = x6 * (x11 * x17 + x15 * (I1 + x10 + x3 + x4 + 2 * x9))
+    return out
+
+
+def forward_dynamics_partials(q, dq, tau, params):
+    """Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, which is M^-1 (third).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 2)
+        joint positions, rad
+    dq : ndarray, shape (..., 2)
+        joint velocities, rad/s
+    tau : ndarray, shape (..., 2)
+        joint torques, N m
+    params : ndarray, shape (..., 9)
+        physical parameters l1, l2, m1, m2, lc1, lc2, I1, I2, g
+
+    Returns
+    -------
+    dddq : ndarray, shape (..., 3, 2, 2)
+        [d ddq_i/d q_j, d ddq_i/d dq_j, (M^-1)_ij], 1/s^2, 1/s and 1/(kg m^2)
+
+    Derivation: derive.dynamics.forward_dynamics_partials: ``d ddq / d q``, ``d ddq / d dq`` and ``M^-1`` of the closed-form forward dynamics, from shape (3, n, n).
+    """
+    q1 = q[..., 0]
+    q2 = q[..., 1]
+    dq1 = dq[..., 0]
+    dq2 = dq[..., 1]
+    tau1 = tau[..., 0]
+    tau2 = tau[..., 1]
+    l1 = params[..., 0]
+    m1 = params[..., 2]
+    m2 = params[..., 3]
+    lc1 = params[..., 4]
+    lc2 = params[..., 5]
+    I1 = params[..., 6]
+    I2 = params[..., 7]
+    g = params[..., 8]
+    x0 = np.cos(q2)
+    x1 = lc2 * m2
+    x2 = l1 * x1
+    x3 = x0 * x2
+    x4 = lc2**2
+    x5 = m2 * x4
+    x6 = I2 + x5
+    x7 = -x3 - x6
+    x8 = l1**2
+    x9 = m2 * x8
+    x10 = lc1**2 * m1
+    x11 = (1 / 2) * m2**2 * x4 * x8
+    x12 = (I1 * I2 + I1 * x5 + I2 * x10 + I2 * x9 + x10 * x5 - x11 * np.cos(2 * q2) + x11) ** (-1.0)
+    x13 = x12 * x7
+    x14 = q1 + q2
+    x15 = g * x1
+    x16 = x15 * np.sin(x14)
+    x17 = g * np.sin(q1)
+    x18 = l1 * m2
+    x19 = lc1 * m1
+    x20 = -x16 - x17 * x18 - x17 * x19
+    x21 = x12 * x6
+    x22 = dq1**2
+    x23 = x15 * np.cos(x14)
+    x24 = np.sin(q2)
+    x25 = x2 * x24
+    x26 = tau2 - x22 * x25 - x23
+    x27 = g * np.cos(q1)
+    x28 = dq1 * x25
+    x29 = dq2 * x25
+    x30 = dq1 * dq2 * l1 * lc2 * m2 * x24 - dq2 * (-x28 - x29) + tau1 - x18 * x27 - x19 * x27 - x23
+    x31 = x12 * x25
+    x32 = x31 * (x26 * x7 + x30 * x6)
+    x33 = l1 * lc2 * m2 * x0 * x22 - x16 - x32
+    x34 = 2 * x3
+    x35 = I1 + x10 + x34 + x6 + x9
+    x36 = -dq1 * dq2 * x34 - dq2**2 * x3 - x16 - x31 * (x26 * x35 + x30 * x7) - 2 * x32
+    x37 = x12 * x35
+    x38 = 2 * x28
+    x39 = -2 * x29 - x38
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], dq.shape[:-1], tau.shape[:-1], params.shape[:-1]) + (3, 2, 2))
+    out[..., 0, 0, 0] = x13 * x16 - x20 * x21
+    out[..., 0, 0, 1] = -x13 * x33 - x21 * x36
+    out[..., 0, 1, 0] = -x13 * x20 + x16 * x37
+    out[..., 0, 1, 1] = -x13 * x36 - x33 * x37
+    out[..., 1, 0, 0] = 2 * dq2 * l1 * lc2 * m2 * x12 * x24 * x6 - x13 * x38
+    out[..., 1, 0, 1] = -x21 * x39
+    out[..., 1, 1, 0] = 2 * dq2 * l1 * lc2 * m2 * x12 * x24 * x7 - x37 * x38
+    out[..., 1, 1, 1] = -x13 * x39
+    out[..., 2, 0, 0] = x21
+    out[..., 2, 0, 1] = x13
+    out[..., 2, 1, 0] = x13
+    out[..., 2, 1, 1] = x37
     return out
 
 

@@ -607,6 +607,125 @@ void twor_forward_dynamics_packed(size_t count, const double *restrict q, const 
   }
 }
 
+// Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, which is M^-1 (third). Packed samples, one params vector.
+TWOR_CLONES
+void twor_forward_dynamics_partials_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict tau, const double *restrict params, double *restrict dddq) {
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double I1 = params[6];
+  const double I2 = params[7];
+  const double g = params[8];
+  double tr0_buf[TWOR_CHUNK];
+  double tr1_buf[TWOR_CHUNK];
+  double tr2_buf[TWOR_CHUNK];
+  double tr3_buf[TWOR_CHUNK];
+  double tr4_buf[TWOR_CHUNK];
+  double tr5_buf[TWOR_CHUNK];
+  double tr6_buf[TWOR_CHUNK];
+  double out_buf[12][TWOR_CHUNK];
+  for (size_t base = 0; base < count; base += TWOR_CHUNK) {
+    const size_t m = count - base < TWOR_CHUNK ? count - base : TWOR_CHUNK;
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr0_buf[i] = sin(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr1_buf[i] = sin(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr2_buf[i] = sin(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      tr3_buf[i] = cos(q1);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr4_buf[i] = cos(q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q2 = q[(base + i) * 2 + 1];
+      tr5_buf[i] = cos(2*q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double q1 = q[(base + i) * 2 + 0];
+      const double q2 = q[(base + i) * 2 + 1];
+      tr6_buf[i] = cos(q1 + q2);
+    }
+    for (size_t i = 0; i < m; ++i) {
+      const double tr0 = tr0_buf[i];
+      const double tr1 = tr1_buf[i];
+      const double tr2 = tr2_buf[i];
+      const double tr3 = tr3_buf[i];
+      const double tr4 = tr4_buf[i];
+      const double tr5 = tr5_buf[i];
+      const double tr6 = tr6_buf[i];
+      const double dq1 = dq[(base + i) * 2 + 0];
+      const double dq2 = dq[(base + i) * 2 + 1];
+      const double tau1 = tau[(base + i) * 2 + 0];
+      const double tau2 = tau[(base + i) * 2 + 1];
+      const double x0 = lc2*m2;
+      const double x1 = l1*x0;
+      const double x2 = tr4*x1;
+      const double x3 = (lc2*lc2);
+      const double x4 = m2*x3;
+      const double x5 = I2 + x4;
+      const double x6 = -x2 - x5;
+      const double x7 = (l1*l1);
+      const double x8 = m2*x7;
+      const double x9 = (lc1*lc1)*m1;
+      const double x10 = (1.0/2.0)*(m2*m2)*x3*x7;
+      const double x11 = 1.0/(I1*I2 + I1*x4 + I2*x8 + I2*x9 - tr5*x10 + x10 + x4*x9);
+      const double x12 = x11*x6;
+      const double x13 = g*x0;
+      const double x14 = tr2*x13;
+      const double x15 = g*tr0;
+      const double x16 = l1*m2;
+      const double x17 = lc1*m1;
+      const double x18 = -x14 - x15*x16 - x15*x17;
+      const double x19 = x11*x5;
+      const double x20 = (dq1*dq1);
+      const double x21 = tr6*x13;
+      const double x22 = tr1*x1;
+      const double x23 = tau2 - x20*x22 - x21;
+      const double x24 = g*tr3;
+      const double x25 = dq1*x22;
+      const double x26 = dq2*x22;
+      const double x27 = dq1*dq2*l1*lc2*m2*tr1 - dq2*(-x25 - x26) + tau1 - x16*x24 - x17*x24 - x21;
+      const double x28 = x11*x22;
+      const double x29 = x28*(x23*x6 + x27*x5);
+      const double x30 = l1*lc2*m2*tr4*x20 - x14 - x29;
+      const double x31 = 2*x2;
+      const double x32 = I1 + x31 + x5 + x8 + x9;
+      const double x33 = -dq1*dq2*x31 - (dq2*dq2)*x2 - x14 - x28*(x23*x32 + x27*x6) - 2*x29;
+      const double x34 = x11*x32;
+      const double x35 = 2*x25;
+      const double x36 = -2*x26 - x35;
+      out_buf[0][i] = x12*x14 - x18*x19;
+      out_buf[1][i] = -x12*x30 - x19*x33;
+      out_buf[2][i] = -x12*x18 + x14*x34;
+      out_buf[3][i] = -x12*x33 - x30*x34;
+      out_buf[4][i] = 2*dq2*l1*lc2*m2*tr1*x11*x5 - x12*x35;
+      out_buf[5][i] = -x19*x36;
+      out_buf[6][i] = 2*dq2*l1*lc2*m2*tr1*x11*x6 - x34*x35;
+      out_buf[7][i] = -x12*x36;
+      out_buf[8][i] = x19;
+      out_buf[9][i] = x12;
+      out_buf[10][i] = x12;
+      out_buf[11][i] = x34;
+    }
+    for (size_t k = 0; k < 12; ++k) {
+      for (size_t i = 0; i < m; ++i) dddq[(base + i) * 12 + k] = out_buf[k][i];
+    }
+  }
+}
+
 // Total kinetic energy K = sum K_i, J. Packed samples, one params vector.
 TWOR_CLONES
 void twor_kinetic_energy_packed(size_t count, const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict K) {

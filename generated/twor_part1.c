@@ -418,6 +418,84 @@ void twor_forward_dynamics_batch(size_t count, const double *q, size_t q_stride,
   }
 }
 
+// Partial derivatives of the forward dynamics: d ddq/d q (first), d ddq/d dq (second) and d ddq/d tau, which is M^-1 (third).
+// Derivation: derive.dynamics.forward_dynamics_partials: ``d ddq / d q``, ``d ddq / d dq`` and ``M^-1`` of the closed-form forward dynamics, from shape (3, n, n).
+void twor_forward_dynamics_partials(const double *q, const double *dq, const double *tau, const double *params, double *dddq) {
+  const double q1 = q[0];
+  const double q2 = q[1];
+  const double dq1 = dq[0];
+  const double dq2 = dq[1];
+  const double tau1 = tau[0];
+  const double tau2 = tau[1];
+  const double l1 = params[0];
+  const double m1 = params[2];
+  const double m2 = params[3];
+  const double lc1 = params[4];
+  const double lc2 = params[5];
+  const double I1 = params[6];
+  const double I2 = params[7];
+  const double g = params[8];
+  const double x0 = cos(q2);
+  const double x1 = lc2*m2;
+  const double x2 = l1*x1;
+  const double x3 = x0*x2;
+  const double x4 = (lc2*lc2);
+  const double x5 = m2*x4;
+  const double x6 = I2 + x5;
+  const double x7 = -x3 - x6;
+  const double x8 = (l1*l1);
+  const double x9 = m2*x8;
+  const double x10 = (lc1*lc1)*m1;
+  const double x11 = (1.0/2.0)*(m2*m2)*x4*x8;
+  const double x12 = 1.0/(I1*I2 + I1*x5 + I2*x10 + I2*x9 + x10*x5 - x11*cos(2*q2) + x11);
+  const double x13 = x12*x7;
+  const double x14 = sin(q1);
+  const double x15 = sin(q2);
+  const double x16 = cos(q1);
+  const double x17 = g*x1;
+  const double x18 = x17*(x0*x14 + x15*x16);
+  const double x19 = g*x14;
+  const double x20 = l1*m2;
+  const double x21 = lc1*m1;
+  const double x22 = -x18 - x19*x20 - x19*x21;
+  const double x23 = x12*x6;
+  const double x24 = (dq1*dq1);
+  const double x25 = x15*x2;
+  const double x26 = x17*(x0*x16 - x14*x15);
+  const double x27 = tau2 - x24*x25 - x26;
+  const double x28 = g*x16;
+  const double x29 = dq1*x25;
+  const double x30 = dq2*x25;
+  const double x31 = dq1*dq2*l1*lc2*m2*x15 - dq2*(-x29 - x30) + tau1 - x20*x28 - x21*x28 - x26;
+  const double x32 = x12*x25;
+  const double x33 = x32*(x27*x7 + x31*x6);
+  const double x34 = l1*lc2*m2*x0*x24 - x18 - x33;
+  const double x35 = 2*x3;
+  const double x36 = I1 + x10 + x35 + x6 + x9;
+  const double x37 = -dq1*dq2*x35 - (dq2*dq2)*x3 - x18 - x32*(x27*x36 + x31*x7) - 2*x33;
+  const double x38 = x12*x36;
+  const double x39 = 2*x29;
+  const double x40 = -2*x30 - x39;
+  dddq[0] = x13*x18 - x22*x23;
+  dddq[1] = -x13*x34 - x23*x37;
+  dddq[2] = -x13*x22 + x18*x38;
+  dddq[3] = -x13*x37 - x34*x38;
+  dddq[4] = 2*dq2*l1*lc2*m2*x12*x15*x6 - x13*x39;
+  dddq[5] = -x23*x40;
+  dddq[6] = 2*dq2*l1*lc2*m2*x12*x15*x7 - x38*x39;
+  dddq[7] = -x13*x40;
+  dddq[8] = x23;
+  dddq[9] = x13;
+  dddq[10] = x13;
+  dddq[11] = x38;
+}
+
+void twor_forward_dynamics_partials_batch(size_t count, const double *q, size_t q_stride, const double *dq, size_t dq_stride, const double *tau, size_t tau_stride, const double *params, size_t params_stride, double *dddq) {
+  for (size_t i = 0; i < count; ++i) {
+    twor_forward_dynamics_partials(q + i * q_stride, dq + i * dq_stride, tau + i * tau_stride, params + i * params_stride, dddq + i * 12);
+  }
+}
+
 // Total kinetic energy K = sum K_i, J.
 // Derivation: derive.dynamics.kinetic_energies: ``K_i = 1/2 m_i |v_ci|^2 + 1/2 omega_i^T (R_i I_i R_i^T) omega_i`` for each link, J.
 void twor_kinetic_energy(const double *q, const double *dq, const double *params, double *K) {

@@ -25,6 +25,12 @@ def _central(f, x, h):
     return np.stack(cols, axis=-1)
 
 
+def _assert_near(ours, central):
+    """Each derivative within 1e-6 of its central differences, relative to the largest entry (at least one)."""
+    for a, b in zip(ours, central):
+        assert np.abs(a - b).max() <= 1e-6 * max(np.abs(b).max(), 1.0)
+
+
 @pytest.mark.parametrize("name", SHIPPED)
 def test_the_partials_are_the_derivatives_of_the_generated_inverse_dynamics(name):
     """Central differences of ``inverse_dynamics`` (an independent evaluation: no derivative code involved)."""
@@ -34,10 +40,36 @@ def test_the_partials_are_the_derivatives_of_the_generated_inverse_dynamics(name
         d_q, d_dq, d_ddq = arm.inverse_dynamics_derivatives(q[k], dq[k], ddq[k])
         fd_q = _central(lambda x, k=k: arm.inverse_dynamics(x, dq[k], ddq[k]), q[k], 1e-6)
         fd_dq = _central(lambda x, k=k: arm.inverse_dynamics(q[k], x, ddq[k]), dq[k], 1e-6)
-        scale = max(np.abs(fd_q).max(), np.abs(fd_dq).max(), 1.0)
-        assert np.abs(d_q - fd_q).max() <= 1e-6 * scale
-        assert np.abs(d_dq - fd_dq).max() <= 1e-6 * scale
+        _assert_near((d_q, d_dq), (fd_q, fd_dq))
         np.testing.assert_array_equal(d_ddq, arm.mass_matrix(q[k]))
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_the_forward_partials_are_the_derivatives_of_the_generated_forward_dynamics(name):
+    """Central differences of ``forward_dynamics`` in q, dq and tau; the third block is the inverse of ``M``."""
+    arm = models.by_name(name)
+    q, dq, _, tau = _states(arm, 6, 7)
+    for k in range(len(q)):
+        ours = arm.forward_dynamics_derivatives(q[k], dq[k], tau[k])
+        fd_q = _central(lambda x, k=k: arm.forward_dynamics(x, dq[k], tau[k]), q[k], 1e-6)
+        fd_dq = _central(lambda x, k=k: arm.forward_dynamics(q[k], x, tau[k]), dq[k], 1e-6)
+        fd_tau = _central(lambda x, k=k: arm.forward_dynamics(q[k], dq[k], x), tau[k], 1e-3)  # linear in tau
+        _assert_near(ours, (fd_q, fd_dq, fd_tau))
+        np.testing.assert_allclose(ours[2] @ arm.mass_matrix(q[k]), np.eye(arm.n), atol=1e-10)
+
+
+def test_an_arm_derived_before_the_forward_partials_were_generated_composes_them(monkeypatch):
+    """A generated directory without ``forward_dynamics_partials`` (derived by an earlier version) gets the same
+    three matrices composed from the inverse dynamics' partials and NumPy's inverse of M."""
+    arm = models.puma560()
+    q, dq, _, tau = _states(arm, 5, 9)
+    generated = arm.forward_dynamics_derivatives(q, dq[0], tau)  # dq broadcast over the batch
+    older = tuple(f for f in arm.model.functions if f != "forward_dynamics_partials")
+    monkeypatch.setattr(arm.model, "functions", older)
+    composed = arm.forward_dynamics_derivatives(q, dq[0], tau)
+    for a, b in zip(generated, composed):
+        assert a.shape == b.shape == (5, 6, 6)
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -70,3 +102,11 @@ def test_batches_broadcast_and_bad_input_is_refused():
         arm.inverse_dynamics_partials(q[:, :5], dq, ddq)
     with pytest.raises(ValueError, match="q contains NaN or inf at index"):
         arm.inverse_dynamics_partials(np.full(6, np.nan), dq[0], ddq[0])
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    d = arm.forward_dynamics_partials(q[1], dq, tau)  # q broadcast over the batch
+    assert d.shape == (4, 3, 6, 6)
+    np.testing.assert_allclose(d[3], arm.forward_dynamics_partials(q[1], dq[3], tau[3]), rtol=1e-13, atol=1e-12)
+    with pytest.raises(ValueError, match="last axis"):
+        arm.forward_dynamics_partials(q, dq, tau[:, :4])
+    with pytest.raises(ValueError, match="tau contains NaN or inf at index"):
+        arm.forward_dynamics_partials(q[0], dq[0], np.full(6, np.inf))

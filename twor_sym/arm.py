@@ -44,6 +44,7 @@ METHODS = (
     "inverse_dynamics",
     "inverse_dynamics_partials",
     "forward_dynamics",
+    "forward_dynamics_partials",
     "kinetic_energy",
     "potential_energy",
     "regressor",
@@ -302,13 +303,25 @@ class SerialArm:
             m = np.broadcast_to(m, d.shape[:-3] + m.shape[-2:]).copy()
         return d[..., 0, :, :], d[..., 1, :, :], m
 
+    def forward_dynamics_partials(self, q: Any, dq: Any, tau: Any) -> np.ndarray:
+        """``d ddq / d q``, ``d ddq / d dq`` and ``d ddq / d tau = M^-1`` stacked, shape (..., 3, n, n).
+
+        Entry ``[..., 0, i, j]`` is ``d ddq_i / d q_j``, ``[..., 1, i, j]`` is ``d ddq_i / d dq_j`` and
+        ``[..., 2, i, j]`` is ``(M^-1)_ij``, generated (``-M^-1 d ID/d x`` at ``ddq = FD(q, dq, tau)``, the inverse
+        from the forward dynamics' own LDL^T factorisation); ``forward_dynamics_derivatives`` gives the three.
+        """
+        return self._call("forward_dynamics_partials", q, dq, tau)
+
     def forward_dynamics_derivatives(self, q: Any, dq: Any, tau: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(d ddq/d q, d ddq/d dq, d ddq/d tau)``, each (..., n, n), as Pinocchio's ``computeABADerivatives``.
 
-        Differentiating ``ID(q, dq, FD(q, dq, tau)) = tau`` gives ``d FD/d x = -M^-1 d ID/d x`` at
-        ``ddq = FD(q, dq, tau)``, and ``d FD/d tau = M^-1``: one forward dynamics, one set of generated partials,
-        one inverse of ``M`` (NumPy's, for these small symmetric positive definite matrices).
+        The generated ``forward_dynamics_partials``, one call. An arm derived before it was generated composes them
+        instead: differentiating ``ID(q, dq, FD(q, dq, tau)) = tau`` gives ``d FD/d x = -M^-1 d ID/d x`` at
+        ``ddq = FD(q, dq, tau)``, and ``d FD/d tau = M^-1`` (NumPy's inverse).
         """
+        if "forward_dynamics_partials" in self._model.functions:
+            d = self.forward_dynamics_partials(q, dq, tau)
+            return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
         ddq = self.forward_dynamics(q, dq, tau)
         d = self.inverse_dynamics_partials(q, dq, ddq)
         minv = np.linalg.inv(self.mass_matrix(q))
