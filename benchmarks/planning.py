@@ -8,6 +8,10 @@ The issue's case: rest to rest from (1.2, 0.6) to (-0.5, 1.4), T = 1 s, 100 inte
 * Positive work (exact positive parts, a slack per Runge-Kutta stage) from the least-effort motion; free final
   time for positive work; IPOPT's iterations and the seconds of the solve, the least-effort start excluded.
 * The PUMA 560 (``puma_case``): least effort and least positive work of one move, against its quintic.
+* The flat planner (``flat_case``): the same least-effort moves as B-splines solved by Newton on the generated
+  derivatives (``twor_sym.plan.flat``), cold (its kernels built: the first solve after ``import``) and warm (the
+  goal moved by 1 cm, the neighbour's control points given), beside ``plan_motion`` in the same run; the PUMA 560
+  and the Panda too.
 * Where the time goes (``solver_floor``): the warm least-effort solve split into the evaluation of the problem's
   functions, IPOPT's own work and the Python around them; the same problem compiled; IPOPT alone on a problem of
   the same size; positive work's iterations under other IPOPT options and from another start.
@@ -78,6 +82,7 @@ def run(quick: bool = False) -> dict[str, Any]:
             "cost_gap": cert.cost_gap,
             "certified": not cert.failures(),
         }
+    out["flat"] = flat_case(quick)
     out["solver_floor"] = solver_floor(quick)
     out["paper_case"] = paper_case()
     out["puma560"] = puma_case(quick)
@@ -125,6 +130,100 @@ def puma_case(quick: bool = False) -> list[dict[str, Any]]:
         )
         previous = plan
     return rows
+
+
+# The Panda's move for the flat planner: inside its joint limits, rest to rest in 1 s (rad), under its
+# description's velocity and effort limits (Franka's datasheet).
+PANDA_START = (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8)
+PANDA_GOAL = (1.0, 0.3, -0.5, -1.2, 0.6, 1.6, -0.3)
+FLAT_PUMA_DQ_MAX = 5.0  # rad/s: the PUMA 560's description has no velocity limits, and its least effort needs one
+
+
+def _flat_row(arm: Any, q0: Any, qf: Any, near: Any, repeats: int, **options: Any) -> dict[str, Any]:
+    """Cold and warm flat solves of one move (medians), their iterations, the plan's cost and its certificate."""
+    from twor_sym.plan import certify, flat
+
+    cold, warm = [], []
+    plan = again = None
+    for _ in range(repeats):
+        flat._cached_problem.cache_clear()
+        flat.kernels.cache_clear()
+        start = time.perf_counter()
+        plan = flat.plan_flat(arm, q0, qf, **options)
+        cold.append(time.perf_counter() - start)
+        neighbour = flat.plan_flat(arm, q0, near, **options)
+        start = time.perf_counter()
+        again = flat.plan_flat(arm, q0, qf, initial=neighbour, **options)
+        warm.append(time.perf_counter() - start)
+    assert plan is not None and again is not None
+    cert = certify(again)
+    return {
+        "cold_s": _median(cold),
+        "warm_s": _median(warm),
+        "cold_iterations": plan.iterations,
+        "warm_iterations": again.iterations,
+        "active_limits": again.active,
+        "cost": again.cost,
+        "resimulation_error_rad": cert.resimulation_error,
+        "cost_gap": cert.cost_gap,
+        "failures": cert.failures(),
+    }
+
+
+def flat_case(quick: bool = False) -> dict[str, Any]:
+    """The flat planner on the 2-R's move, the PUMA 560's and the Panda's, beside ``plan_motion`` (same run)."""
+    from twor_sym import TwoR, models
+    from twor_sym.plan import certify, plan_motion
+    from twor_sym.plan.transcription import _problem
+
+    repeats = 3 if quick else 7
+    arm = TwoR()
+    q0, qf = arm.ik(np.array(START), elbow="down"), arm.ik(np.array(GOAL), elbow="down")
+    near = arm.ik(np.array(GOAL) + [0.01, 0.0], elbow="down")
+    out: dict[str, Any] = {"twor": _flat_row(arm, q0, qf, near, repeats)}
+    cold, warm = [], []
+    plan = None
+    for _ in range(repeats):
+        _problem.cache_clear()
+        start = time.perf_counter()
+        plan_motion(arm, q0, qf, objective="effort")
+        cold.append(time.perf_counter() - start)
+        neighbour = plan_motion(arm, q0, near, objective="effort")
+        start = time.perf_counter()
+        plan = plan_motion(arm, q0, qf, objective="effort", initial=neighbour)
+        warm.append(time.perf_counter() - start)
+    assert plan is not None
+    cert = certify(plan)
+    out["twor_multiple_shooting"] = {
+        "cold_s": _median(cold),
+        "warm_s": _median(warm),
+        "warm_iterations": plan.iterations,
+        "cost": plan.cost,
+        "resimulation_error_rad": cert.resimulation_error,
+        "failures": cert.failures(),
+    }
+    puma = models.puma560()
+    shift = np.full(6, 0.01)
+    out["puma560"] = _flat_row(
+        puma, PUMA_START, PUMA_GOAL, np.array(PUMA_GOAL) + shift, repeats, dq_max=FLAT_PUMA_DQ_MAX
+    )
+    if not quick:  # the same problem by multiple shooting, once (tens of seconds)
+        start = time.perf_counter()
+        rk4 = plan_motion(
+            puma, PUMA_START, PUMA_GOAL, objective="effort", intervals=PUMA_INTERVALS, dq_max=FLAT_PUMA_DQ_MAX
+        )
+        seconds = time.perf_counter() - start
+        cert = certify(rk4)
+        out["puma560_multiple_shooting"] = {
+            "cold_s": seconds,
+            "iterations": rk4.iterations,
+            "cost": rk4.cost,
+            "resimulation_error_rad": cert.resimulation_error,
+            "failures": cert.failures(),
+        }
+    panda = models.panda()
+    out["panda"] = _flat_row(panda, PANDA_START, PANDA_GOAL, np.array(PANDA_GOAL) + np.full(7, 0.01), repeats)
+    return out
 
 
 def paper_case() -> list[dict[str, Any]]:

@@ -28,8 +28,8 @@ JOINT_LIMITS = (
     (-0.0175, 3.7525),
     (-2.8973, 2.8973),
 )
-VELOCITY_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
-EFFORT_LIMITS = (float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"), float("inf"))
+VELOCITY_LIMITS = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
+EFFORT_LIMITS = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
 PLANAR = False
 MAX_BATCH_DIMS = 24
 FUNCTIONS = (

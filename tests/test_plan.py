@@ -199,8 +199,9 @@ def test_plan_command_end_to_end(tmp_path, capsys):
         cert = entry["certificate"]
         assert set(cert) == {
             "resimulation_error", "cost_solver", "cost_fine", "positive_work", "absolute_work", "net_work",
-            "energy_change", "within_limits", "objective", "cost_gap", "failures",
+            "energy_change", "within_limits", "objective", "resimulation_tolerance", "cost_gap", "failures",
         }  # fmt: skip
+        assert cert["resimulation_tolerance"] == 1e-6  # an RK4 plan's bound (a flat plan's is 1e-8)
         assert cert["cost_gap"] == pytest.approx(
             abs(cert["cost_fine"] - cert["cost_solver"]) / abs(cert["cost_solver"])
         )

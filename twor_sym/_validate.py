@@ -74,6 +74,13 @@ def positive_number(name: str, value: object, upper: float = float("inf")) -> fl
     return x
 
 
+def integer_in(name: str, value: object, low: int, high: int, why: str = "") -> int:
+    """An integer in [``low``, ``high``] (counts, degrees), as an int; else a clear error (``why`` explains)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+        raise InvalidArgumentError(f"{name} must be an integer in [{low}, {high}]{why}, got {value!r}")
+    return int(value)
+
+
 def check_parameter(name: str, value: object, kind: str) -> float:
     """A physical parameter as a float: ``kind`` is "positive", "nonnegative" or "finite"."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):

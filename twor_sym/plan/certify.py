@@ -9,6 +9,10 @@
 * Energy: the positive work is at least ``max(dE, 0)`` and ``int tau . dq dt`` equals the change of mechanical
   energy ``dE = dK + dV`` (full regeneration), both on the fine grid.
 * Limits: torque, velocity and joint limits on the fine grid.
+
+A flat plan (``twor_sym.plan.flat``) is certified the same way, its torque ``ID(q(t), dq(t), ddq(t))`` applied
+open loop as a function of time, against the tighter ``FLAT_RESIMULATION_TOLERANCE`` (its motion is exact by
+construction: only the integrator's error and the arm's instability separate the two).
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import numpy as np
 
 from twor_sym.errors import InvalidTypeError
 from twor_sym.integrate import simulate
+from twor_sym.plan.flat import FlatPlan
 from twor_sym.plan.objectives import integrand
 from twor_sym.plan.transcription import Plan, plan_motion
 
@@ -29,6 +34,7 @@ FINE_STEP = 1e-3  # s
 # of the two quadratures (the 1 ms trapezoidal rule against the Runge-Kutta stages: up to about 1e-5 of the absolute
 # work).
 RESIMULATION_TOLERANCE = 1e-6
+FLAT_RESIMULATION_TOLERANCE = 1e-8  # the planning issue's bound for a plan whose torque is exact
 COST_GAP_TOLERANCE = 5e-3
 ENERGY_TOLERANCE = 1e-4
 ENERGY_OBJECTIVES = ("positive-work", "absolute-work", "regen", "bus", "electrical")  # costs in J
@@ -47,6 +53,7 @@ class Certificate:
     energy_change: float  # dK + dV
     within_limits: bool
     objective: str = ""  # the plan's; its cost is in J for the energy objectives
+    resimulation_tolerance: float = RESIMULATION_TOLERANCE  # rad (m): the bound this plan's re-simulation must meet
 
     @property
     def cost_gap(self) -> float:
@@ -74,8 +81,8 @@ class Certificate:
     def failures(self) -> list[str]:
         """The checks this certificate fails (empty when it holds), each with its figure."""
         out = []
-        if self.resimulation_error > RESIMULATION_TOLERANCE:
-            out.append(f"re-simulation {self.resimulation_error:.2g} > {RESIMULATION_TOLERANCE:g}")
+        if self.resimulation_error > self.resimulation_tolerance:
+            out.append(f"re-simulation {self.resimulation_error:.2g} > {self.resimulation_tolerance:g}")
         if self.cost_differs:
             out.append(f"fine-grid cost {self.cost_fine:.6g} differs from the solver's {self.cost_solver:.6g}")
         scale = self._energy_scale
@@ -92,7 +99,7 @@ class Certificate:
         return {**vars(self), "cost_gap": self.cost_gap, "failures": self.failures()}
 
 
-def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
+def certify(plan: Plan | FlatPlan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
     """The certificate of ``plan`` (limits as the plan was solved with: by default those it records)."""
     tau_max = plan.tau_max if tau_max is None else tau_max
     dq_max = plan.dq_max if dq_max is None else dq_max
@@ -104,6 +111,8 @@ def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
             "certify needs a plan of a SerialArm (its simulation and its energies); for another model re-evaluate "
             "the motion with plan.cost_under(model)"
         )
+    if isinstance(plan, FlatPlan):
+        return _certify_flat(plan, tau_max, dq_max)
     q, dq = plan.q[0].copy(), plan.dq[0].copy()
     h = plan.duration / plan.intervals
     sub = plan.substeps
@@ -159,6 +168,74 @@ def certify(plan: Plan, tau_max: Any = None, dq_max: Any = None) -> Certificate:
     if dq_max is not None:
         ok &= bool((np.abs(dqs) <= np.asarray(dq_max) * (1 + 1e-4)).all())
     return Certificate(worst, plan.cost, cost_fine, positive, absolute, net, energy, ok, plan.objective)
+
+
+def _certify_flat(plan: FlatPlan, tau_max: Any, dq_max: Any) -> Certificate:
+    """A flat plan's certificate: its torque applied open loop, the figures on the 1 ms grid of the re-simulation."""
+    arm = plan.arm
+    steps = max(1, int(np.ceil(plan.duration / FINE_STEP - 1e-9)))
+    q0, dq0, _ = plan.states([0.0])
+    run = simulate(
+        arm,
+        q0[0],
+        dq0[0],
+        plan.duration,
+        torque=lambda t, q, dq: plan.torque([min(t, plan.duration)])[0],
+        dt=plan.duration / steps,
+        rtol=1e-12,
+        atol=1e-13,
+    )
+    t = run.t
+    q_plan, dq_plan, _ = plan.states(t)
+    worst = float(np.abs(run.q - q_plan).max())
+    tau = arm.inverse_dynamics(run.q, run.dq, run.ddq)  # the runtime's inverse dynamics of the re-simulated motion
+
+    def cost_of(objective: str) -> float:
+        f = np.sum(tau * run.dq, axis=-1) if objective == "net" else integrand(objective, tau, run.dq, 0.0, None)
+        if objective not in ("effort", "net"):  # positive parts have kinks: the trapezoids of the 1 ms grid
+            return float(np.sum((f[1:] + f[:-1]) / 2 * np.diff(t)))
+        return _simpson(f, t[1] - t[0])
+
+    energy = float(
+        arm.kinetic_energy(run.q[-1], run.dq[-1])
+        + arm.potential_energy(run.q[-1])
+        - arm.kinetic_energy(run.q[0], run.dq[0])
+        - arm.potential_energy(run.q[0])
+    )
+    # the limits on the plan itself, sampled ten times finer than the re-simulation's grid
+    dense = np.linspace(0.0, plan.duration, 10 * steps + 1)
+    qd, dqd, _, taud = plan(dense)
+    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
+    ok = bool(((qd >= lo - 1e-9) & (qd <= hi + 1e-9)).all())
+    if tau_max is not None:
+        ok &= bool((np.abs(taud) <= np.asarray(tau_max) * (1 + 1e-6)).all())
+    if dq_max is not None:
+        ok &= bool((np.abs(dqd) <= np.asarray(dq_max) * (1 + 1e-9)).all())
+    return Certificate(
+        worst,
+        plan.cost,
+        cost_of(plan.objective),
+        cost_of("positive-work"),
+        cost_of("absolute-work"),
+        cost_of("net"),
+        energy,
+        ok,
+        plan.objective,
+        FLAT_RESIMULATION_TOLERANCE,
+    )
+
+
+def _simpson(f: np.ndarray, h: float) -> float:
+    """Composite Simpson's rule of samples ``f`` spaced ``h`` (the last interval by the trapezoid if they are odd).
+
+    A flat plan's torque squared (continuous to its second derivative at the knots) to about 6e-8 of it on a 1 ms
+    grid, where the trapezoids are off by 5e-5 on a fast move (the planar 3-R, 1 rad per joint in 1 s): a check of
+    the plan's cost that can see a small error.
+    """
+    count = len(f) - 1
+    even = count - count % 2
+    total = h / 3 * float(f[0] + f[even] + 4 * f[1:even:2].sum() + 2 * f[2 : even - 1 : 2].sum()) if even else 0.0
+    return total + (h / 2 * float(f[-1] + f[-2]) if count % 2 else 0.0)
 
 
 # How far certified_plan refines the Runge-Kutta grid: substeps double up to this many per interval.

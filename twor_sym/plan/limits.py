@@ -26,6 +26,22 @@ def within_joint_limits(name: str, q: np.ndarray, limits: Any) -> None:
             )
 
 
+def boundary_states(
+    arm: Any, q0: Any, qf: Any, dq0: Any, dqf: Any
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(q0, qf, dq0, dqf)``, checked: ``n`` finite numbers each, the configurations within the joint limits.
+
+    The velocities are zero (at rest) when not given.
+    """
+    n = arm.n
+    q0, qf = as_state("q0", q0, n), as_state("qf", qf, n)
+    within_joint_limits("q0", q0, arm.joint_limits)
+    within_joint_limits("qf", qf, arm.joint_limits)
+    dq0 = np.zeros(n) if dq0 is None else as_state("dq0", dq0, n)
+    dqf = np.zeros(n) if dqf is None else as_state("dqf", dqf, n)
+    return q0, qf, dq0, dqf
+
+
 def per_joint_limit(name: str, value: Any, n: int) -> np.ndarray | None:
     """A positive limit per joint (``inf``: no limit on that joint); ``None`` when there is none on any joint."""
     if value is None:

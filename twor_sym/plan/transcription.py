@@ -36,7 +36,7 @@ import numpy as np
 from twor_sym._validate import positive_number
 from twor_sym.errors import ConvergenceError, InvalidArgumentError
 from twor_sym.plan.failures import raise_failed_solve
-from twor_sym.plan.limits import arm_limits, as_state, per_joint_limit, within_joint_limits
+from twor_sym.plan.limits import arm_limits, boundary_states, per_joint_limit
 from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, parts
 from twor_sym.plan.options import Frozen, freeze_options, thaw_options
 from twor_sym.plan.result import Plan
@@ -318,11 +318,7 @@ def _solve(
     start: float,
 ) -> Plan:
     n = arm.n
-    q0, qf = as_state("q0", q0, n), as_state("qf", qf, n)
-    within_joint_limits("q0", q0, arm.joint_limits)
-    within_joint_limits("qf", qf, arm.joint_limits)
-    dq0 = np.zeros(n) if dq0 is None else as_state("dq0", dq0, n)
-    dqf = np.zeros(n) if dqf is None else as_state("dqf", dqf, n)
+    q0, qf, dq0, dqf = boundary_states(arm, q0, qf, dq0, dqf)
     if int(intervals) != intervals or not 2 <= intervals <= MAX_INTERVALS:
         raise InvalidArgumentError(f"intervals must be an integer in [2, {MAX_INTERVALS}], got {intervals!r}")
     if int(substeps) != substeps or not 1 <= substeps <= 50:
