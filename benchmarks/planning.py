@@ -141,13 +141,14 @@ FLAT_PUMA_DQ_MAX = 5.0  # rad/s: the PUMA 560's description has no velocity limi
 
 def _flat_row(arm: Any, q0: Any, qf: Any, near: Any, repeats: int, **options: Any) -> dict[str, Any]:
     """Cold and warm flat solves of one move (medians), their iterations, the plan's cost and its certificate."""
-    from twor_sym.plan import certify, flat
+    from twor_sym.plan import certify, flat, flat_ipopt, flat_newton
 
     cold, warm = [], []
     plan = again = None
     for _ in range(repeats):
-        flat._cached_problem.cache_clear()
-        flat.kernels.cache_clear()
+        flat_newton.cached_problem.cache_clear()
+        flat_newton.kernels.cache_clear()
+        flat_ipopt.build_nlp.cache_clear()
         start = time.perf_counter()
         plan = flat.plan_flat(arm, q0, qf, **options)
         cold.append(time.perf_counter() - start)
@@ -223,7 +224,78 @@ def flat_case(quick: bool = False) -> dict[str, Any]:
         }
     panda = models.panda()
     out["panda"] = _flat_row(panda, PANDA_START, PANDA_GOAL, np.array(PANDA_GOAL) + np.full(7, 0.01), repeats)
+    out["objectives"] = _flat_objectives(arm, q0, qf, near, quick)
     return out
+
+
+TIME_TAU_MAX = (600.0, 300.0)  # N m: the least-time case's torque limits (the 2-R)
+# The best optima known of the paper's move, rest to rest in 1 s, least positive work (J): the multiple-shooting
+# transcription refined until its certificate holds (the planning issue's figures).
+BEST_KNOWN_J = {"down": 331.97, "up": 426.14}
+
+
+def _flat_objectives(arm: Any, q0: Any, qf: Any, near: Any, quick: bool) -> list[dict[str, Any]]:
+    """The flat planner's IPOPT path on the 2-R beside ``plan_motion`` (one solve each, cold), and the paper's move."""
+    from twor_sym.paper.data import HOME, TARGET
+    from twor_sym.plan import certify, flat_ipopt, flat_newton, plan_flat, plan_motion
+
+    rows = []
+    cases = [
+        ("positive work, T = 1 s", {"objective": "positive-work"}),
+        ("positive work, free T", {"objective": "positive-work", "duration": None}),
+        ("least time", {"objective": "time", "duration": None, "tau_max": TIME_TAU_MAX}),
+    ]
+    for label, options in cases:
+        flat_newton.cached_problem.cache_clear()
+        flat_ipopt.build_nlp.cache_clear()
+        start = time.perf_counter()
+        plan = plan_flat(arm, q0, qf, **options)
+        cold = time.perf_counter() - start
+        neighbour = plan_flat(arm, q0, near, **options)
+        start = time.perf_counter()
+        again = plan_flat(arm, q0, qf, initial=neighbour, **options)
+        warm = time.perf_counter() - start
+        cert = certify(again)
+        row: dict[str, Any] = {
+            "case": label,
+            "cold_s": cold,
+            "warm_s": warm,
+            "iterations": plan.iterations,
+            "warm_iterations": again.iterations,
+            "cost": again.cost,
+            "duration_s": again.duration,
+            "resimulation_error_rad": cert.resimulation_error,
+            "failures": cert.failures(),
+        }
+        if not quick:
+            start = time.perf_counter()
+            reference = plan_motion(arm, q0, qf, **options)
+            row["multiple_shooting"] = {
+                "seconds": time.perf_counter() - start,
+                "iterations": reference.iterations,
+                "cost": reference.cost,
+                "duration_s": reference.duration,
+            }
+        rows.append(row)
+    for elbow, best in BEST_KNOWN_J.items():
+        start_q, goal_q = arm.ik(np.array(HOME), elbow=elbow), arm.ik(np.array(TARGET), elbow=elbow)
+        start = time.perf_counter()
+        plan = plan_flat(arm, start_q, goal_q, objective="positive-work")
+        seconds = time.perf_counter() - start
+        cert = certify(plan)
+        rows.append(
+            {
+                "case": f"the paper's move, elbow {elbow}, positive work (best known {best} J)",
+                "cold_s": seconds,
+                "iterations": plan.iterations,
+                "cost": plan.cost,
+                "duration_s": plan.duration,
+                "above_best": (plan.cost - best) / best,
+                "resimulation_error_rad": cert.resimulation_error,
+                "failures": cert.failures(),
+            }
+        )
+    return rows
 
 
 def paper_case() -> list[dict[str, Any]]:

@@ -14,9 +14,9 @@ from numpy.testing import assert_allclose
 
 from twor_sym import ConvergenceError, TwoR, models
 from twor_sym.errors import InvalidArgumentError, InvalidTypeError
-from twor_sym.plan import certify, plan_motion
-from twor_sym.plan import flat as flat_module
+from twor_sym.plan import certify, flat_newton, plan_motion
 from twor_sym.plan.flat import FlatPlan, plan_flat
+from twor_sym.plan.objectives import integrand
 from twor_sym.plan.spline import basis, clamped_knots, gauss_legendre
 
 pytestmark = pytest.mark.usefixtures("runtime_path")  # every test on the compiled and the NumPy path
@@ -82,16 +82,16 @@ def test_the_plan_meets_its_boundary_states(arm, move):
 def test_the_gradient_and_the_hessian_are_the_costs_derivatives(name):
     arm = getattr(models, name)()
     n, rng = arm.n, np.random.default_rng(7)
-    pr = flat_module._problem(arm, 0.9, 11, 5, 5, False)
+    pr = flat_newton.build_problem(arm, 0.9, 11, 5, 5, False)
     z, fixed = 0.5 * rng.normal(size=(n, 7)), 0.3 * rng.normal(size=(n, 4))
-    cost, gradient, hessian, gauss_newton = flat_module._evaluate(arm, pr, z, fixed, 2)
+    cost, gradient, hessian, gauss_newton = flat_newton.evaluate(arm, pr, z, fixed, 2)
     step = 1e-6
     numeric_g, numeric_h = np.zeros(z.size), np.zeros((z.size, z.size))
     for i in range(z.size):
         dz = np.zeros(z.size)
         dz[i] = step
         dz = dz.reshape(z.shape)
-        up, down = (flat_module._evaluate(arm, pr, z + s * dz, fixed, 1) for s in (1, -1))
+        up, down = (flat_newton.evaluate(arm, pr, z + s * dz, fixed, 1) for s in (1, -1))
         numeric_g[i] = (up[0] - down[0]) / (2 * step)  # the cost alone: quadrature of the inverse dynamics
         numeric_h[i] = (up[1] - down[1]).ravel() / (2 * step)
     assert_allclose(gradient.ravel(), numeric_g, atol=1e-7 * np.abs(numeric_g).max())
@@ -109,7 +109,7 @@ def test_the_least_effort_optimum_is_the_multiple_shootings(arm, move):
     q, _, _ = plan.states(reference.t)
     assert np.abs(q - reference.q).max() < 2e-3  # the same motion (the held torques differ from a smooth one)
     # a stationary point of the cost: its central-difference gradient is a millionth of the start's
-    pr = flat_module._problem(arm, 1.0, 20, 5, 5, False)
+    pr = flat_newton.build_problem(arm, 1.0, 20, 5, 5, False)
     fixed = np.stack([q0, np.zeros(2), qf, np.zeros(2)], axis=1)
 
     def numeric_gradient(z):
@@ -118,11 +118,11 @@ def test_the_least_effort_optimum_is_the_multiple_shootings(arm, move):
             dz = np.zeros(z.size)
             dz[i] = 1e-6
             dz = dz.reshape(z.shape)
-            up, down = (flat_module._evaluate(arm, pr, z + s * dz, fixed, 0)[0] for s in (1, -1))
+            up, down = (flat_newton.evaluate(arm, pr, z + s * dz, fixed, 0)[0] for s in (1, -1))
             out[i] = (up - down) / 2e-6
         return out
 
-    start = flat_module._least_acceleration(pr, fixed)
+    start = flat_newton.least_acceleration(pr, fixed)
     assert np.abs(numeric_gradient(plan.controls[2:-2].T)).max() <= 1e-6 * np.abs(numeric_gradient(start)).max()
 
 
@@ -213,16 +213,33 @@ def test_a_torque_limit_is_checked_not_ignored(arm, move):
     q0, qf = move
     free = plan_flat(arm, q0, qf)
     peak = np.abs(_dense(free)[3]).max(axis=0)
-    with pytest.raises(ConvergenceError, match=r"joint 2, above its tau_max .*plan_motion"):
-        plan_flat(arm, q0, qf, tau_max=[np.inf, 0.9 * peak[1]])
-    plan = plan_flat(arm, q0, qf, tau_max=1.01 * peak)
-    assert plan.tau_max == tuple(1.01 * peak) and certify(plan).within_limits
+    limit = [np.inf, 0.9 * peak[1]]  # joint 2 only
+    with pytest.raises(ConvergenceError, match=r"joint 2, above its tau_max .*method='ipopt' does"):
+        plan_flat(arm, q0, qf, tau_max=limit, method="newton")
+    plan = plan_flat(arm, q0, qf, tau_max=limit)  # Newton's plan breaks it: IPOPT imposes it
+    tau = _dense(plan)[3]
+    assert plan.method == "ipopt" and np.abs(tau[:, 1]).max() <= limit[1] * (1 + 1e-9)
+    assert np.abs(tau[:, 1]).max() >= limit[1] * (1 - 1e-4)  # it presses on the limit (tightened where it overshot)
+    assert np.abs(tau[:, 0]).max() > limit[1]  # joint 1 is not held to joint 2's limit
+    assert plan.cost > free.cost * (1 + 1e-4)
+    cert = certify(plan)
+    assert cert.failures() == [] and cert.resimulation_error <= 1e-8
+    loose = plan_flat(arm, q0, qf, tau_max=1.01 * peak)  # a limit Newton's plan meets: Newton's plan
+    assert loose.method == "newton" and loose.tau_max == tuple(1.01 * peak) and certify(loose).within_limits
 
 
 def test_bad_input_gets_a_clear_error(arm, move):
     q0, qf = move
     cases = [
-        (dict(objective="positive-work"), InvalidArgumentError, "least-effort objective"),
+        (dict(objective="work"), InvalidArgumentError, "unknown objective 'work'; allowed: effort, positive-work"),
+        (dict(method="sqp"), InvalidArgumentError, "unknown method 'sqp'; allowed: newton, ipopt"),
+        (dict(objective="positive-work", method="newton"), InvalidArgumentError, "least effort of a fixed"),
+        (dict(duration=None, method="newton"), InvalidArgumentError, "least effort of a fixed duration only"),
+        (dict(objective="time"), InvalidArgumentError, "time objective needs a free duration"),
+        (dict(objective="time", duration=None), InvalidArgumentError, "needs a finite tau_max on every joint"),
+        (dict(objective="electrical"), InvalidArgumentError, "needs motor = \\(R, k\\)"),
+        (dict(objective="regen", eta=1.5), InvalidArgumentError, r"eta must lie in \[0, 1\]"),
+        (dict(ipopt_options={"ipopt.max_iter": None}), InvalidArgumentError, "must be a number, a string"),
         (dict(degree=2), InvalidArgumentError, r"degree must be an integer in \[3, 9\]"),
         (dict(degree=5.0), InvalidArgumentError, "degree must be an integer"),
         (dict(controls=9), InvalidArgumentError, r"controls must be an integer in \[10, 500\]"),
@@ -258,3 +275,107 @@ def test_a_plan_pickles_and_evaluates_the_same(arm, move):
     t = np.linspace(0.0, 1.0, 7)
     for a, b in zip(plan(t), again(t)):
         assert_allclose(a, b, rtol=0, atol=0)
+
+
+def _energy_change(arm, plan):
+    q, dq, _ = plan.states([0.0, plan.duration])
+    energy = arm.kinetic_energy(q, dq) + arm.potential_energy(q)
+    return float(energy[1] - energy[0])
+
+
+def _dense_integral(plan, rate, count=40001):
+    t = np.linspace(0.0, plan.duration, count)
+    q, dq, ddq, tau = plan(t)
+    f = rate(tau, dq)
+    return float(np.sum((f[1:] + f[:-1]) / 2 * np.diff(t)))
+
+
+MOTOR = ([1.0, 2.0], [2.0, 1.5])  # ohm, N m/A: unequal, so that a swapped joint shows
+
+
+@pytest.mark.parametrize(
+    "objective, options",
+    [
+        ("positive-work", {}),
+        ("absolute-work", {}),
+        ("regen", {"eta": 0.6}),
+        ("bus", {"eta": 0.6}),
+        ("electrical", {"motor": MOTOR}),
+    ],
+)
+def test_every_energy_objective_is_its_closed_form_and_beats_its_start(arm, move, objective, options):
+    q0, qf = move
+    plan = plan_flat(arm, q0, qf, objective=objective, **options)
+    assert plan.method == "ipopt" and plan.objective == objective and plan.eta == options.get("eta", 0.0)
+    cert = certify(plan)
+    assert cert.failures() == [] and cert.resimulation_error <= 1e-8
+    # the cost as physics writes it: the energy change from the arm's energies, the positive parts on a dense grid
+    de = _energy_change(arm, plan)
+    positive = _dense_integral(plan, lambda tau, dq: np.maximum(tau * dq, 0).sum(axis=1))
+    eta = options.get("eta", 0.0)
+    expected = {
+        "positive-work": positive,
+        "absolute-work": 2 * positive - de,  # |p| = 2 max(p, 0) - p, and int sum p = dE
+        "regen": (1 - eta) * positive + eta * de,  # max(p, 0) - eta max(-p, 0), per joint
+        "bus": (1 - eta) * _dense_integral(plan, lambda tau, dq: np.maximum((tau * dq).sum(axis=1), 0)) + eta * de,
+        "electrical": _dense_integral(
+            plan,
+            lambda tau, dq: np.maximum(tau * dq + np.array(MOTOR[0]) / np.array(MOTOR[1]) ** 2 * tau**2, 0).sum(axis=1),
+        ),
+    }[objective]
+    assert plan.cost == pytest.approx(expected, rel=2e-4)
+    assert cert.positive_work >= de - 1e-6 * abs(de)
+    # an optimum of its own objective: below the least-effort spline it started from, costed the same way
+    start = plan_flat(arm, q0, qf)
+    start_cost = _dense_integral(start, lambda tau, dq: integrand(objective, tau, dq, eta, plan.motor))
+    assert plan.cost < start_cost * (1 - 1e-3)
+
+
+def test_positive_work_is_the_multiple_shootings_within_a_percent(arm, move):
+    q0, qf = move
+    flat = plan_flat(arm, q0, qf, objective="positive-work")
+    reference = plan_motion(arm, q0, qf, objective="positive-work")
+    assert flat.cost == pytest.approx(reference.cost, rel=1e-2)
+
+
+def test_a_free_duration_and_least_time(arm, move):
+    q0, qf = move
+    fixed = plan_flat(arm, q0, qf, objective="positive-work")
+    free = plan_flat(arm, q0, qf, objective="positive-work", duration=None, max_duration=4.0)
+    assert 1.0 < free.duration <= 4.0 and free.cost <= fixed.cost  # 1 s is one of the durations it could take
+    assert certify(free).failures() == []
+    limits = [600.0, 300.0]
+    fastest = plan_flat(arm, q0, qf, objective="time", duration=None, tau_max=limits)
+    reference = plan_motion(arm, q0, qf, objective="time", duration=None, tau_max=limits)
+    # the spline cannot switch the torque at once: a little slower than the held torques, never faster by more
+    # than the two transcriptions' difference
+    assert reference.duration * (1 - 1e-3) <= fastest.duration <= reference.duration * 1.02
+    tau = _dense(fastest)[3]
+    assert (np.abs(tau) <= np.array(limits) * (1 + 1e-6)).all() and (
+        np.abs(tau).max(axis=0) >= 0.999 * np.array(limits)
+    ).any()
+    cert = certify(fastest)
+    assert cert.failures() == [] and cert.cost_fine == fastest.duration
+
+
+def test_an_ipopt_warm_start_lowers_the_iterations(arm, move):
+    q0, qf = move
+    near = arm.ik(np.array(GOAL) + [0.01, 0.0], elbow="down")
+    neighbour = plan_flat(arm, q0, near, objective="positive-work")
+    cold = plan_flat(arm, q0, qf, objective="positive-work")
+    warm = plan_flat(arm, q0, qf, objective="positive-work", initial=neighbour)
+    assert warm.iterations < cold.iterations
+    assert warm.cost == pytest.approx(cold.cost, rel=1e-5)
+
+
+def test_ipopts_spline_meets_moving_boundary_states_at_a_free_duration(arm, move):
+    # on t / T, the boundary velocities fix the second control points through T dq0 and T dqf: a wrong scale
+    # shows as a wrong velocity at the ends
+    q0, qf = move
+    dq0, dqf = np.array([0.6, -0.3]), np.array([-0.4, 0.9])
+    plan = plan_flat(arm, q0, qf, dq0=dq0, dqf=dqf, objective="absolute-work", duration=None, max_duration=3.0)
+    assert plan.method == "ipopt" and plan.duration != pytest.approx(1.0, abs=1e-3)
+    q, dq, _ = plan.states([0.0, plan.duration])
+    assert_allclose(q, [q0, qf], atol=1e-10)
+    assert_allclose(dq, [dq0, dqf], atol=1e-9)
+    assert certify(plan).failures() == []

@@ -496,3 +496,16 @@ def test_the_map_figure_colours_the_log_ratio_on_a_symmetric_scale(monkeypatch):
     assert summary["quintic"] == {"costed": 3, "elbow_down_cheaper": 1, "elbow_up_cheaper": 1}
     assert summary["optimal"] == {"costed": 3, "elbow_down_cheaper": 1, "elbow_up_cheaper": 1}
     assert summary["ranking_reversed_by_optimisation"] == 2 and summary["not_ok"] == 0
+
+
+def test_a_warm_start_uses_the_neighbours_duals_and_lowers_the_iterations(arm, move):
+    # IPOPT ignores given multipliers unless told (warm_start_init_point): the positive work's warm start then
+    # took more iterations than a cold one (197 against 168 at 100 intervals)
+    q0, qf = move
+    near = arm.ik(np.array([-0.49, 1.4]), elbow="down")
+    options = {"objective": "positive-work", "intervals": 40}
+    neighbour = plan_motion(arm, q0, near, **options)
+    cold = plan_motion(arm, q0, qf, **options)
+    warm = plan_motion(arm, q0, qf, initial=neighbour, **options)
+    assert warm.iterations < cold.iterations
+    assert warm.cost == pytest.approx(cold.cost, rel=1e-4)  # the same optimum (positive work is degenerate)

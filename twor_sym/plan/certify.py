@@ -191,7 +191,11 @@ def _certify_flat(plan: FlatPlan, tau_max: Any, dq_max: Any) -> Certificate:
     tau = arm.inverse_dynamics(run.q, run.dq, run.ddq)  # the runtime's inverse dynamics of the re-simulated motion
 
     def cost_of(objective: str) -> float:
-        f = np.sum(tau * run.dq, axis=-1) if objective == "net" else integrand(objective, tau, run.dq, 0.0, None)
+        f = (
+            np.sum(tau * run.dq, axis=-1)
+            if objective == "net"
+            else integrand(objective, tau, run.dq, plan.eta, plan.motor)
+        )
         if objective not in ("effort", "net"):  # positive parts have kinks: the trapezoids of the 1 ms grid
             return float(np.sum((f[1:] + f[:-1]) / 2 * np.diff(t)))
         return _simpson(f, t[1] - t[0])
@@ -214,7 +218,7 @@ def _certify_flat(plan: FlatPlan, tau_max: Any, dq_max: Any) -> Certificate:
     return Certificate(
         worst,
         plan.cost,
-        cost_of(plan.objective),
+        plan.duration if plan.objective == "time" else cost_of(plan.objective),
         cost_of("positive-work"),
         cost_of("absolute-work"),
         cost_of("net"),

@@ -1,34 +1,23 @@
-"""The flat transcription: a least-effort motion as a B-spline of the joints, solved by Newton on exact derivatives.
+"""The flat transcription: an optimal motion as one B-spline per joint, its torque exactly the inverse dynamics.
 
 A fully actuated arm is differentially flat: any smooth ``q(t)`` that meets the boundary states is a motion, and
 its torque is exactly ``tau = ID(q, dq, ddq)``, with no integration and no dynamics constraint. Each joint's
 ``q(t)`` is a clamped B-spline (``spline.py``) whose first two and last two control points are fixed by the
-boundary states ``(q0, dq0)`` and ``(qf, dqf)``; the free control points are the unknowns. The least-effort
-objective ``int |tau|^2 dt`` is integrated by Gauss-Legendre quadrature on every knot span.
+boundary states ``(q0, dq0)`` and ``(qf, dqf)``; the free control points are the unknowns, and the objective is
+integrated by Gauss-Legendre quadrature on every knot span. Two solvers, on exact derivatives, no compiler at
+plan time:
 
-Derivatives, at every quadrature point: the torque, ``d tau / d q`` and ``d tau / d dq`` from the generated
-``inverse_dynamics_partials`` and ``d tau / d ddq = M(q)`` from the generated mass matrix (compiled when built);
-the curvature ``sum_i tau_i d^2 tau_i / d x^2`` (``x = (q, dq, ddq)``) by CasADi's automatic differentiation of the
-generated CasADi inverse dynamics, built once per arm and evaluated by CasADi's virtual machine (no compiler runs
-at plan time). The gradient and the Hessian of the objective are therefore exact, and the method is Newton's:
+* least effort of a fixed duration (``flat_newton.py``): Newton's method on the generated partials and the
+  torques' curvature, joint and velocity limits as a sequential QP; milliseconds;
+* every objective of ``plan_motion``, torque limits and a free duration (``flat_ipopt.py``): IPOPT on the same
+  spline, a slack at every quadrature point for each positive part, started from the least-effort spline.
 
-* without limits, the Newton step of the exact Hessian (shifted by a multiple of the identity where it is not
-  positive definite), with a backtracking line search;
-* with joint or velocity limits, a sequential quadratic programme on the same exact Hessian, each step a convex
-  QP (CasADi's qpOASES) under the limits as linear constraints on the control points. They are imposed by the
-  convex-hull property of B-splines: every ``q(t)`` lies between its smallest and largest control point, and
-  every ``dq(t)`` between those of its derivative's spline, ``p (c_{a+1} - c_a) / (t_{a+p+1} - t_{a+1})``. The
-  limits therefore hold at every instant, not at check points (certified, slightly conservative: the optimum
-  under them costs a little more than under pointwise limits).
-
-Torque limits and the energy objectives are not imposed here: ``plan_motion`` (RK4 multiple shooting, IPOPT)
-serves them. A flat plan whose torque exceeds the arm's effort limits is refused, not returned.
+Least effort goes to Newton and, when its torque breaks a torque limit, to IPOPT with the limit imposed.
 """
 
 from __future__ import annotations
 
 import functools
-import threading
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -37,46 +26,43 @@ import numpy as np
 
 from twor_sym._validate import integer_in, positive_number
 from twor_sym.errors import ConvergenceError, InvalidArgumentError, InvalidTypeError
+from twor_sym.plan import flat_ipopt, flat_newton
 from twor_sym.plan.limits import arm_limits, boundary_states, per_joint_limit
+from twor_sym.plan.objectives import OBJECTIVES, integrand
+from twor_sym.plan.options import freeze_options
 from twor_sym.plan.spline import basis, clamped_knots, gauss_legendre
 
-MAX_ITERATIONS = 100
-# The reported cost of a plan: Gauss-Legendre with this many points per span, which the solve's own quadrature
-# (5 points by default) can miss by 1e-5 of it on a fast move (the planar 3-R, 1 rad per joint in 1 s: 1.6e-5).
-COST_POINTS = 20
-# Newton stops when its predicted decrease of the cost, -g.d, is below TOLERANCE times the cost (the cost is then
-# known to about that relative accuracy; the gradient is exact, so the point is the spline's optimum to it).
-TOLERANCE = 1e-12
-# ... or when STALL accepted steps in a row lowered it by less than STALL_TOLERANCE of it in all (IPOPT's tolerance in
-# plan_motion is 1e-9): the cost has then
-# converged, along a valley whose curvature is below 1e-9 of the largest (seen on the PUMA 560 passing its wrist
-# singularity under velocity limits: steps of 1e-3 rad that gain 2e-9 of the cost each), where the motion itself
-# is defined only as far as the cost is.
-STALL, STALL_TOLERANCE = 5, 1e-8
-BOUNDARY = 4  # control points per joint fixed by (q0, dq0, qf, dqf)
-# The QP solver (DAQP, its tolerances set to 1e-10) meets a bound to about that; the limits are imposed tightened
-# by LIMIT_MARGIN of their magnitude (at least 1), which keeps the plan inside the arm's own.
-LIMIT_MARGIN = 1e-7
+METHODS = ("newton", "ipopt")
+# The torque limits are checked every CHECK_STEP (and at the knots), twice as densely as the certificate samples the
+# plan (0.1 ms): a smooth torque cannot overshoot between samples by more than its curvature times 3e-10 s^2.
+CHECK_STEP = 5e-5
+# A torque within TORQUE_TOLERANCE of its limit meets it (the certificate allows 1e-6); the NLP imposes the limits
+# tightened by flat_ipopt.TORQUE_MARGIN, so that what the dense check sees between the imposed points stays inside.
+TORQUE_TOLERANCE = 5e-7
 
 
 @dataclass(frozen=True)
 class FlatPlan:
-    """A least-effort motion as one clamped B-spline per joint; ``plan(t)`` gives ``(q, dq, ddq, tau)``."""
+    """An optimal motion as one clamped B-spline per joint; ``plan(t)`` gives ``(q, dq, ddq, tau)``."""
 
     arm: Any = field(repr=False)
     objective: str
     duration: float
     degree: int
-    knots: np.ndarray = field(repr=False)
+    knots: np.ndarray = field(repr=False)  # s
     controls: np.ndarray = field(repr=False)  # (controls, n): the control points, rad or m
     quadrature: int
-    cost: float  # the objective of this motion, N^2 m^2 s (Gauss-Legendre, COST_POINTS per span)
+    cost: float  # the objective of this motion: COST_POINTS Gauss-Legendre points per span (N^2 m^2 s, J or s)
     status: str
     iterations: int
     seconds: float
-    active: int = 0  # limits active at the optimum (control points on a bound)
+    active: int = 0  # Newton: limits active at the optimum (control points on a bound)
     dq_max: tuple[float, ...] | None = None
     tau_max: tuple[float, ...] | None = None
+    eta: float = 0.0
+    motor: tuple[np.ndarray, np.ndarray] | None = None
+    method: str = "newton"
+    solution: Any = field(default=None, repr=False)  # IPOPT's primal and dual values, to warm-start a neighbour
 
     def states(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(q, dq, ddq)`` at the times ``t`` in [0, duration] (s), each (len(t), n)."""
@@ -97,257 +83,45 @@ class FlatPlan:
         return self(t)[3]
 
 
-class _Kernels:
-    """The generated functions a solve evaluates at every quadrature point, without the checked path's overhead.
-
-    The torque, its partials and the mass matrix call the generated code directly (compiled when built; the
-    inputs are the solver's own finite arrays, and a non-finite cost is a rejected trial step). The curvature
-    ``d^2 (lam . ID(x)) / d x^2`` (``x = (q, dq, ddq)``) is CasADi's automatic differentiation of the generated
-    CasADi inverse dynamics with this arm's parameters, mapped over the points and evaluated through CasADi's
-    buffer interface into NumPy arrays (CasADi's column-major ``(3n, K)`` is NumPy's row-major ``(K, 3n)``):
-    converting its output from a ``DM`` cost more than evaluating it on the 2-R.
-    """
-
-    def __init__(self, arm: Any, points: int) -> None:
-        import casadi as ca
-
-        n = arm.n
-        self.n, self.params, self.model = n, np.ascontiguousarray(arm.params, dtype=float), arm.model
-        inverse = arm.model.casadi_function("inverse_dynamics")
-        x, lam = ca.SX.sym("x", 3 * n), ca.SX.sym("lam", n)
-        tau = inverse(x[:n], x[n : 2 * n], x[2 * n :], ca.DM(self.params))
-        hessian = ca.hessian(ca.dot(lam, tau), x)[0]
-        # dense: the buffer interface writes the nonzeros only, and the ddq-ddq block is structurally zero
-        self.function = ca.Function("curvature", [x, lam], [ca.densify(hessian)]).map(points)
-        self.x, self.lam = np.zeros((points, 3 * n)), np.zeros((points, n))
-        self.out = np.zeros((points, 3 * n, 3 * n))
-        self.buffer, self.trigger = self.function.buffer()
-        # CasADi's stubs declare the C++ size argument, which its Python binding takes from the memoryview itself
-        self.buffer.set_arg(0, memoryview(self.x))  # type: ignore[call-arg, arg-type]
-        self.buffer.set_arg(1, memoryview(self.lam))  # type: ignore[call-arg, arg-type]
-        self.buffer.set_res(0, memoryview(self.out))  # type: ignore[call-arg, arg-type]
-        self.lock = threading.Lock()
-
-    def call(self, name: str, *arrays: np.ndarray) -> np.ndarray:
-        """The generated ``name`` at ``arrays`` (each (K, n)), compiled when it can be."""
-        packed = [np.ascontiguousarray(a) for a in arrays]
-        out = getattr(self.model.fast, name)(*packed, self.params)
-        if out is NotImplemented:
-            with np.errstate(all="ignore"):
-                out = getattr(self.model.numpy, name)(*packed, self.params)
-        return np.asarray(out)
-
-    def curvature(self, x: np.ndarray, lam: np.ndarray) -> np.ndarray:
-        """``d^2 (lam_k . ID(x_k)) / d x^2`` for every point: ``x`` (K, 3n), ``lam`` (K, n) -> (K, 3n, 3n)."""
-        with self.lock:  # one buffer per problem: a second thread waits
-            np.copyto(self.x, x)
-            np.copyto(self.lam, lam)
-            self.trigger()
-            return self.out.copy()  # symmetric: each point's column-major block is itself
-
-
-@functools.lru_cache(maxsize=16)
-def kernels(arm: Any, compiled: bool, points: int) -> _Kernels:
-    """The kernels of ``arm`` on ``points`` quadrature points (built once per process: some 10-120 ms).
-
-    ``compiled`` is ``arm.compiled``, part of the key: an equal arm on the NumPy path has kernels of its own.
-    """
-    return _Kernels(arm, points)
-
-
-@dataclass
-class _Problem:
-    """Everything about a flat transcription that does not depend on the boundary states."""
-
-    n: int
-    knots: np.ndarray
-    free_basis: np.ndarray  # (3, K, mz): q, dq, ddq at the quadrature points per free control point
-    fixed_basis: np.ndarray  # (3, K, 4): the same per boundary value (q0, dq0, qf, dqf)
-    weights: np.ndarray  # (K,)
-    free_map: np.ndarray  # (m, mz): control points from the free ones ...
-    fixed_map: np.ndarray  # (m, 4): ... and from the boundary values
-    rows: np.ndarray  # (r, mz): the convex-hull rows of one joint (control points, then derivative's ones)
-    row_fixed: np.ndarray  # (r, 4)
-    row_kind: np.ndarray  # (r,): 0 position, 1 velocity
-    jacobian: np.ndarray  # (K, 3n, n mz): x_k = (q, dq, ddq) at point k per free control point (joint-major)
-    qp: Any  # the QP solver of the SQP steps (None without limits)
-    kernels: _Kernels
-    cost_basis: np.ndarray  # (3, K', m): the basis at COST_POINTS Gauss-Legendre points per span ...
-    cost_weights: np.ndarray  # (K',): ... and their weights
-    check_basis: np.ndarray  # (3, K'', m): the basis at 20 intervals per span (the torque limits' check)
-
-
-def _problem(arm: Any, duration: float, controls: int, degree: int, quadrature: int, limited: bool) -> _Problem:
-    knots = clamped_knots(duration, controls, degree)
-    m = controls
-    t, w = gauss_legendre(knots, quadrature)
-    b = basis(knots, degree, t)
-    ends = basis(knots, degree, np.array([0.0, duration]), derivatives=1)
-    # E c = (q0, dq0, qf, dqf) for the first two and last two control points
-    e = np.stack([ends[0, 0], ends[1, 0], ends[0, 1], ends[1, 1]])
-    fixed_idx = np.array([0, 1, m - 2, m - 1])
-    free_idx = np.arange(2, m - 2)
-    solve = np.linalg.inv(e[:, fixed_idx])
-    free_map = np.zeros((m, m - BOUNDARY))
-    free_map[free_idx, np.arange(m - BOUNDARY)] = 1.0
-    free_map[fixed_idx] = -solve @ e[:, free_idx]
-    fixed_map = np.zeros((m, BOUNDARY))
-    fixed_map[fixed_idx] = solve
-    # the derivative's control points: p (c_{a+1} - c_a) / (t_{a+p+1} - t_{a+1})
-    diff = np.zeros((m - 1, m))
-    scale = degree / (knots[degree + 1 : degree + m] - knots[1:m])
-    diff[np.arange(m - 1), np.arange(m - 1)] = -scale
-    diff[np.arange(m - 1), np.arange(1, m)] = scale
-    rows = np.vstack([free_map, diff @ free_map])
-    row_fixed = np.vstack([fixed_map, diff @ fixed_map])
-    row_kind = np.r_[np.zeros(m), np.ones(m - 1)]
-    keep = np.abs(rows).max(axis=1) > 1e-12  # rows the free control points move
-    t_cost, w_cost = gauss_legendre(knots, COST_POINTS)
-    spans = knots[degree : m + 1]
-    qp = None
-    if limited:
-        import casadi as ca
-
-        size = arm.n * (m - BOUNDARY)
-        count = arm.n * int(keep.sum())
-        qp = ca.conic(
-            "flat_step",
-            "daqp",
-            {"h": ca.Sparsity.dense(size, size), "a": ca.Sparsity.dense(count, size)},
-            # DAQP's own tolerances (1e-6) would let a limit be exceeded by a micro-radian per second
-            {"error_on_fail": False, "daqp": {"primal_tol": 1e-10, "dual_tol": 1e-10}},
-        )
-    return _Problem(
-        arm.n,
-        knots,
-        np.einsum("dka,ab->dkb", b, free_map),
-        np.einsum("dka,ab->dkb", b, fixed_map),
-        w,
-        free_map,
-        fixed_map,
-        rows[keep],
-        row_fixed[keep],
-        row_kind[keep],
-        np.einsum("dka,jl->kdjla", np.einsum("dka,ab->dkb", b, free_map), np.eye(arm.n)).reshape(
-            len(t), 3 * arm.n, arm.n * (m - BOUNDARY)
-        ),
-        qp,
-        kernels(arm, arm.compiled, len(t)),
-        basis(knots, degree, t_cost),
-        w_cost,
-        basis(knots, degree, np.linspace(spans[:-1], spans[1:], 21, axis=1).ravel()),
-    )
-
-
-@functools.lru_cache(maxsize=32)
-def _cached_problem(
-    arm: Any, compiled: bool, duration: float, controls: int, degree: int, quadrature: int, limited: bool
-) -> _Problem:
-    return _problem(arm, duration, controls, degree, quadrature, limited)
-
-
-def _evaluate(arm: Any, pr: _Problem, z: np.ndarray, fixed: np.ndarray, order: int) -> tuple[float, Any, Any, Any]:
-    """The cost at the free control points ``z`` (n, mz), its gradient, its Hessian and its Gauss-Newton part.
-
-    (The last as a function that forms it: the step needs it only where the Hessian is not positive definite.)
-
-    ``order`` 0: the cost only; 1: and the gradient; 2: all four.
-
-    With ``x_k = (q, dq, ddq)`` at quadrature point ``k``, ``J_k = d x_k / d z`` (``pr.jacobian``) and
-    ``G_k = d tau / d x`` there: the gradient is ``sum_k J_k^T G_k^T lam_k`` with ``lam_k = 2 w_k tau_k``, and the
-    Hessian ``sum_k J_k^T (2 w_k G_k^T G_k + d^2 (lam_k . tau) / d x^2) J_k`` (``x`` is linear in ``z``).
-    """
-    n, kern = pr.n, pr.kernels
-    x = pr.free_basis @ z.T + pr.fixed_basis @ fixed.T  # (3, K, n)
-    q, dq, ddq = x
-    tau = kern.call("inverse_dynamics", q, dq, ddq)
-    cost = float(pr.weights @ np.sum(tau * tau, axis=1))
-    if order == 0 or not np.isfinite(cost):
-        return cost if np.isfinite(cost) else np.inf, None, None, None
-    d = kern.call("inverse_dynamics_partials", q, dq, ddq)  # (K, 2, n, n)
-    g_k = np.concatenate([d[:, 0], d[:, 1], kern.call("mass_matrix", q)], axis=2)  # (K, n, 3n): d tau / d x
-    lam = 2 * pr.weights[:, None] * tau  # d cost / d tau_k
-    r = (lam[:, None, :] @ g_k)[:, 0, :]  # (K, 3n): d cost / d x_k
-    k = len(pr.weights)
-    jac = pr.jacobian  # (K, 3n, n mz)
-    gradient = r.ravel() @ jac.reshape(k * 3 * n, -1)
-    if order == 1:
-        return cost, gradient.reshape(z.shape), None, None
-    flat_jac = jac.reshape(k * 3 * n, -1)
-    gauss = 2 * pr.weights[:, None, None] * (g_k.transpose(0, 2, 1) @ g_k)
-    h_k = kern.curvature(x.transpose(1, 0, 2).reshape(k, 3 * n), lam) + gauss
-    hessian = flat_jac.T @ (h_k @ jac).reshape(k * 3 * n, -1)
-
-    def gauss_newton() -> np.ndarray:  # formed only where the Hessian is not positive definite
-        return flat_jac.T @ (gauss @ jac).reshape(k * 3 * n, -1)
-
-    return cost, gradient.reshape(z.shape), hessian, gauss_newton
-
-
-def _model(
-    hessian: np.ndarray, gauss_newton_of: Any, on_bounds: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """The quadratic model of a step and its Cholesky factor: the exact Hessian where it is positive definite.
-
-    With limits, the exact Hessian need only be positive definite along the limits the point lies on (the rows
-    ``on_bounds``, each ``a.z`` at its bound): ``H + rho A^T A`` for those rows is the same model on every step
-    that stays on them (``A d = 0`` there), and positive definite for a large enough ``rho`` when ``H`` is so on
-    their null space (Finsler's lemma). Where neither is (far from the optimum the torques' curvature dominates),
-    the Gauss-Newton part ``J^T J``, positive semi-definite, shifted by ``1e-12`` of its diagonal where it is
-    singular: it was the faster start in trials (the 2-R: 7 steps against 11-13 for the exact Hessian shifted or
-    with its eigenvalues' magnitudes).
-    """
-    try:
-        return hessian, np.linalg.cholesky(hessian)
-    except np.linalg.LinAlgError:
-        pass
-    if on_bounds is not None and len(on_bounds):
-        gram = on_bounds.T @ on_bounds
-        rho = float(np.abs(np.diag(hessian)).max()) / max(float(np.diag(gram).max()), 1e-300)
-        for factor in (1e-2, 1.0, 1e2, 1e4):
-            model = hessian + factor * rho * gram
-            try:
-                return model, np.linalg.cholesky(model)
-            except np.linalg.LinAlgError:
-                pass
-    gauss_newton = gauss_newton_of()
-    shift = 1e-12 * max(float(np.abs(np.diag(gauss_newton)).max()), 1e-300)
-    while True:
-        model = gauss_newton + shift * np.eye(len(gauss_newton))
-        try:
-            return model, np.linalg.cholesky(model)
-        except np.linalg.LinAlgError:
-            shift *= 100
-
-
 def plan_flat(
     arm: Any,
     q0: Any,
     qf: Any,
     *,
-    duration: float = 1.0,
+    duration: float | None = 1.0,
     dq0: Any = None,
     dqf: Any = None,
     objective: str = "effort",
     dq_max: Any = None,
     tau_max: Any = None,
+    eta: float = 0.0,
+    motor: tuple[Any, Any] | None = None,
     controls: int = 20,
     degree: int = 5,
     quadrature: int | None = None,
     initial: FlatPlan | None = None,
-    max_iterations: int = MAX_ITERATIONS,
+    max_duration: float = 10.0,
+    max_iterations: int = flat_newton.MAX_ITERATIONS,
+    method: str | None = None,
+    ipopt_options: dict[str, Any] | None = None,
 ) -> FlatPlan:
-    """The least-effort motion of ``arm`` from ``(q0, dq0)`` to ``(qf, dqf)`` in ``duration`` s, as a B-spline.
+    """The motion of ``arm`` from ``(q0, dq0)`` to ``(qf, dqf)`` (default: at rest) minimising ``objective``.
 
-    ``controls`` control points per joint (four of them fixed by the boundary states), ``degree`` in [3, 9],
-    ``quadrature`` Gauss-Legendre points per knot span, in [degree - 1, 20] (default: 5, or degree - 1 if more).
-    ``dq_max`` (rad/s or m/s, one value or one per joint, by default the arm's ``velocity_limits``) and the
-    arm's joint limits hold at every instant (the convex-hull bounds of the module docstring). ``tau_max``
-    (default the arm's ``effort_limits``) is checked on 20 points per knot span, not imposed: a plan that exceeds
-    it raises ``ConvergenceError`` (``plan_motion`` imposes torque limits). ``initial`` warm-starts from a plan of
-    the same duration, controls and degree (its free control points). ``max_iterations`` Newton steps at most,
-    else ``ConvergenceError``. The first solve for an arm builds its curvature kernel (10-120 ms, once per
-    process); no compiler runs.
+    The objectives, ``eta``, ``motor``, ``duration`` (``None``: free, in (0, ``max_duration``]) and ``tau_max``
+    are ``plan_motion``'s. ``controls`` control points per joint (four of them fixed by the boundary states),
+    ``degree`` in [3, 9], ``quadrature`` Gauss-Legendre points per knot span, in [degree - 1, 20] (default: 5, or
+    degree - 1 if more). ``dq_max`` (rad/s or m/s, one value or one per joint, by default the arm's
+    ``velocity_limits``) and the arm's joint limits hold at every instant (the convex-hull bounds of
+    ``flat_newton``); ``tau_max`` (default the arm's ``effort_limits``) at the quadrature points and the knots,
+    checked every 0.05 ms, and imposed there too where that check finds an overshoot.
+
+    ``method``: ``"newton"`` (least effort of a fixed duration only; a plan that breaks ``tau_max`` is refused
+    with ``ConvergenceError``), ``"ipopt"``, or by default Newton for least effort (IPOPT when its plan breaks
+    ``tau_max``) and IPOPT for the rest, started from the least-effort spline. ``initial`` warm-starts from a
+    plan of the same controls and degree (its control points, and for IPOPT its duals when it solved the same
+    problem). ``max_iterations`` bounds Newton's steps; ``ipopt_options`` are CasADi's IPOPT options, as
+    ``plan_motion`` takes them. The first solve for an arm builds its kernels (Newton: 10-120 ms; IPOPT: its NLP,
+    0.1-1 s), once per process; no compiler runs.
     """
     start = time.perf_counter()
     from twor_sym.arm import SerialArm
@@ -357,15 +131,18 @@ def plan_flat(
             f"plan_flat needs a SerialArm (its generated derivatives), got {type(arm).__name__}; plan_motion "
             "plans for other models"
         )
-    if objective != "effort":
-        raise InvalidArgumentError(
-            f"plan_flat solves the least-effort objective ('effort') only, got {objective!r}; plan_motion solves "
-            "the others"
-        )
+    if objective not in OBJECTIVES:
+        raise InvalidArgumentError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
+    if method is not None and method not in METHODS:
+        raise InvalidArgumentError(f"unknown method {method!r}; allowed: {', '.join(METHODS)} (or None)")
     n = arm.n
     q0, qf, dq0, dqf = boundary_states(arm, q0, qf, dq0, dqf)
-    duration = positive_number("duration", duration, 1e4)
-    knots = clamped_knots(duration, controls, degree)  # checks controls and degree
+    free = duration is None
+    if free:
+        max_duration = positive_number("max_duration", max_duration, 1e4)
+    else:
+        duration = positive_number("duration", duration, 1e4)
+    knots = clamped_knots(1.0, controls, degree)  # checks controls and degree
     degree = int(degree)
     controls = len(knots) - degree - 1
     # fewer points than degree - 1 per span do not integrate even a constant-inertia arm's (M ddq)^2 exactly (a
@@ -378,235 +155,218 @@ def plan_flat(
         f" for degree {degree} (Gauss-Legendre exact on (M ddq)^2)",
     )
     max_iterations = integer_in("max_iterations", max_iterations, 1, 100_000)
+    if not isinstance(eta, (int, float)) or isinstance(eta, bool) or not 0.0 <= eta <= 1.0:
+        raise InvalidArgumentError(f"eta must lie in [0, 1], got {eta!r}")
+    frozen = freeze_options(ipopt_options)
     vmax = per_joint_limit("dq_max", arm_limits(arm, "velocity_limits") if dq_max is None else dq_max, n)
     tmax = per_joint_limit("tau_max", arm_limits(arm, "effort_limits") if tau_max is None else tau_max, n)
     for name, value in (("dq0", dq0), ("dqf", dqf)):
         if vmax is not None and (np.abs(value) > vmax).any():
             raise InvalidArgumentError(f"{name} = {value.tolist()} exceeds dq_max = {vmax.tolist()}")
-    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
-    limited = vmax is not None or bool(np.isfinite(lo).any() or np.isfinite(hi).any())
-    pr = _cached_problem(arm, arm.compiled, duration, controls, degree, quadrature, limited)
-    fixed = np.stack([q0, dq0, qf, dqf], axis=1)  # (n, 4)
-
-    lower, upper = _row_bounds(pr, fixed, lo, hi, vmax)
-    if initial is not None:
-        if (
-            not isinstance(initial, FlatPlan)
-            or initial.controls.shape != (controls, n)
-            or not np.array_equal(initial.knots, pr.knots)
-            or initial.degree != degree
-        ):
+    if objective == "time" and (not free or tmax is None or not np.isfinite(tmax).all()):
+        raise InvalidArgumentError(
+            "the time objective needs a free duration (duration=None)"
+            if not free
+            else "the time objective needs a finite tau_max on every joint: without them the time has no minimum"
+        )
+    if objective == "electrical":
+        if motor is None:
             raise InvalidArgumentError(
-                "initial must be a FlatPlan of the same arm, duration, controls and degree (its control points "
-                "start this solve)"
+                "the electrical objective needs motor = (R, k): resistance (ohm) and torque constant (N m/A)"
             )
-        z = initial.controls[2:-2].T.copy()
-    else:
-        z = _least_acceleration(pr, fixed)
-    if pr.qp is not None:
-        z = _feasible(pr, z, fixed, lower, upper)
-    z, cost, iterations, status, active = _newton(arm, pr, z, fixed, lower, upper, max_iterations)
-    controls_out = pr.free_map @ z.T + pr.fixed_map @ fixed.T
-    b = pr.cost_basis
-    tau = arm.inverse_dynamics(b[0] @ controls_out, b[1] @ controls_out, b[2] @ controls_out)
-    plan = FlatPlan(
+        motor = (per_joint_limit("motor R", motor[0], n), per_joint_limit("motor k", motor[1], n))
+    if method == "newton" and (objective != "effort" or free):
+        raise InvalidArgumentError("method='newton' solves least effort of a fixed duration only; use 'ipopt'")
+    if initial is not None and (
+        not isinstance(initial, FlatPlan) or initial.controls.shape != (controls, n) or initial.degree != degree
+    ):
+        raise InvalidArgumentError(
+            "initial must be a FlatPlan of the same arm, controls and degree (its control points start this solve)"
+        )
+    ends = np.stack([q0, dq0, qf, dqf], axis=1)  # (n, 4)
+    if duration is not None:
+        guess = float(duration)
+    else:  # a free duration starts from the neighbour's, or 1 s
+        guess = initial.duration if initial is not None else min(1.0, max_duration)
+    common = (controls, degree, quadrature)
+    newton_first = method != "ipopt" and objective == "effort" and not free
+    if newton_first or initial is None:
+        # least effort by Newton: the answer, or the start of IPOPT
+        neighbour = None if initial is None else initial.controls  # the same path at another pace, if need be
+        c, _, iterations, status, active = flat_newton.least_effort(
+            arm, ends, guess, vmax, *common, neighbour, max_iterations
+        )
+        plan = _plan(arm, "effort", guess, c, common, status, iterations, start, active, vmax, tmax, 0.0, None)
+        _, _, over = _torque_check(plan, tmax)
+        if newton_first and over is None:
+            return plan
+        if method == "newton":
+            assert over is not None and tmax is not None
+            j, value = over
+            raise ConvergenceError(
+                f"the least-effort spline needs {value:.6g} on joint {j + 1}, above its tau_max {tmax[j]:g} "
+                "(method='newton' does not impose torque limits; method='ipopt' does), or lengthen the move"
+            )
+        initial = plan
+    return _ipopt(
         arm,
-        "effort",
+        objective,
+        free,
+        guess,
+        ends,
+        initial,
+        common,
+        vmax,
+        tmax,
+        eta,
+        motor,
+        max_duration,
+        frozen,
+        ipopt_options,
+        start,
+    )
+
+
+def _ipopt(
+    arm: Any,
+    objective: str,
+    free: bool,
+    guess: float,
+    ends: np.ndarray,
+    initial: FlatPlan,
+    common: tuple[int, int, int],
+    vmax: np.ndarray | None,
+    tmax: np.ndarray | None,
+    eta: float,
+    motor: Any,
+    max_duration: float,
+    frozen: Any,
+    ipopt_options: Any,
+    start: float,
+) -> FlatPlan:
+    """IPOPT on the flat NLP from ``initial``, re-solved with denser torque limits where the dense check overshoots."""
+    controls, degree, quadrature = common
+    motor_key = None if motor is None else (tuple(map(float, motor[0])), tuple(map(float, motor[1])))
+    vkey = None if vmax is None else tuple(map(float, vmax))
+    tkey = None if tmax is None else tuple(map(float, tmax))
+    duals = None
+    if initial.solution is not None and initial.objective == objective and initial.method == "ipopt":
+        duals = initial.solution[1:]
+    start_controls, duration = initial.controls, initial.duration if free else guess
+    iterations = 0
+    nlp = flat_ipopt.build_nlp(
+        arm, arm.compiled, *common, objective, float(eta), motor_key, free, vkey, tkey, max_duration, frozen
+    )
+    lbg, ubg = nlp.lbg.copy(), nlp.ubg.copy()
+    for _ in range(flat_ipopt.MAX_REFINEMENTS + 1):
+        c, t_end, stats, solution = flat_ipopt.solve_nlp(
+            nlp, lbg, ubg, ends.T.ravel(), duration, start_controls, duals, objective, ipopt_options
+        )
+        iterations += int(stats["iter_count"])
+        plan = _plan(
+            arm, objective, t_end, c, common, str(stats["return_status"]), iterations, start, 0, vmax, tmax, eta,
+            motor, "ipopt", solution,
+        )  # fmt: skip
+        over_at, over_excess, over = _torque_check(plan, tmax)
+        if over is None:
+            return plan
+        # where it overshoots, the limit tightened by twice the overshoot near there (doubling the points there
+        # only moved the bump beside them: flat_ipopt's docstring)
+        assert tmax is not None
+        spans = np.unique(nlp.knots)
+        peak_span = np.clip(np.searchsorted(spans, over_at / t_end, side="right") - 1, 0, len(spans) - 2)
+        for first, joint, points in nlp.torque_rows:
+            point_span = np.clip(np.searchsorted(spans, points, side="right") - 1, 0, len(spans) - 2)
+            for index, excess in zip(peak_span, over_excess[:, joint]):
+                if excess > 0:  # its span and the two beside it (a peak at a knot straddles two)
+                    rows = first + np.nonzero(np.abs(point_span - index) <= 1)[0]
+                    ubg[rows] -= 2 * excess * tmax[joint]
+                    lbg[rows] = -ubg[rows]
+        start_controls, duration, duals = c, t_end, solution[1:]
+    assert over is not None and tmax is not None
+    j, value = over
+    raise ConvergenceError(
+        f"the flat plan exceeds tau_max on joint {j + 1} ({value:.9g} > {tmax[j]:.9g}) between its check points "
+        f"after {flat_ipopt.MAX_REFINEMENTS} refinements; add control points"
+    )
+
+
+def _plan(
+    arm: Any,
+    objective: str,
+    duration: float,
+    c: np.ndarray,
+    common: tuple[int, int, int],
+    status: str,
+    iterations: int,
+    start: float,
+    active: int,
+    vmax: np.ndarray | None,
+    tmax: np.ndarray | None,
+    eta: float,
+    motor: Any,
+    method: str = "newton",
+    solution: Any = None,
+) -> FlatPlan:
+    """The plan of the control points ``c`` (m, n) over ``duration``, its cost by ``COST_POINTS`` Gauss points."""
+    controls, degree, quadrature = common
+    knots, b, w = _grid(duration, controls, degree, "cost")
+    q, dq, ddq = (b[d] @ c for d in range(3))
+    tau = arm.inverse_dynamics(q, dq, ddq)
+    cost = duration if objective == "time" else float(w @ integrand(objective, tau, dq, eta, motor))
+    return FlatPlan(
+        arm,
+        objective,
         float(duration),
-        int(degree),
-        pr.knots,
-        controls_out,
-        int(quadrature),
-        float(pr.cost_weights @ np.sum(tau * tau, axis=1)),
+        degree,
+        knots,
+        c,
+        quadrature,
+        cost,
         status,
         iterations,
         time.perf_counter() - start,
         active,
         None if vmax is None else tuple(map(float, vmax)),
         None if tmax is None else tuple(map(float, tmax)),
+        float(eta),
+        motor,
+        method,
+        solution,
     )
-    if tmax is not None:
-        b = pr.check_basis
-        over = np.abs(arm.inverse_dynamics(*(b[d] @ controls_out for d in range(3)))).max(axis=0) / tmax
-        if (over > 1).any():
-            j = int(np.argmax(over))
-            raise ConvergenceError(
-                f"the least-effort spline needs {over[j] * tmax[j]:.6g} on joint {j + 1}, above its tau_max "
-                f"{tmax[j]:g}: plan_flat does not impose torque limits; plan_motion does, or lengthen the move"
-            )
-    return plan
 
 
-def _newton(
-    arm: Any,
-    pr: _Problem,
-    z: np.ndarray,
-    fixed: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    max_iterations: int,
-) -> tuple[np.ndarray, float, int, str, int]:
-    """Newton's method from ``z``: ``(z, cost, accepted steps, status, active limits)``; raises when it fails.
+@functools.lru_cache(maxsize=64)
+def _grid(duration: float, controls: int, degree: int, kind: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(knots, basis, weights)`` of a plan's ``"cost"`` or ``"check"`` points.
 
-    Without limits a line search on each step; with them a trust region (scaled by the model's diagonal) on each
-    QP step, since a step cut short by a line search would stop between the limits the QP put it on, and the set
-    of active limits would then be found one limit at a time.
+    Cost: ``COST_POINTS`` Gauss-Legendre points per span; check: every ``CHECK_STEP`` and the knots (the third
+    item is then the times themselves).
     """
-    n, mz = z.shape
-    cost, gradient, hessian, gauss_newton = _evaluate(arm, pr, z, fixed, 2)
-    iterations, trials, status, active, radius = 0, 0, "max_iterations", 0, np.inf
-    history = [cost]
-    while iterations < max_iterations and trials < 3 * max_iterations:
-        trials += 1
-        if len(history) > STALL and history[-STALL - 1] - history[-1] <= STALL_TOLERANCE * abs(history[-1]):
-            status = "cost converged"
-            break
-        g = gradient.ravel()
-        on_bounds = None if pr.qp is None else _on_bounds(pr, z, lower, upper)
-        model, factor = _model(hessian, gauss_newton, on_bounds)
-        step = -np.linalg.solve(factor.T, np.linalg.solve(factor, g))
-        scale = np.sqrt(np.maximum(np.diag(model), 1e-300))
-        if pr.qp is not None:
-            # the model's minimiser is the QP's solution when it meets every limit and the trust region
-            inside = _length(step, scale) <= radius and _feasible_point(pr, z + step.reshape(n, mz), lower, upper)
-            if (on_bounds is not None and len(on_bounds)) or not inside:
-                step, active = _qp_step(pr, model, g, z, lower, upper, radius=radius / scale)
-            else:
-                active = 0
-        decrease = -float(g @ step)
-        if decrease <= 2 * TOLERANCE * max(abs(cost), 1e-300) and (pr.qp is None or _length(step, scale) < radius):
-            status = "converged"
-            break
-        if pr.qp is None:
-            alpha = 1.0
-            while True:
-                trial = z + alpha * step.reshape(n, mz)
-                trial_cost = _evaluate(arm, pr, trial, fixed, 0)[0]
-                if trial_cost <= cost - 1e-4 * alpha * decrease or alpha < 1e-10:
-                    break
-                alpha /= 2
-            if alpha < 1e-10:
-                status = "line search failed"
-                break
-        else:
-            predicted = decrease - 0.5 * float(step @ model @ step)
-            trial = z + step.reshape(n, mz)
-            trial_cost = _evaluate(arm, pr, trial, fixed, 0)[0]
-            ratio = (cost - trial_cost) / max(predicted, 1e-300)
-            length = _length(step, scale)
-            if ratio < 0.25:
-                radius = 0.25 * length
-            elif ratio > 0.75 and length >= 0.99 * radius:
-                radius = 2 * radius
-            if ratio <= 1e-4:  # rejected: the same point, a smaller region
-                if radius < 1e-12:
-                    status = "trust region collapsed"
-                    break
-                continue
-        z = trial
-        iterations += 1
-        cost, gradient, hessian, gauss_newton = _evaluate(arm, pr, z, fixed, 2)
-        history.append(cost)
-    if status not in ("converged", "cost converged"):
-        raise ConvergenceError(
-            f"plan_flat: {status} after {iterations} Newton steps (cost {cost:.9g} N^2 m^2 s); raise max_iterations "
-            "or give an initial plan"
-        )
-    return z, cost, iterations, status, active
+    knots = clamped_knots(duration, controls, degree)
+    if kind == "cost":
+        t, w = gauss_legendre(knots, flat_newton.COST_POINTS)
+    else:
+        t = w = np.union1d(np.linspace(0.0, duration, int(np.ceil(duration / CHECK_STEP)) + 1), knots)
+    return knots, basis(knots, degree, t), w
 
 
-def _row_bounds(
-    pr: _Problem, fixed: np.ndarray, lo: np.ndarray, hi: np.ndarray, vmax: np.ndarray | None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per joint, the bounds of ``rows @ z_j``: the limits less what the boundary values contribute, (n, r)."""
-    offset = fixed @ pr.row_fixed.T  # (n, r)
-    v = np.full(pr.n, np.inf) if vmax is None else vmax
-    with np.errstate(invalid="ignore"):  # an unlimited joint keeps its infinite bounds
-        low = np.where(pr.row_kind[None, :] == 0, lo[:, None], -v[:, None])
-        high = np.where(pr.row_kind[None, :] == 0, hi[:, None], v[:, None])
-        low = np.where(np.isfinite(low), low + LIMIT_MARGIN * np.maximum(1.0, np.abs(low)), low)
-        high = np.where(np.isfinite(high), high - LIMIT_MARGIN * np.maximum(1.0, np.abs(high)), high)
-    return low - offset, high - offset
+def _torque_check(plan: FlatPlan, tmax: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, tuple[int, float] | None]:
+    """Where the torque exceeds ``tmax`` (by ``TORQUE_TOLERANCE`` of it) on the check times.
 
-
-def _least_acceleration(pr: _Problem, fixed: np.ndarray) -> np.ndarray:
-    """The free control points of least ``int |ddq|^2`` (the start of a cold solve), without the limits."""
-    a = pr.free_basis[2] * np.sqrt(pr.weights)[:, None]
-    rhs = -(pr.fixed_basis[2] * np.sqrt(pr.weights)[:, None]) @ fixed.T  # (K, n)
-    return np.linalg.lstsq(a, rhs, rcond=None)[0].T
-
-
-def _feasible(pr: _Problem, z: np.ndarray, fixed: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """``z`` if it meets the limits, else the nearest point that does (in the least-acceleration metric)."""
-    if _feasible_point(pr, z, lower, upper):
-        return z
-    n, mz = z.shape
-    a = pr.free_basis[2] * np.sqrt(pr.weights)[:, None]
-    metric = np.kron(np.eye(n), a.T @ a)
-    step, _ = _qp_step(pr, metric, np.zeros(n * mz), z, lower, upper, what="start")
-    return z + step.reshape(n, mz)
-
-
-def _feasible_point(pr: _Problem, z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
-    """Whether the free control points ``z`` (n, mz) meet every limit (to 1e-9 relative)."""
-    values = z @ pr.rows.T
-    slack = 1e-9 * np.maximum(1.0, np.abs(values))
-    return bool(((values >= lower - slack) & (values <= upper + slack)).all())
-
-
-def _length(step: np.ndarray, scale: np.ndarray) -> float:
-    """The step's length in the trust region's norm, ``max |scale_i step_i|``."""
-    return float(np.abs(scale * step).max(initial=0.0))
-
-
-def _on_bounds(pr: _Problem, z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """The rows of the limits (on the free control points of every joint) that ``z`` lies on, (count, n mz)."""
-    n, mz = z.shape
-    values = z @ pr.rows.T  # (n, r)
-    tight = 1e-9 * np.maximum(1.0, np.abs(values))
-    at = (values <= lower + tight) | (values >= upper - tight)
-    joint, row = np.nonzero(at)
-    out = np.zeros((len(joint), n * mz))
-    for i, (j, r) in enumerate(zip(joint, row)):
-        out[i, j * mz : (j + 1) * mz] = pr.rows[r]
-    return out
-
-
-def _qp_step(
-    pr: _Problem,
-    hessian: np.ndarray,
-    gradient: np.ndarray,
-    z: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    what: str = "step",
-    radius: Any = np.inf,
-) -> tuple[np.ndarray, int]:
-    """The convex QP step under the limits: ``min d.H.d / 2 + g.d`` with ``lower <= rows z_j + d_j <= upper``.
-
-    ``radius`` bounds the step's components (the trust region: one bound, or one per component).
+    ``(times, excess, (joint, largest |tau|))``: the times (s) of the local maxima of the excess ``|tau| / tmax - 1``
+    over the tolerance, the excess of every joint there (P, n), and the worst joint; ``(empty, empty, None)`` when
+    the limits hold (or there are none).
     """
-    n, mz = z.shape
-    a = np.kron(np.eye(n), pr.rows)
-    values = (z @ pr.rows.T).ravel()
-    sol = pr.qp(
-        h=hessian,
-        g=gradient,
-        a=a,
-        lba=lower.ravel() - values,
-        uba=upper.ravel() - values,
-        lbx=-radius,
-        ubx=radius,
-    )
-    if not pr.qp.stats()["success"]:
-        raise ConvergenceError(
-            "plan_flat: no spline of these control points meets the joint and velocity limits from these boundary "
-            "states (the QP of the " + what + " is infeasible): lengthen the move, raise dq_max, or add control points"
-            if what == "start"
-            else f"plan_flat: the QP step failed ({pr.qp.stats()['return_status']})"
-        )
-    step = np.asarray(sol["x"]).ravel()
-    after = values + a @ step
-    tight = 1e-9 * np.maximum(1.0, np.abs(after))
-    active = int(np.sum((after <= lower.ravel() + tight) | (after >= upper.ravel() - tight)))
-    return step, active
+    if tmax is None:
+        return np.zeros(0), np.zeros((0, plan.controls.shape[1])), None
+    _, b, t = _grid(plan.duration, len(plan.controls), plan.degree, "check")
+    c = plan.controls
+    tau = np.abs(plan.arm.inverse_dynamics(b[0] @ c, b[1] @ c, b[2] @ c))
+    excess = tau / tmax - 1.0  # (len(t), n)
+    if (excess <= TORQUE_TOLERANCE).all():
+        return np.zeros(0), np.zeros((0, len(tmax))), None
+    padded = np.pad(excess, ((1, 1), (0, 0)), constant_values=-np.inf)
+    peaks = ((excess > TORQUE_TOLERANCE) & (excess >= padded[:-2]) & (excess >= padded[2:])).any(axis=1)
+    j = int(np.argmax(excess.max(axis=0)))
+    return t[peaks], np.maximum(excess[peaks], 0.0), (j, float(tau[:, j].max()))

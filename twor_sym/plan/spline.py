@@ -91,3 +91,35 @@ def gauss_legendre(knots: np.ndarray, points: int) -> tuple[np.ndarray, np.ndarr
     spans = knots[np.r_[True, np.diff(knots) > 0]]  # the distinct knots, in order
     a, b = spans[:-1, None], spans[1:, None]
     return ((a + b) / 2 + (b - a) / 2 * x).ravel(), ((b - a) / 2 * w).ravel()
+
+
+def boundary_maps(knots: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(free_map, fixed_map)``: the control points ``c = free_map z + fixed_map (q0, dq0, qf, dqf)``.
+
+    The first two and last two control points are fixed by the values and first derivatives at the two ends (a
+    clamped spline's ends depend on those alone); ``z`` are the others, in order. Shapes (m, m - 4) and (m, 4).
+    """
+    m = len(knots) - degree - 1
+    ends = basis(knots, degree, np.array([knots[0], knots[-1]]), derivatives=1)
+    e = np.stack([ends[0, 0], ends[1, 0], ends[0, 1], ends[1, 1]])  # E c = (q0, dq0, qf, dqf)
+    fixed_idx, free_idx = np.array([0, 1, m - 2, m - 1]), np.arange(2, m - 2)
+    solve = np.linalg.inv(e[:, fixed_idx])
+    free_map = np.zeros((m, m - 4))
+    free_map[free_idx, np.arange(m - 4)] = 1.0
+    free_map[fixed_idx] = -solve @ e[:, free_idx]
+    fixed_map = np.zeros((m, 4))
+    fixed_map[fixed_idx] = solve
+    return free_map, fixed_map
+
+
+def derivative_controls(knots: np.ndarray, degree: int) -> np.ndarray:
+    """``D`` (m - 1, m): the control points of the derivative's spline, ``p (c_{a+1} - c_a) / (t_{a+p+1} - t_{a+1})``.
+
+    By the convex-hull property the derivative lies between the smallest and the largest of them at every instant.
+    """
+    m = len(knots) - degree - 1
+    diff = np.zeros((m - 1, m))
+    scale = degree / (knots[degree + 1 : degree + m] - knots[1:m])
+    diff[np.arange(m - 1), np.arange(m - 1)] = -scale
+    diff[np.arange(m - 1), np.arange(1, m)] = scale
+    return diff

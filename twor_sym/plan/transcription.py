@@ -224,6 +224,7 @@ def _problem(
     vmax: tuple[float, ...] | None,
     max_duration: float,
     ipopt: Frozen,
+    warm: bool = False,
 ) -> _Problem:
     import casadi as ca
 
@@ -293,6 +294,10 @@ def _problem(
         "ipopt.tol": 1e-9,
         "ipopt.mu_strategy": "adaptive",
     }
+    if warm:
+        # the duals given are used (without this IPOPT starts its multipliers afresh and the warm start of least
+        # positive work took 197 iterations against 168 cold; with it 116)
+        options["ipopt.warm_start_init_point"] = "yes"
     options.update(thaw_options(ipopt))
     opti.solver("ipopt", options)
     return _Problem(opti, big_x, big_u, big_t, slack, total, inner, steps, start_p, end_p, length, a_pos)
@@ -336,7 +341,14 @@ def _solve(
     else:
         duration = positive_number("duration", duration, 1e4)
 
-    pr = _problem(
+    # the duals of a neighbour of the same objective start IPOPT too (warm_start_init_point), when they fit
+    duals = (
+        initial is not None
+        and initial.solution is not None
+        and initial.solution[0].shape == (2 * n, intervals + 1)
+        and initial.objective == objective
+    )
+    key = (
         arm,
         objective,
         int(intervals),
@@ -349,6 +361,9 @@ def _solve(
         float(max_duration),
         freeze_options(ipopt_options),
     )
+    pr = _problem(*key, duals)
+    if duals and initial is not None and np.size(initial.solution[2]) != pr.opti.ng:
+        duals, pr = False, _problem(*key, False)
     opti, big_x, big_u, big_t, slack, total, inner, steps = (
         pr.opti,
         pr.big_x,
@@ -373,7 +388,7 @@ def _solve(
         xv, uv, lam = initial.solution
         opti.set_initial(big_x, xv)
         opti.set_initial(big_u, uv)
-        if initial.objective == objective and np.size(lam) == opti.ng:
+        if duals:
             opti.set_initial(opti.lam_g, lam)
         if slack is not None:  # the slacks start at the positive parts they bound, a little inside
             h0 = initial.duration / (intervals * substeps)
