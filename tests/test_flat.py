@@ -240,6 +240,11 @@ def test_bad_input_gets_a_clear_error(arm, move):
         (dict(objective="electrical"), InvalidArgumentError, "needs motor = \\(R, k\\)"),
         (dict(objective="regen", eta=1.5), InvalidArgumentError, r"eta must lie in \[0, 1\]"),
         (dict(ipopt_options={"ipopt.max_iter": None}), InvalidArgumentError, "must be a number, a string"),
+        (
+            dict(objective="positive-work", ipopt_options={"ipopt.no_such": 1}),
+            InvalidArgumentError,
+            "not accepted by IPOPT: No such IPOPT option: no_such",
+        ),
         (dict(degree=2), InvalidArgumentError, r"degree must be an integer in \[3, 9\]"),
         (dict(degree=5.0), InvalidArgumentError, "degree must be an integer"),
         (dict(controls=9), InvalidArgumentError, r"controls must be an integer in \[10, 500\]"),

@@ -112,8 +112,8 @@ def plan_flat(
     ``degree`` in [3, 9], ``quadrature`` Gauss-Legendre points per knot span, in [degree - 1, 20] (default: 5, or
     degree - 1 if more). ``dq_max`` (rad/s or m/s, one value or one per joint, by default the arm's
     ``velocity_limits``) and the arm's joint limits hold at every instant (the convex-hull bounds of
-    ``flat_newton``); ``tau_max`` (default the arm's ``effort_limits``) at the quadrature points and the knots,
-    checked every 0.05 ms, and imposed there too where that check finds an overshoot.
+    ``flat_newton``); ``tau_max`` (default the arm's ``effort_limits``) is imposed at the quadrature points and on
+    10 intervals of each knot span, checked every 0.05 ms, and tightened where that check finds an overshoot.
 
     ``method``: ``"newton"`` (least effort of a fixed duration only; a plan that breaks ``tau_max`` is refused
     with ``ConvergenceError``), ``"ipopt"``, or by default Newton for least effort (IPOPT when its plan breaks

@@ -26,13 +26,14 @@ limits (some 0.1-1 s) and solved again for new boundary states and durations.
 from __future__ import annotations
 
 import functools
+import re
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from twor_sym.errors import ConvergenceError, InvalidArgumentError
-from twor_sym.plan.objectives import POSITIVE_PART
+from twor_sym.plan.objectives import POSITIVE_PART, parts
 from twor_sym.plan.options import Frozen, thaw_options
 from twor_sym.plan.spline import basis, boundary_maps, clamped_knots, derivative_controls, gauss_legendre
 
@@ -71,23 +72,6 @@ class Nlp:
         if warm not in self.solvers:
             self.solvers[warm] = self.build(warm)
         return self.solvers[warm]
-
-
-def _parts(objective: str, tau: Any, dq: Any, coefficients: np.ndarray | None) -> tuple[Any, Any, Any]:
-    """``(g, linear, smooth)`` of the integrand on ``(n, K)`` CasADi matrices (``objectives.parts``, per column)."""
-    import casadi as ca
-
-    p = tau * dq
-    if objective in ("effort", "time"):
-        zero = 0 * ca.sum1(p)
-        return zero, zero, ca.sum1(tau**2) if objective == "effort" else zero
-    if objective == "bus":
-        net = ca.sum1(p)
-        return net, net, 0 * net
-    if objective == "electrical":
-        assert coefficients is not None
-        return p + ca.repmat(ca.DM(coefficients), 1, tau.shape[1]) * tau**2, 0 * ca.sum1(p), 0 * ca.sum1(p)
-    return p, ca.sum1(p), 0 * ca.sum1(p)
 
 
 @functools.lru_cache(maxsize=32)
@@ -136,8 +120,7 @@ def build_nlp(
 
     q, dq, ddq = states(b)
     tau = torque.map(k)(q, dq, ddq)  # (n, K)
-    coefficients = None if motor is None else np.array(motor[0]) / np.array(motor[1]) ** 2
-    g, linear, smooth = _parts(objective, tau, dq, coefficients)
+    g, linear, smooth = parts(objective, tau, dq, None if motor is None else (np.array(motor[0]), np.array(motor[1])))
     a_pos, b_lin = POSITIVE_PART[objective](eta)
     weights = ca.DM(w)
     slack_rows = int(g.shape[0]) if a_pos else 0
@@ -186,8 +169,8 @@ def build_nlp(
                 lbg.append(np.full(len(checks), -tmax[j] * (1 - TORQUE_MARGIN)))
                 ubg.append(np.full(len(checks), tmax[j] * (1 - TORQUE_MARGIN)))
 
-    parts = [ca.vec(z)] + ([ca.vec(slack)] if slack is not None else []) + ([duration] if free else [])
-    x = ca.vertcat(*parts)
+    pieces = [ca.vec(z)] + ([ca.vec(slack)] if slack is not None else []) + ([duration] if free else [])
+    x = ca.vertcat(*pieces)
     lbx = np.r_[np.full(n * mz, -np.inf), np.zeros(slack_rows * k), [MIN_DURATION] if free else []]
     ubx = np.r_[np.full(n * mz, np.inf), np.full(slack_rows * k, np.inf), [max_duration] if free else []]
     nlp = {"x": x, "p": p, "f": cost, "g": ca.vertcat(*constraints) if constraints else ca.MX(0, 1)}
@@ -254,7 +237,14 @@ def solve_nlp(
         scale = max(1.0, float(np.abs(g0).max(initial=0.0)))
         x0[n * mz : n * mz + nlp.slack_rows * nlp.points] = (np.maximum(g0, 0.0) + 1e-3 * scale).ravel(order="F")
     warm = duals is not None and duals[0].shape == x0.shape and duals[1].shape == nlp.lbg.shape
-    solver = nlp.solver(warm)
+    try:
+        solver = nlp.solver(warm)
+    except RuntimeError as exc:  # CasADi or IPOPT refused an option when the solver was built
+        found = re.search(
+            r"(No such IPOPT option[^\n]*|Invalid options were detected by Ipopt|Unknown option[^\n]*)", str(exc)
+        )
+        reason = found.group(0) if found else str(exc).strip().splitlines()[-1]
+        raise InvalidArgumentError(f"ipopt_options={ipopt_options!r} is not accepted by IPOPT: {reason}") from None
     arguments: dict[str, Any] = {"x0": x0, "p": p, "lbx": nlp.lbx, "ubx": nlp.ubx, "lbg": lbg, "ubg": ubg}
     if warm:
         assert duals is not None
@@ -262,7 +252,13 @@ def solve_nlp(
     try:
         sol = solver(**arguments)
     except RuntimeError as exc:
-        raise InvalidArgumentError(f"ipopt_options={ipopt_options!r} is not accepted by IPOPT: {exc}") from None
+        try:
+            status = solver.stats().get("return_status")
+        except RuntimeError:  # IPOPT never started: CasADi refused an option (unknown name or wrong type)
+            status = None
+        if status is None:
+            raise InvalidArgumentError(f"ipopt_options={ipopt_options!r} is not accepted by IPOPT: {exc}") from None
+        raise ConvergenceError(f"IPOPT failed ({status}) for {objective} on the flat transcription") from None
     stats = solver.stats()
     if stats.get("return_status") == "Invalid_Option":
         raise InvalidArgumentError(

@@ -32,7 +32,7 @@ POSITIVE_PART = {
 def parts(objective: str, tau: Any, dq: Any, motor: Any) -> tuple[Any, Any, Any]:
     """``(g, linear, smooth)``: the integrand is ``a sum max(g, 0) + b linear + smooth`` (see ``POSITIVE_PART``).
 
-    Works on CasADi and NumPy values alike (the joint axis first for CasADi, last for NumPy).
+    Works on CasADi and NumPy values alike (the joint axis first for CasADi, a column per sample; last for NumPy).
     """
     import casadi as ca
 
@@ -51,11 +51,8 @@ def parts(objective: str, tau: Any, dq: Any, motor: Any) -> tuple[Any, Any, Any]
         return net, net, 0 * net
     if objective == "electrical":
         r, k = motor
-        loss = (
-            (np.asarray(r) / np.asarray(k) ** 2) * tau**2
-            if exact
-            else ca.DM(np.asarray(r) / np.asarray(k) ** 2) * tau**2
-        )
+        coefficient = np.asarray(r) / np.asarray(k) ** 2
+        loss = coefficient * tau**2 if exact else ca.repmat(ca.DM(coefficient), 1, tau.shape[1]) * tau**2
         return p + loss, 0 * total(p), 0 * total(p)
     return p, total(p), 0 * total(p)
 
