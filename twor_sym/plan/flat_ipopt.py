@@ -33,13 +33,14 @@ from typing import Any
 import numpy as np
 
 from twor_sym.errors import ConvergenceError, InvalidArgumentError
+from twor_sym.plan.limits import joint_bounds
 from twor_sym.plan.objectives import POSITIVE_PART, parts
 from twor_sym.plan.options import Frozen, thaw_options
 from twor_sym.plan.spline import basis, boundary_maps, clamped_knots, derivative_controls, gauss_legendre
 
-# The objectives that credit braking are degenerate; a vanishing effort term picks one optimum (as plan_motion's).
-REGULARISATION = 1e-7
-LIMIT_MARGIN = 2e-8  # IPOPT relaxes every bound by 1e-8 of it: the limits are imposed tightened by twice that
+# plan_motion's: the tie-break of the objectives that credit braking, and the joint limits' margin under IPOPT
+from twor_sym.plan.transcription import LIMIT_MARGIN, REGULARISATION
+
 TORQUE_INTERVALS = 10  # the torque limits are imposed on this many equal intervals of each span, and the quadrature
 TORQUE_MARGIN = 1e-7  # the torque limits imposed this much tighter (flat.TORQUE_TOLERANCE: the check's slack)
 MIN_DURATION = 1e-3  # s: a free duration's lower bound
@@ -138,10 +139,7 @@ def build_nlp(
         constraints.append(ca.vec(slack - g))  # slack >= g (and >= 0 by its bounds)
         lbg.append(np.zeros(slack_rows * k))
         ubg.append(np.full(slack_rows * k, np.inf))
-    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
-    with np.errstate(invalid="ignore"):  # an unlimited joint keeps its infinite bounds
-        lo = np.where(np.isfinite(lo), lo + LIMIT_MARGIN * np.maximum(1.0, np.abs(lo)), lo)
-        hi = np.where(np.isfinite(hi), hi - LIMIT_MARGIN * np.maximum(1.0, np.abs(hi)), hi)
+    lo, hi = joint_bounds(arm, LIMIT_MARGIN)
     for j in range(n):
         if np.isfinite(lo[j]) or np.isfinite(hi[j]):  # every control point within the joint's limits
             constraints.append(c[1 : m - 1, j])

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from twor_sym.errors import ConvergenceError
+from twor_sym.plan.limits import tightened
 from twor_sym.plan.spline import basis, boundary_maps, clamped_knots, derivative_controls, gauss_legendre
 
 MAX_ITERATIONS = 100
@@ -362,11 +363,9 @@ def _row_bounds(
     """Per joint, the bounds of ``rows @ z_j``: the limits less what the boundary values contribute, (n, r)."""
     offset = fixed @ pr.row_fixed.T  # (n, r)
     v = np.full(pr.n, np.inf) if vmax is None else vmax
-    with np.errstate(invalid="ignore"):  # an unlimited joint keeps its infinite bounds
-        low = np.where(pr.row_kind[None, :] == 0, lo[:, None], -v[:, None])
-        high = np.where(pr.row_kind[None, :] == 0, hi[:, None], v[:, None])
-        low = np.where(np.isfinite(low), low + LIMIT_MARGIN * np.maximum(1.0, np.abs(low)), low)
-        high = np.where(np.isfinite(high), high - LIMIT_MARGIN * np.maximum(1.0, np.abs(high)), high)
+    low = np.where(pr.row_kind[None, :] == 0, lo[:, None], -v[:, None])
+    high = np.where(pr.row_kind[None, :] == 0, hi[:, None], v[:, None])
+    low, high = tightened(low, high, LIMIT_MARGIN)
     return low - offset, high - offset
 
 

@@ -42,6 +42,24 @@ def boundary_states(
     return q0, qf, dq0, dqf
 
 
+def tightened(low: np.ndarray, high: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds moved inward by ``margin`` of their magnitude (at least ``margin``); an infinite one stays so.
+
+    A solver that meets a bound only to its tolerance (IPOPT relaxes each by 1e-8 of it) then stays inside the
+    arm's own limit.
+    """
+    with np.errstate(invalid="ignore"):
+        low = np.where(np.isfinite(low), low + margin * np.maximum(1.0, np.abs(low)), low)
+        high = np.where(np.isfinite(high), high - margin * np.maximum(1.0, np.abs(high)), high)
+    return low, high
+
+
+def joint_bounds(arm: Any, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """The arm's joint limits (lower, upper per joint), ``tightened`` by ``margin``."""
+    low, high = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
+    return tightened(low, high, margin)
+
+
 def per_joint_limit(name: str, value: Any, n: int) -> np.ndarray | None:
     """A positive limit per joint (``inf``: no limit on that joint); ``None`` when there is none on any joint."""
     if value is None:

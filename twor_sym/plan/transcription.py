@@ -36,7 +36,7 @@ import numpy as np
 from twor_sym._validate import positive_number
 from twor_sym.errors import ConvergenceError, InvalidArgumentError
 from twor_sym.plan.failures import raise_failed_solve
-from twor_sym.plan.limits import arm_limits, boundary_states, per_joint_limit
+from twor_sym.plan.limits import arm_limits, boundary_states, joint_bounds, per_joint_limit
 from twor_sym.plan.objectives import OBJECTIVES, POSITIVE_PART, parts
 from twor_sym.plan.options import Frozen, freeze_options, thaw_options
 from twor_sym.plan.result import Plan
@@ -229,10 +229,7 @@ def _problem(
     import casadi as ca
 
     n = arm.n
-    lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
-    with np.errstate(invalid="ignore"):  # an unlimited joint keeps its infinite bounds
-        lo = np.where(np.isfinite(lo), lo + LIMIT_MARGIN * np.maximum(1.0, np.abs(lo)), lo)
-        hi = np.where(np.isfinite(hi), hi - LIMIT_MARGIN * np.maximum(1.0, np.abs(hi)), hi)
+    lo, hi = joint_bounds(arm, LIMIT_MARGIN)
     motor_arrays = None if motor is None else (np.array(motor[0]), np.array(motor[1]))
     a_pos, _ = POSITIVE_PART[objective](eta)
     step = interval_function(arm, objective, substeps, eta, motor_arrays)
