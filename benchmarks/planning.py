@@ -18,7 +18,10 @@ The issue's case: rest to rest from (1.2, 0.6) to (-0.5, 1.4), T = 1 s, 100 inte
 
 Every reported solve is certified (``twor_sym.plan.certify``; the row says when its certificate fails), so a
 fast wrong answer cannot pass as a figure. ``paper_case`` solves the paper's move in all its variants by
-``compare_postures`` (which refines a plan's grid until its certificate holds).
+``compare_postures``, with each transcription (flat; rk4, whose grid is refined until its certificate holds).
+``map_case``: the 20 x 20 least-effort workspace map (``posture_map``, flat, two local processes), beside the
+RK4 transcription's certified plans of one row of its targets in the same run (their median, times the map's
+moves: what the map took when it planned with them).
 """
 
 from __future__ import annotations
@@ -86,7 +89,44 @@ def run(quick: bool = False) -> dict[str, Any]:
     out["solver_floor"] = solver_floor(quick)
     out["paper_case"] = paper_case()
     out["puma560"] = puma_case(quick)
+    out["map"] = map_case(quick)
     return out
+
+
+def map_case(quick: bool = False) -> dict[str, Any]:
+    """The 20 x 20 least-effort map from home (flat, two local processes) and the RK4 plans of one of its rows."""
+    from twor_sym import TwoR
+    from twor_sym.errors import UnreachableTargetError
+    from twor_sym.plan.certify import certified_plan
+    from twor_sym.plan.workspace import posture_map, target_grid
+
+    arm = TwoR()
+    points = 6 if quick else 20
+    result = posture_map(arm, points=points, workers=2)
+    summary = result.summary()
+    moves = sum(1 for row in result.status for s in row if s == "ok")
+    seconds = []
+    row = target_grid(arm, points)[points * (points // 2 - 2) : points * (points // 2 - 1)]  # a row crossing the disc
+    for target in row[:: 4 if quick else 1]:
+        for elbow in ("up", "down"):
+            try:
+                q0, qf = arm.ik([2.0, 0.0], elbow), arm.ik(target, elbow)
+            except UnreachableTargetError:
+                continue
+            start = time.perf_counter()
+            certified_plan(arm, q0, qf, objective="effort")
+            seconds.append(time.perf_counter() - start)
+    rk4 = _median(seconds)
+    return {
+        "points": points,
+        "flat_map_s": result.seconds,
+        "certified_moves": moves,
+        "not_ok": summary["not_ok"],
+        "elbow_down_cheaper": summary["optimal"]["elbow_down_cheaper"],
+        "rk4_move_median_s": rk4,
+        "rk4_moves_timed": len(seconds),
+        "rk4_map_estimate_s": rk4 * moves / 2,  # the same moves on two processes
+    }
 
 
 # The PUMA 560's move: every joint turns, inside its limits, rest to rest in 1 s (rad).
@@ -309,30 +349,45 @@ def paper_case() -> list[dict[str, Any]]:
     from twor_sym.plan.postures import compare_postures
 
     rows = []
-    for arm_name, arm in (("point masses", TwoR()), ("SolidWorks link", solidworks_arm(TwoR()))):
-        for ends in ("paper", "rest"):
-            for duration in (1.0, None):
-                results = compare_postures(
-                    arm, (2.0, 0.0), (3**0.5 / 2, 1.5), duration=duration, objective="positive-work", end_velocity=ends
-                )
-                for elbow, r in results.items():
-                    c = r.certificate
-                    rows.append(
-                        {
-                            "arm": arm_name,
-                            "ends": ends,
-                            "duration": "1 s" if duration else "free",
-                            "elbow": elbow,
-                            "optimum_J": r.plan.cost,
-                            "T_s": r.plan.duration,
-                            "reference": next(iter(r.references), None),
-                            "reference_J": next(iter(r.references.values()), None),
-                            "energy_rise_J": c.energy_change,
-                            "resimulation_error_rad": c.resimulation_error,
-                            "iterations": r.plan.iterations,
-                            "certified": not c.failures(),
-                        }
-                    )
+    cases = [
+        (arm_name, arm, ends, duration, transcription)
+        for arm_name, arm in (("point masses", TwoR()), ("SolidWorks link", solidworks_arm(TwoR())))
+        for ends in ("paper", "rest")
+        for duration in (1.0, None)
+        for transcription in ("flat", "rk4")
+    ]
+    for arm_name, arm, ends, duration, transcription in cases:
+        start = time.perf_counter()
+        results = compare_postures(
+            arm,
+            (2.0, 0.0),
+            (3**0.5 / 2, 1.5),
+            duration=duration,
+            objective="positive-work",
+            end_velocity=ends,
+            transcription=transcription,
+        )
+        seconds = time.perf_counter() - start
+        for elbow, r in results.items():
+            c = r.certificate
+            rows.append(
+                {
+                    "transcription": transcription,
+                    "both_elbows_s": seconds,
+                    "arm": arm_name,
+                    "ends": ends,
+                    "duration": "1 s" if duration else "free",
+                    "elbow": elbow,
+                    "optimum_J": r.plan.cost,
+                    "T_s": r.plan.duration,
+                    "reference": next(iter(r.references), None),
+                    "reference_J": next(iter(r.references.values()), None),
+                    "energy_rise_J": c.energy_change,
+                    "resimulation_error_rad": c.resimulation_error,
+                    "iterations": r.plan.iterations,
+                    "certified": not c.failures(),
+                }
+            )
     return rows
 
 

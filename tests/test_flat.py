@@ -384,3 +384,25 @@ def test_ipopts_spline_meets_moving_boundary_states_at_a_free_duration(arm, move
     assert_allclose(q, [q0, qf], atol=1e-10)
     assert_allclose(dq, [dq0, dqf], atol=1e-9)
     assert certify(plan).failures() == []
+
+
+def test_plans_certified_together_are_certified_as_alone(arm, move):
+    """certify_flat re-simulates a batch of plans of the same knots at once: each certificate is the one it gets
+    alone (to rounding), a plan whose torque limit breaks fails alone and in the batch, and plans of other knots
+    are refused, not mixed."""
+    from twor_sym.plan.certify import certify_flat
+
+    q0, qf = move
+    plans = [plan_flat(arm, q0, qf), plan_flat(arm, qf, q0), plan_flat(arm, q0, qf, objective="absolute-work")]
+    together = certify_flat(plans)
+    for plan, cert in zip(plans, together):
+        alone = certify(plan)
+        assert cert.objective == plan.objective and not cert.failures()
+        for name in ("resimulation_error", "cost_fine", "positive_work", "absolute_work", "net_work"):
+            assert getattr(cert, name) == pytest.approx(getattr(alone, name), rel=1e-9, abs=1e-13), name
+    peak = float(np.abs(plans[1].torque(np.linspace(0, 1, 1001))).max())
+    tight = certify_flat(plans, tau_max=0.9 * peak)
+    assert not tight[1].within_limits and "outside the limits" in tight[1].failures()
+    assert not certify(plans[1], tau_max=0.9 * peak).within_limits
+    with pytest.raises(InvalidArgumentError, match="one arm, duration, degree and knot vector"):
+        certify_flat([plans[0], plan_flat(arm, q0, qf, controls=12)])

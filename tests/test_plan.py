@@ -73,9 +73,9 @@ def test_the_papers_case_positive_work(arm):
     assert poly["down"] == pytest.approx(711.8, abs=0.05) and poly["up"] == pytest.approx(1245.7, abs=0.05)
     for r in results.values():
         c = r.certificate
-        assert r.plan.status == "Solve_Succeeded"
-        assert c.resimulation_error <= 1e-6 and c.cost_gap <= 0.005
-        # within the two quadratures' difference (1 ms trapezoid against RK4 stages: ~1e-6 relative)
+        assert r.plan.status == "Solve_Succeeded" and r.plan.method == "ipopt"
+        assert c.resimulation_error <= 1e-8 and c.cost_gap <= 0.005 and not c.failures()
+        # within the two quadratures' difference (Gauss points against the 1 ms trapezoids: ~1e-6 relative)
         assert (
             max(c.energy_change, 0.0) * (1 - 1e-5) <= c.positive_work <= r.references["paper_polynomial"] * (1 + 1e-5)
         )
@@ -170,13 +170,14 @@ def test_compiled_problem_plans_the_same_motion(arm, move, tmp_path, monkeypatch
 
 def test_plan_command_end_to_end(tmp_path, capsys):
     out = tmp_path / "plan"
-    args = ["plan", "--target", "-0.5", "1.4", "--start", "1.2", "0.6", "--objective", "effort", "--intervals", "30"]
+    args = ["plan", "--target", "-0.5", "1.4", "--start", "1.2", "0.6", "--objective", "effort", "--controls", "12"]
     assert main([*args, "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary["postures"]) == {"elbow_up", "elbow_down"}
     for posture, entry in summary["postures"].items():
-        assert entry["solver_status"] == "Solve_Succeeded"
-        assert entry["certificate"]["resimulation_error"] <= 1e-6
+        assert (entry["solver"], entry["solver_status"]) == ("newton", "converged")
+        assert (entry["controls"], entry["degree"]) == (12, 5)
+        assert entry["certificate"]["resimulation_error"] <= 1e-8
         table = np.loadtxt(out / f"plan_{posture}.csv", delimiter=",", skiprows=1)
         header = (out / f"plan_{posture}.csv").read_text().splitlines()[0]
         assert header == "t,q1,q2,dq1,dq2,ddq1,ddq2,tau1,tau2"
@@ -184,12 +185,13 @@ def test_plan_command_end_to_end(tmp_path, capsys):
         arm = TwoR()
         assert_allclose(arm.inverse_dynamics(table[:, 1:3], table[:, 3:5], table[:, 5:7]), table[:, 7:9], atol=1e-6)
         assert_allclose(arm.fk(table[-1, 1:3]), [-0.5, 1.4], atol=1e-9)
-        # the reported energies, recomputed from the written table (the held torques jump between two of its
-        # samples, so the trapezoids of a 1 ms table are good to a few parts in a thousand) and the work from
-        # the change of the point-mass energies written in the tests
+        # the reported energies, recomputed from the written table by the trapezoids (the torques are smooth: the
+        # 1 ms table is good to a few parts in a million), and the work from the change of the point-mass energies
+        # written in the tests
         power = table[:, 7:9] * table[:, 3:5]
-        assert_allclose(entry["positive_work"], np.trapezoid(np.maximum(power, 0).sum(axis=1), table[:, 0]), rtol=5e-3)
-        assert_allclose(entry["absolute_work"], np.trapezoid(np.abs(power).sum(axis=1), table[:, 0]), rtol=5e-3)
+        assert_allclose(entry["positive_work"], np.trapezoid(np.maximum(power, 0).sum(axis=1), table[:, 0]), rtol=1e-4)
+        assert_allclose(entry["absolute_work"], np.trapezoid(np.abs(power).sum(axis=1), table[:, 0]), rtol=1e-4)
+        assert_allclose(entry["cost"], np.trapezoid((table[:, 7:9] ** 2).sum(axis=1), table[:, 0]), rtol=1e-4)
         paper_model = (1.0, 16.92, 16.92, 1.0, 1.0, 0.0, 0.0, 9.81)  # the paper's point masses at the link ends
         k, v = planar_2r_energies(*paper_model, table[[0, -1], 1:3].T, table[[0, -1], 3:5].T)
         net = 2 * entry["positive_work"] - entry["absolute_work"]
@@ -201,7 +203,7 @@ def test_plan_command_end_to_end(tmp_path, capsys):
             "resimulation_error", "cost_solver", "cost_fine", "positive_work", "absolute_work", "net_work",
             "energy_change", "within_limits", "objective", "resimulation_tolerance", "cost_gap", "failures",
         }  # fmt: skip
-        assert cert["resimulation_tolerance"] == 1e-6  # an RK4 plan's bound (a flat plan's is 1e-8)
+        assert cert["resimulation_tolerance"] == 1e-8  # a flat plan's bound (an RK4 plan's is 1e-6)
         assert cert["cost_gap"] == pytest.approx(
             abs(cert["cost_fine"] - cert["cost_solver"]) / abs(cert["cost_solver"])
         )
@@ -222,6 +224,82 @@ def test_plan_command_end_to_end(tmp_path, capsys):
     capsys.readouterr()
 
 
+def test_the_plan_command_takes_either_transcription(tmp_path, capsys):
+    """--transcription rk4 plans with plan_motion on its --intervals (its summary, report and certificate say so);
+    the default, flat, on --controls and --degree; both find the same least-effort optimum (to their
+    discretisations' difference) and rank the elbows alike."""
+    costs = {}
+    for name, extra in (("rk4", ["--transcription", "rk4", "--intervals", "40"]), ("flat", ["--degree", "4"])):
+        out = tmp_path / name
+        args = ["plan", "--target", "-0.5", "1.4", "--objective", "effort", "--quiet", "--workers", "1", *extra]
+        assert main([*args, "--out", str(out)]) == 0
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["transcription"] == name
+        for entry in summary["postures"].values():
+            assert entry["transcription"] == name and not entry["certificate"]["failures"]
+            if name == "rk4":
+                assert (entry["solver"], entry["intervals"], entry["solver_status"]) == ("ipopt", 40, "Solve_Succeeded")
+                assert entry["certificate"]["resimulation_tolerance"] == 1e-6
+            else:
+                assert (entry["solver"], entry["controls"], entry["degree"]) == ("newton", 20, 4)
+        report = (out / "report.md").read_text()
+        assert ("RK4 multiple shooting" in report) == (name == "rk4") and ("(flat)" in report) == (name == "flat")
+        costs[name] = {p: e["cost"] for p, e in summary["postures"].items()}
+    for posture in costs["flat"]:
+        assert costs["flat"][posture] == pytest.approx(costs["rk4"][posture], rel=5e-3)
+    assert min(costs["flat"], key=costs["flat"].get) == min(costs["rk4"], key=costs["rk4"].get)
+    with pytest.raises(ValueError, match="unknown transcription 'rk5'; allowed: 'flat', 'rk4'"):
+        compare_postures(TwoR(), (2.0, 0.0), (-0.5, 1.4), transcription="rk5")
+    capsys.readouterr()
+
+
+def test_the_written_plan_is_a_faithful_sampling_of_it(tmp_path, capsys):
+    """The issue's check of plan_elbow_<e>.csv, read the obvious way with a model of one's own: the trapezoids of
+    its columns give the reported positive work within 0.1 %, never below the rise of mechanical energy; dq is the
+    derivative of q; and a cubic spline of its torques, applied open loop by SciPy's integrator to the paper's
+    point-mass model written in the tests, reproduces q within 1e-6 rad. The paper's move, rest to rest, where the
+    RK4 plan's table gave 394.6 J for a plan reported as 426.1 J."""
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
+    out = tmp_path / "plan"
+    assert main(["plan", "--target", "0.8660254037844386", "1.5", "--quiet", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    for posture, entry in summary["postures"].items():
+        table = np.loadtxt(out / f"plan_{posture}.csv", delimiter=",", skiprows=1)
+        t, q, dq, tau = table[:, 0], table[:, 1:3], table[:, 3:5], table[:, 7:9]
+        work = np.trapezoid(np.maximum(tau * dq, 0.0).sum(axis=1), t)
+        assert work == pytest.approx(entry["cost"], rel=1e-3), posture
+        assert work >= entry["certificate"]["energy_change"] * (1 - 1e-6)
+        # to the central differences' own error on the kick at the start (the RK4 plan's table: 2.5 % of the range)
+        assert np.abs(np.gradient(q, t, axis=0, edge_order=2) - dq).max() <= 1e-3 * np.ptp(dq, axis=0).max()
+        torque = CubicSpline(t, tau)
+
+        def rhs(time, y, torque=torque):
+            m, h = _point_mass_dynamics(y[:2], y[2:])
+            return np.concatenate([y[2:], np.linalg.solve(m, torque(time) - h)])
+
+        run = solve_ivp(rhs, (0.0, t[-1]), np.concatenate([q[0], dq[0]]), t_eval=t, rtol=1e-12, atol=1e-12)
+        assert run.success and np.abs(run.y[:2].T - q).max() <= 1e-6, posture
+    capsys.readouterr()
+
+
+def _point_mass_dynamics(q, dq):
+    """The paper's 2-R (1 m links, 16.92 kg at each link's end, g = 9.81) written out: ``M(q)`` and the bias
+    ``C(q, dq) dq + g(q)``, so that ``M ddq + bias = tau``."""
+    m, l1, l2, g = 16.92, 1.0, 1.0, 9.81
+    c2, s2 = np.cos(q[1]), np.sin(q[1])
+    m11 = 2 * m * l1**2 + m * l2**2 + 2 * m * l1 * l2 * c2
+    m12 = m * l2**2 + m * l1 * l2 * c2
+    mass = np.array([[m11, m12], [m12, m * l2**2]])
+    h = m * l1 * l2 * s2
+    coriolis = np.array([-h * (2 * dq[0] * dq[1] + dq[1] ** 2), h * dq[0] ** 2])
+    gravity = np.array(
+        [2 * m * g * l1 * np.cos(q[0]) + m * g * l2 * np.cos(q[0] + q[1]), m * g * l2 * np.cos(q[0] + q[1])]
+    )
+    return mass, coriolis + gravity
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -233,6 +311,10 @@ def test_plan_command_end_to_end(tmp_path, capsys):
         (["--target", "1", "1", "--duration", "-1"], "--duration = -1.0 must be a finite number > 0 and at most 100"),
         (["--target", "1", "1", "--duration", "nan"], "--duration = nan must be"),
         (["--target", "1", "1", "--tau-max", "100", "-1"], "--tau-max = -1.0 must be a finite number > 0"),
+        (["--target", "1", "1", "--transcription", "rk4", "--controls", "12"], "not rk4's"),
+        (["--target", "1", "1", "--intervals", "30"], "--intervals applies to --transcription rk4"),
+        (["--target", "1", "1", "--controls", "9"], "controls must be an integer in [10, 500] for degree 5"),
+        (["--target", "1", "1", "--degree", "10"], "degree must be an integer in [3, 9]"),
     ],
 )
 def test_plan_command_errors_are_one_line(tmp_path, capsys, args, message):
@@ -283,8 +365,9 @@ def test_every_energy_objective_solves_and_orders_as_physics_says(arm, move):
     assert costs["electrical"] >= costs["positive-work"] * (1 - 1e-6)
 
 
-# Targets of the map test: four reachable ones away from the fold (the elbows differ) and one out of reach.
-MAP_TARGETS = np.array([[1.2, 0.6], [-0.5, 1.4], [0.3, -1.1], [1.4, 1.0], [2.5, 0.0]])
+# Targets of the map test: four reachable ones away from the fold (the elbows differ: elbow down is the cheaper at
+# three, elbow up at one), the start itself, and one out of reach.
+MAP_TARGETS = np.array([[1.2, 0.6], [-0.5, 1.4], [0.3, -1.1], [1.4, 1.0], [2.0, 0.0], [2.5, 0.0]])
 
 
 def _quintic_effort_by_pinocchio(arm, q0, qf, duration=1.0):
@@ -309,9 +392,10 @@ def _quintic_effort_by_pinocchio(arm, q0, qf, duration=1.0):
 
 
 def test_workspace_map_engines_agree_and_each_cost_is_checked(arm):
-    """The map on five targets, in this process, in two local processes and on a Dask LocalCluster: the same
-    figures; each quintic cost against Pinocchio's torques of a quintic written out here; each optimum certified
-    and no costlier than the quintic; the unreachable target marked."""
+    """The map on six targets, in this process, in two local processes and on a Dask LocalCluster: the same
+    figures; each quintic cost against Pinocchio's torques of a quintic written out here; each optimum certified,
+    no costlier than the quintic and equal to the RK4 transcription's (plan_motion, an independent method); the
+    start and the unreachable target marked; the counts those of the independent costs."""
     distributed = pytest.importorskip("distributed", reason="the Dask test needs 'dask[distributed]' (the plan extra)")
     from twor_sym.plan.workspace import posture_map
 
@@ -325,28 +409,31 @@ def test_workspace_map_engines_agree_and_each_cost_is_checked(arm):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
         dask = posture_map(arm, targets=MAP_TARGETS, scheduler=c.scheduler_address, progress=record("dask"))
     assert "dask" in dask.engine and local.engine == "2 local processes"
-    # five targets make rows of two (the last one short): each engine reports rows 1, 2, 3 of 3 as they finish
+    # six targets make rows of two: each engine reports rows 1, 2, 3 of 3 as they finish
     assert all(calls == [(1, 3), (2, 3), (3, 3)] for calls in progress.values()), progress
     for other in (local, dask):
         assert other.status == serial.status
         assert_allclose(other.quintic, serial.quintic, rtol=1e-12, equal_nan=True)
         assert_allclose(other.optimal, serial.optimal, rtol=1e-9, equal_nan=True)
-    assert serial.status[-1] == ("unreachable", "unreachable")
-    assert all(s == ("ok", "ok") for s in serial.status[:-1])
-    for k, target in enumerate(MAP_TARGETS[:-1]):
+    assert serial.status[-2:] == (("start", "start"), ("unreachable", "unreachable"))
+    assert all(s == ("ok", "ok") for s in serial.status[:-2])
+    assert np.isnan(serial.optimal[-2:]).all() and np.isnan(serial.quintic[-2:]).all()
+    independent = np.zeros((4, 2))
+    for k, target in enumerate(MAP_TARGETS[:-2]):
         for j, elbow in enumerate(("up", "down")):
             q0, qf = arm.ik([2.0, 0.0], elbow), arm.ik(target, elbow)
             expected = _quintic_effort_by_pinocchio(arm, q0, qf)
             assert serial.quintic[k, j] == pytest.approx(expected, rel=1e-9)
             assert serial.optimal[k, j] <= serial.quintic[k, j]
+            independent[k, j] = plan_motion(arm, q0, qf, objective="effort").cost
+    assert_allclose(serial.optimal[:-2], independent, rtol=1e-3)
     summary = serial.summary()
-    assert summary["optimal"]["costed"] == 4 and summary["not_ok"] == 0
-    # the figures are the costs' own: the saving's sign says which elbow is cheaper
-    s = serial.saving("optimal")[:-1]
-    assert (summary["optimal"]["elbow_down_cheaper"], summary["optimal"]["elbow_up_cheaper"]) == (
-        int((s > 0).sum()),
-        int((s < 0).sum()),
-    )
+    assert summary["targets"] == 6 and summary["optimal"]["costed"] == 4 and summary["not_ok"] == 0
+    # the saving's sign says which elbow is cheaper, as the independent costs do (their gaps: 0.4 % to 69 %)
+    down_cheaper = independent[:, 0] > independent[:, 1]
+    assert_allclose(np.sign(serial.saving("optimal")[:-2]), np.where(down_cheaper, 1.0, -1.0))
+    assert (summary["optimal"]["elbow_down_cheaper"], summary["optimal"]["elbow_up_cheaper"]) == (3, 1)
+    assert int(down_cheaper.sum()) == 3
 
 
 def test_the_maps_plan_options_reach_every_plan(arm):
@@ -354,7 +441,7 @@ def test_the_maps_plan_options_reach_every_plan(arm):
     elbows' solves (and the quintic, which ignores them, is still costed)."""
     from twor_sym.plan.workspace import posture_map
 
-    weak = posture_map(arm, targets=MAP_TARGETS[:1], workers=1, intervals=20, tau_max=1.0)
+    weak = posture_map(arm, targets=MAP_TARGETS[:1], workers=1, controls=10, tau_max=1.0)
     assert all(s.startswith("failed: IPOPT did not converge") for s in weak.status[0]), weak.status
     assert np.isfinite(weak.quintic).all() and np.isnan(weak.optimal).all()
 
@@ -381,10 +468,10 @@ def test_map_command_writes_its_files_and_refuses_bad_options(tmp_path, capsys):
 
 def test_postures_solved_in_parallel_are_the_ones_solved_here(arm):
     """Both elbows in two local processes and in this process: the same plans and certificates, bit for bit."""
-    here = compare_postures(arm, (2.0, 0.0), (-0.5, 1.4), objective="effort", intervals=40, workers=1)
-    there = compare_postures(arm, (2.0, 0.0), (-0.5, 1.4), objective="effort", intervals=40, workers=2)
+    here = compare_postures(arm, (2.0, 0.0), (-0.5, 1.4), objective="effort", controls=12, workers=1)
+    there = compare_postures(arm, (2.0, 0.0), (-0.5, 1.4), objective="effort", controls=12, workers=2)
     for elbow in ("up", "down"):
-        assert_allclose(there[elbow].plan.tau, here[elbow].plan.tau, rtol=0, atol=0)
+        assert_allclose(there[elbow].plan.controls, here[elbow].plan.controls, rtol=0, atol=0)
         assert there[elbow].certificate == here[elbow].certificate
         assert there[elbow].references == here[elbow].references
 

@@ -165,3 +165,47 @@ def test_simulation_arguments_are_named_with_their_allowed_values(kwargs, error,
     call = {"q0": [0.3, 0.2], "duration": 1.0, "dt": 0.1, **kwargs}
     with pytest.raises(error, match=message):
         simulate(TwoR(), call.pop("q0"), call.pop("dq0", None), call.pop("duration"), **call)
+
+
+def test_an_open_loop_torque_schedule_against_scipy_and_as_a_batch():
+    """simulate_open_loop against SciPy's DOP853 on a torque of time (an asymmetric one, the arm's own gravity
+    torque at a moving point plus a chirp), fifth order in its step, its error estimate falling with the step; a
+    batch of two torques is each simulated alone; a torque of the wrong shape is refused by name."""
+    from scipy.integrate import solve_ivp
+
+    from twor_sym.integrate import simulate_open_loop
+
+    arm = TwoR(l1=1.0, l2=0.8, m1=16.92, m2=12.0, lc1=0.48, lc2=0.4, I1=1.37887, I2=0.7, g=9.81)
+    q0, dq0 = np.array([0.3, -0.7]), np.array([0.5, 0.2])
+
+    def torque(t, scale=1.0):
+        t = np.asarray(t)
+        path = np.stack([0.3 + 0.4 * t, -0.7 + 0.2 * np.sin(3 * t)], axis=-1)
+        return scale * arm.gravity(path) + np.stack([20 * np.sin(7 * t**2), -5 * np.cos(4 * t)], axis=-1)
+
+    def rhs(t, y):
+        return np.concatenate([y[2:], arm.forward_dynamics(y[:2], y[2:], torque(t))])
+
+    ref = solve_ivp(
+        rhs, (0, 1.0), np.concatenate([q0, dq0]), method="DOP853", rtol=1e-13, atol=1e-13, dense_output=True
+    )
+    errors, estimates = [], []
+    for steps in (12, 25, 50):
+        run, estimate = simulate_open_loop(arm, q0, dq0, 1.0, torque, steps=steps)
+        assert run.t.shape == (steps + 1,) and run.q.shape == (steps + 1, 2)
+        assert_allclose(run.tau, torque(run.t), rtol=0, atol=1e-12)
+        assert_allclose(run.ddq, arm.forward_dynamics(run.q, run.dq, run.tau), rtol=1e-12, atol=1e-9)
+        errors.append(np.abs(run.q - ref.sol(run.t)[:2].T).max())
+        estimates.append(estimate)
+    assert errors[-1] < 1e-9 and estimates[-1] < 1e-6
+    assert errors[0] / errors[1] > 20 and errors[1] / errors[2] > 20  # 2^5 = 32: fifth order
+    assert estimates[0] > estimates[1] > estimates[2]
+    both = np.stack([q0, q0[::-1]]), np.stack([dq0, -dq0])
+    batch, _ = simulate_open_loop(arm, *both, 1.0, lambda t: np.stack([torque(t), torque(t, 0.5)], axis=1), steps=100)
+    for b, scale in enumerate((1.0, 0.5)):
+        alone, _ = simulate_open_loop(arm, both[0][b], both[1][b], 1.0, lambda t, s=scale: torque(t, s), steps=100)
+        assert_allclose(batch.q[:, b], alone.q, rtol=0, atol=1e-13)
+    with pytest.raises(ValueError, match=r"torque\(t\) must return finite torques of shape \(601, 2\)"):
+        simulate_open_loop(arm, q0, dq0, 1.0, lambda t: np.zeros((len(t), 3)), steps=100)
+    with pytest.raises(ValueError, match=r"steps must be an integer in \[1, 100000\]"):
+        simulate_open_loop(arm, q0, dq0, 1.0, torque, steps=0)

@@ -254,3 +254,71 @@ def _dopri5_to(
             if h < 1e-14 * max(1.0, abs(t)):
                 raise FloatingPointError(f"step size underflow at t = {t:.6g} s; the motion is too stiff or singular")
     return t_end, y, h, taken, first
+
+
+def simulate_open_loop(
+    arm: Dynamics,
+    q0: Any,
+    dq0: Any,
+    duration: float,
+    torque: Callable[[np.ndarray], Any],
+    *,
+    steps: int,
+) -> tuple[Trajectory, float]:
+    """Integrate under a torque that is a function of time alone, given for many times at once.
+
+    ``torque(t)`` takes an array of times ``t`` (shape (K,), s) and returns the torques there, shape
+    ``(K, ..., n)`` (the batch shape of ``q0``). It is called once, on every stage time of ``steps`` fixed
+    Dormand-Prince 5 steps of ``duration / steps``, so that the loop only evaluates the forward dynamics: an
+    open-loop re-simulation of a planned torque (``twor_sym.plan.certify``) costs milliseconds, not the seconds of
+    a Python torque law called at every stage of ``simulate``. Returns the trajectory at the step times and the
+    sum over the steps of the embedded error estimate's largest component (rad or m, and per s): the integration
+    error, before the dynamics amplify it.
+    """
+    duration = positive_number("duration", duration)
+    steps = int(steps)
+    if not 1 <= steps <= MAX_STEPS:
+        raise InvalidArgumentError(f"steps must be an integer in [1, {MAX_STEPS}], got {steps!r}")
+    n = arm.n
+    q0a, dq0a = as_array("q0", q0, n), as_array("dq0", dq0, n)
+    shape = batch_shape([("q0", q0a), ("dq0", dq0a)])
+    h = duration / steps
+    times = np.linspace(0.0, duration, steps + 1)
+    stages = (times[:-1, None] + _C[None, :6] * h).ravel()  # the six distinct stage times of every step
+    all_times = np.concatenate([stages, times[-1:]])
+    taus = np.asarray(torque(all_times), dtype=float)
+    if taus.shape != (len(all_times), *shape, n) or not np.isfinite(taus).all():
+        raise InvalidArgumentError(
+            f"torque(t) must return finite torques of shape {(len(all_times), *shape, n)} for {len(all_times)} times, "
+            f"got shape {taus.shape}"
+        )
+    forward = arm.unchecked_forward_dynamics()
+    ys = np.empty((steps + 1, *shape, 2 * n))
+    ddqs = np.empty((steps + 1, *shape, n))
+    y = np.concatenate([np.broadcast_to(q0a, (*shape, n)), np.broadcast_to(dq0a, (*shape, n))], axis=-1)
+    ys[0] = y
+
+    def rhs(y: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        return np.concatenate([y[..., n:], forward(y[..., :n], y[..., n:], tau)], axis=-1)
+
+    f = rhs(y, taus[0])
+    ddqs[0] = f[..., n:]
+    error = 0.0
+    with np.errstate(all="ignore"):  # a diverging step is reported below, not as NumPy warnings
+        for k in range(steps):
+            stage_tau = taus[6 * k : 6 * k + 6]
+            kk = [f]
+            for stage in range(1, 6):
+                yi = y + h * sum(a * kj for a, kj in zip(_A[stage], kk) if a != 0.0)
+                kk.append(rhs(yi, stage_tau[stage]))
+            y = y + h * sum(b * kj for b, kj in zip(_B5, kk) if b != 0.0)
+            f = rhs(y, taus[6 * k + 6])  # the seventh stage, at the next step's time
+            kk.append(f)
+            error += float(np.abs(h * sum(e * kj for e, kj in zip(_E, kk) if e != 0.0)).max())
+            if not np.isfinite(y).all():
+                raise FloatingPointError(f"the open-loop integration diverged at t = {times[k + 1]:.6g} s")
+            ys[k + 1] = y
+            ddqs[k + 1] = f[..., n:]
+    tau_out = np.concatenate([taus[:-1:6], taus[-1:]])
+    trajectory = Trajectory(t=times, q=ys[..., :n], dq=ys[..., n:], ddq=ddqs, tau=tau_out, steps=steps)
+    return trajectory, error

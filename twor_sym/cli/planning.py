@@ -46,8 +46,19 @@ def add_parsers(sub: Any) -> None:
     plan.add_argument(
         "--end-velocity", choices=("paper", "rest"), default="rest", help="boundary states: at rest, or the paper's"
     )
+    _add_spline_options(plan)
     plan.add_argument(
-        "--intervals", type=bounded_count, default=100, metavar="N", help="intervals of the transcription (default 100)"
+        "--transcription",
+        choices=("flat", "rk4"),
+        default="flat",
+        help="flat: B-splines, exact torques (default; about a second for least positive work); rk4: multiple "
+        "shooting, closer to a kick-coast-catch optimum of the positive work (tens of seconds)",
+    )
+    plan.add_argument(
+        "--intervals",
+        type=bounded_count,
+        metavar="N",
+        help="intervals of the rk4 transcription (default 100; --transcription rk4 only)",
     )
     plan.add_argument(
         "--workers",
@@ -70,13 +81,7 @@ def add_parsers(sub: Any) -> None:
         "--objective", default="effort", metavar="NAME", help="effort (default), positive-work, absolute-work, ..."
     )
     wmap.add_argument("--tau-max", type=float, nargs=2, metavar=("T1", "T2"), help="torque limits, N m")
-    wmap.add_argument(
-        "--intervals",
-        type=bounded_count,
-        default=100,
-        metavar="N",
-        help="intervals of each transcription (default 100)",
-    )
+    _add_spline_options(wmap)
     wmap.add_argument("--quintic-only", action="store_true", help="cost the quintic moves only (no solves)")
     wmap.add_argument("--workers", type=int, metavar="N", help="local processes (default: the machine's cores)")
     wmap.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler, e.g. tcp://host:8786")
@@ -84,6 +89,17 @@ def add_parsers(sub: Any) -> None:
     wmap.add_argument("--quiet", action="store_true", help="print no progress, only the result and errors")
     add_arm_options(wmap, other_models=False)
     wmap.set_defaults(func=_cmd_map)
+
+
+def _add_spline_options(parser: Any) -> None:
+    """``--controls`` and ``--degree``: the B-spline of each joint in the flat planner (``plan_flat``)."""
+    parser.add_argument(
+        "--controls",
+        type=bounded_count,
+        metavar="N",
+        help="control points of each joint's B-spline (default 20; at least degree + 5, at most 500)",
+    )
+    parser.add_argument("--degree", type=bounded_count, metavar="D", help="degree of the B-splines, 3 to 9 (default 5)")
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -117,7 +133,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             raise InvalidArgumentError("--end-velocity paper is the paper's own case: --start 2 0 --target 0.866 1.5")
     arm = paper_arm(args)
     elbows = ELBOWS if args.elbow == "all" else (args.elbow,)
-    options: dict[str, Any] = {"intervals": args.intervals}
+    if args.transcription == "rk4":
+        if args.controls is not None or args.degree is not None:
+            raise InvalidArgumentError("--controls and --degree shape the flat transcription's B-splines, not rk4's")
+        options: dict[str, Any] = {"intervals": 100 if args.intervals is None else args.intervals}
+        shape = f"RK4, {options['intervals']} intervals"
+    else:
+        if args.intervals is not None:
+            raise InvalidArgumentError("--intervals applies to --transcription rk4 (the flat one takes --controls)")
+        options = {"controls": 20 if args.controls is None else args.controls, "degree": args.degree or 5}
+        shape = f"B-splines of degree {options['degree']}, {options['controls']} control points a joint"
     if args.tau_max is not None:
         options["tau_max"] = [positive_number("--tau-max", v) for v in args.tau_max]
     if args.eta is not None:
@@ -143,7 +168,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     progress = Progress("twor-sym plan", quiet=args.quiet)
     progress.step(
         f"solving the {args.objective} move of {', '.join('elbow ' + e for e in elbows)} "
-        f"({args.intervals} intervals; IPOPT's iteration budget bounds each solve), then certifying each"
+        f"({shape}; the solver's iteration budget bounds each solve), then certifying each"
     )
     results = compare_postures(
         arm,
@@ -154,6 +179,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         end_velocity=args.end_velocity,
         elbows=elbows,
         workers=args.workers,
+        transcription=args.transcription,
         **options,
     )
     summary = {
@@ -161,6 +187,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         "target": list(args.target),
         "objective": args.objective,
         "end_velocity": args.end_velocity,
+        "transcription": args.transcription,
         "postures": {f"elbow_{e}": r.to_json() for e, r in results.items()},
     }
     from twor_sym._io import write_directory
@@ -190,7 +217,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
     def progress(done: int, total: int) -> None:
         lines.advance(done, total, "rows of targets")
 
-    options = {"intervals": args.intervals}
+    options: dict[str, Any] = {"controls": args.controls or 20, "degree": args.degree or 5}
     if args.tau_max is not None:
         options["tau_max"] = tuple(args.tau_max)
     result = posture_map(

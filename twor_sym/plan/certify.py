@@ -11,21 +11,24 @@
 * Limits: torque, velocity and joint limits on the fine grid.
 
 A flat plan (``twor_sym.plan.flat``) is certified the same way, its torque ``ID(q(t), dq(t), ddq(t))`` applied
-open loop as a function of time, against the tighter ``FLAT_RESIMULATION_TOLERANCE`` (its motion is exact by
-construction: only the integrator's error and the arm's instability separate the two).
+open loop as a function of time by fixed Dormand-Prince steps (``certify_flat``: the torques computed once on every
+stage time, several plans of the same knots in one batch), against the tighter ``FLAT_RESIMULATION_TOLERANCE``
+(its motion is exact by construction: only the integrator's error and the arm's instability separate the two).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from twor_sym.errors import InvalidTypeError
-from twor_sym.integrate import simulate
+from twor_sym.errors import InvalidArgumentError, InvalidTypeError
+from twor_sym.integrate import simulate, simulate_open_loop
 from twor_sym.plan.flat import FlatPlan
 from twor_sym.plan.objectives import integrand
+from twor_sym.plan.spline import basis
 from twor_sym.plan.transcription import Plan, plan_motion
 
 FINE_STEP = 1e-3  # s
@@ -112,7 +115,7 @@ def certify(plan: Plan | FlatPlan, tau_max: Any = None, dq_max: Any = None) -> C
             "the motion with plan.cost_under(model)"
         )
     if isinstance(plan, FlatPlan):
-        return _certify_flat(plan, tau_max, dq_max)
+        return certify_flat([plan], tau_max, dq_max)[0]
     q, dq = plan.q[0].copy(), plan.dq[0].copy()
     h = plan.duration / plan.intervals
     sub = plan.substeps
@@ -170,63 +173,96 @@ def certify(plan: Plan | FlatPlan, tau_max: Any = None, dq_max: Any = None) -> C
     return Certificate(worst, plan.cost, cost_fine, positive, absolute, net, energy, ok, plan.objective)
 
 
-def _certify_flat(plan: FlatPlan, tau_max: Any, dq_max: Any) -> Certificate:
-    """A flat plan's certificate: its torque applied open loop, the figures on the 1 ms grid of the re-simulation."""
-    arm = plan.arm
-    steps = max(1, int(np.ceil(plan.duration / FINE_STEP - 1e-9)))
-    q0, dq0, _ = plan.states([0.0])
-    run = simulate(
-        arm,
-        q0[0],
-        dq0[0],
-        plan.duration,
-        torque=lambda t, q, dq: plan.torque([min(t, plan.duration)])[0],
-        dt=plan.duration / steps,
-        rtol=1e-12,
-        atol=1e-13,
-    )
+def certify_flat(plans: Sequence[FlatPlan], tau_max: Any = None, dq_max: Any = None) -> list[Certificate]:
+    """The certificates of flat plans of one arm, duration, degree and knots, re-simulated together (a batch).
+
+    Each plan's torque ``ID(q(t), dq(t), ddq(t))`` is applied open loop from its initial state by fixed
+    Dormand-Prince 5 steps (``simulate_open_loop``) of at most ``FINE_STEP``, an even number per knot span (the
+    torque is smooth inside a span, not across one; Simpson's rule takes pairs); where the integrator's own error
+    estimate exceeds a tenth of ``FLAT_RESIMULATION_TOLERANCE`` the steps are halved, up to three times. The
+    costs come from the re-simulated motion on that grid (Simpson's rule for effort and net work, trapezoids for
+    the positive parts);
+    the limits are checked on the plan itself, sampled ten times finer.
+    """
+    first = plans[0]
+    arm = first.arm
+    for plan in plans[1:]:
+        if (
+            plan.arm != arm
+            or plan.duration != first.duration
+            or plan.degree != first.degree
+            or not np.array_equal(plan.knots, first.knots)
+        ):
+            raise InvalidArgumentError("certify_flat certifies plans of one arm, duration, degree and knot vector")
+    knots, degree = first.knots, first.degree
+    controls = np.stack([p.controls for p in plans], axis=1)  # (m, B, n)
+
+    def spline(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        b = basis(knots, degree, np.minimum(t, first.duration))
+        q, dq, ddq = (np.einsum("km,mbn->kbn", b[d], controls) for d in range(3))
+        return q, dq, ddq
+
+    def torque(t: np.ndarray) -> np.ndarray:
+        return arm.inverse_dynamics(*spline(t))
+
+    spans = np.diff(np.unique(knots))
+    steps = int(sum(2 * np.ceil(spans / (2 * FINE_STEP) - 1e-9)))  # even, for Simpson's rule
+    q0, dq0, _ = spline(np.zeros(1))
+    for _ in range(4):
+        run, error = simulate_open_loop(arm, q0[0], dq0[0], first.duration, torque, steps=steps)
+        if error <= FLAT_RESIMULATION_TOLERANCE / 10:
+            break
+        steps *= 2
     t = run.t
-    q_plan, dq_plan, _ = plan.states(t)
-    worst = float(np.abs(run.q - q_plan).max())
+    q_plan, _, _ = spline(t)
     tau = arm.inverse_dynamics(run.q, run.dq, run.ddq)  # the runtime's inverse dynamics of the re-simulated motion
-
-    def cost_of(objective: str) -> float:
-        f = (
-            np.sum(tau * run.dq, axis=-1)
-            if objective == "net"
-            else integrand(objective, tau, run.dq, plan.eta, plan.motor)
-        )
-        if objective not in ("effort", "net"):  # positive parts have kinks: the trapezoids of the 1 ms grid
-            return float(np.sum((f[1:] + f[:-1]) / 2 * np.diff(t)))
-        return _simpson(f, t[1] - t[0])
-
-    energy = float(
-        arm.kinetic_energy(run.q[-1], run.dq[-1])
-        + arm.potential_energy(run.q[-1])
-        - arm.kinetic_energy(run.q[0], run.dq[0])
-        - arm.potential_energy(run.q[0])
-    )
-    # the limits on the plan itself, sampled ten times finer than the re-simulation's grid
-    dense = np.linspace(0.0, plan.duration, 10 * steps + 1)
-    qd, dqd, _, taud = plan(dense)
+    dense = np.linspace(0.0, first.duration, 10 * steps + 1)
+    qd, dqd, ddqd = spline(dense)
     lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
-    ok = bool(((qd >= lo - 1e-9) & (qd <= hi + 1e-9)).all())
-    if tau_max is not None:
-        ok &= bool((np.abs(taud) <= np.asarray(tau_max) * (1 + 1e-6)).all())
-    if dq_max is not None:
-        ok &= bool((np.abs(dqd) <= np.asarray(dq_max) * (1 + 1e-9)).all())
-    return Certificate(
-        worst,
-        plan.cost,
-        plan.duration if plan.objective == "time" else cost_of(plan.objective),
-        cost_of("positive-work"),
-        cost_of("absolute-work"),
-        cost_of("net"),
-        energy,
-        ok,
-        plan.objective,
-        FLAT_RESIMULATION_TOLERANCE,
-    )
+    out = []
+    for b, plan in enumerate(plans):
+        q, dq, taub = run.q[:, b], run.dq[:, b], tau[:, b]
+
+        energy = float(
+            arm.kinetic_energy(q[-1], dq[-1])
+            + arm.potential_energy(q[-1])
+            - arm.kinetic_energy(q[0], dq[0])
+            - arm.potential_energy(q[0])
+        )
+        tmax = plan.tau_max if tau_max is None else tau_max
+        vmax = plan.dq_max if dq_max is None else dq_max
+        ok = bool(((qd[:, b] >= lo - 1e-9) & (qd[:, b] <= hi + 1e-9)).all())
+        if tmax is not None and np.isfinite(tmax).any():
+            dense_tau = arm.inverse_dynamics(qd[:, b], dqd[:, b], ddqd[:, b])
+            ok &= bool((np.abs(dense_tau) <= np.asarray(tmax) * (1 + 1e-6)).all())
+        if vmax is not None:
+            ok &= bool((np.abs(dqd[:, b]) <= np.asarray(vmax) * (1 + 1e-9)).all())
+        out.append(
+            Certificate(
+                float(np.abs(q - q_plan[:, b]).max()),
+                plan.cost,
+                plan.duration if plan.objective == "time" else _sampled_cost(plan.objective, plan, t, taub, dq),
+                _sampled_cost("positive-work", plan, t, taub, dq),
+                _sampled_cost("absolute-work", plan, t, taub, dq),
+                _sampled_cost("net", plan, t, taub, dq),
+                energy,
+                ok,
+                plan.objective,
+                FLAT_RESIMULATION_TOLERANCE,
+            )
+        )
+    return out
+
+
+def _sampled_cost(objective: str, plan: FlatPlan, t: np.ndarray, tau: np.ndarray, dq: np.ndarray) -> float:
+    """``objective`` (or ``"net"``, the work) of the samples ``tau, dq`` at the uniform times ``t``.
+
+    Simpson's rule for effort and net work, the trapezoids for the positive parts (their kinks).
+    """
+    f = np.sum(tau * dq, axis=-1) if objective == "net" else integrand(objective, tau, dq, plan.eta, plan.motor)
+    if objective not in ("effort", "net"):
+        return float(np.sum((f[1:] + f[:-1]) / 2 * np.diff(t)))
+    return _simpson(f, float(t[1] - t[0]))
 
 
 def _simpson(f: np.ndarray, h: float) -> float:

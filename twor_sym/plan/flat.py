@@ -99,7 +99,7 @@ def plan_flat(
     controls: int = 20,
     degree: int = 5,
     quadrature: int | None = None,
-    initial: FlatPlan | None = None,
+    initial: Any = None,
     max_duration: float = 10.0,
     max_iterations: int = flat_newton.MAX_ITERATIONS,
     method: str | None = None,
@@ -119,8 +119,9 @@ def plan_flat(
     with ``ConvergenceError``), ``"ipopt"``, or by default Newton for least effort (IPOPT when its plan breaks
     ``tau_max``) and IPOPT for the rest, started from the least-effort spline. ``initial`` warm-starts from a
     plan of the same controls and degree (its control points, and for IPOPT its duals when it solved the same
-    problem). ``max_iterations`` bounds Newton's steps; ``ipopt_options`` are CasADi's IPOPT options, as
-    ``plan_motion`` takes them. The first solve for an arm builds its kernels (Newton: 10-120 ms; IPOPT: its NLP,
+    problem), or from a motion (``JointPolynomials``: the spline nearest to it; IPOPT then starts there).
+    ``max_iterations`` bounds Newton's steps; ``ipopt_options`` are CasADi's IPOPT options, as ``plan_motion``
+    takes them. The first solve for an arm builds its kernels (Newton: 10-120 ms; IPOPT: its NLP,
     0.1-1 s), once per process; no compiler runs.
     """
     start = time.perf_counter()
@@ -177,11 +178,12 @@ def plan_flat(
         motor = (per_joint_limit("motor R", motor[0], n), per_joint_limit("motor k", motor[1], n))
     if method == "newton" and (objective != "effort" or free):
         raise InvalidArgumentError("method='newton' solves least effort of a fixed duration only; use 'ipopt'")
-    if initial is not None and (
-        not isinstance(initial, FlatPlan) or initial.controls.shape != (controls, n) or initial.degree != degree
-    ):
+    if initial is not None and not isinstance(initial, FlatPlan):
+        initial = _fitted(arm, initial, controls, degree, quadrature, start)
+    if initial is not None and (initial.controls.shape != (controls, n) or initial.degree != degree):
         raise InvalidArgumentError(
-            "initial must be a FlatPlan of the same arm, controls and degree (its control points start this solve)"
+            "initial must be a FlatPlan of the same arm, controls and degree (its control points start this solve), "
+            "or a motion (a JointPolynomials)"
         )
     ends = np.stack([q0, dq0, qf, dqf], axis=1)  # (n, 4)
     if duration is not None:
@@ -334,6 +336,25 @@ def _plan(
         method,
         solution,
     )
+
+
+def _fitted(arm: Any, motion: Any, controls: int, degree: int, quadrature: int, start: float) -> FlatPlan:
+    """A motion (``duration`` and ``evaluate(t) -> (q, dq, ddq)``) as the spline nearest to it, to start a solve.
+
+    The control points are the least-squares fit of ``q`` on ten points a control point; a polynomial of at most
+    ``degree`` is reproduced exactly (a clamped spline contains every polynomial of its degree).
+    """
+    from twor_sym.motion import JointPolynomials
+
+    if not isinstance(motion, JointPolynomials) or motion.n != arm.n:
+        raise InvalidArgumentError(
+            f"initial must be a FlatPlan or a JointPolynomials motion of {arm.n} joints, got {type(motion).__name__}"
+        )
+    knots = clamped_knots(motion.duration, controls, degree)
+    t = np.linspace(0.0, motion.duration, 10 * controls)
+    c = np.linalg.lstsq(basis(knots, degree, t, 0)[0], motion.evaluate(t)[0], rcond=None)[0]
+    common = (controls, degree, quadrature)
+    return _plan(arm, "effort", motion.duration, c, common, "fitted", 0, start, 0, None, None, 0.0, None, "fit")
 
 
 @functools.lru_cache(maxsize=64)

@@ -1,9 +1,10 @@
 """Which posture costs less: the optimal motion of each elbow of the 2-R, certified, against reference motions.
 
 ``compare_postures`` solves the move between two points for both elbows (the inverse kinematics gives the joint
-angles at both ends), certifies each solution and evaluates reference motions (the paper's polynomials, a
-quintic rest-to-rest move) with the same exact integrand on the same 1 ms grid: a reference is a feasible point
-of the same problem (when it has the same boundary states), so the optimum can be no worse.
+angles at both ends) with the flat planner (``plan_flat``, or ``plan_motion``), certifies each solution and
+evaluates reference motions (the paper's polynomials, a quintic rest-to-rest move) with the same exact integrand
+on the same 1 ms grid: a reference is a feasible point of the same problem (when it has the same boundary states),
+so the optimum can be no worse.
 """
 
 from __future__ import annotations
@@ -15,14 +16,20 @@ from typing import Any
 
 import numpy as np
 
-from twor_sym.errors import InvalidArgumentError, UnreachableTargetError
+from twor_sym.errors import ConvergenceError, InvalidArgumentError, UnreachableTargetError
 from twor_sym.motion import JointPolynomials, paper_trajectory, quintic_rest_to_rest
-from twor_sym.plan.certify import FINE_STEP, Certificate, certified_plan
+from twor_sym.plan.certify import FINE_STEP, Certificate, certified_plan, certify
+from twor_sym.plan.flat import FlatPlan, plan_flat
 from twor_sym.plan.objectives import exact_cost
 from twor_sym.plan.transcription import Plan
 from twor_sym.twor import TwoR
 
 ELBOWS = ("up", "down")
+# "flat": plan_flat (the default; milliseconds for least effort, about a second for least positive work);
+# "rk4": plan_motion's multiple shooting, refined by certified_plan until its certificate holds, kept for the
+# positive parts, whose kick-coast-catch optimum the B-splines approach from above (the paper's move, rest to rest,
+# elbow up: 438.1 J against 426.1 J, in 0.6 s against 20 s)
+TRANSCRIPTIONS = ("flat", "rk4")
 
 
 @dataclass(frozen=True)
@@ -30,7 +37,7 @@ class PostureResult:
     """One elbow: its plan, the plan's certificate, and the reference motions' costs (same objective, J)."""
 
     elbow: str
-    plan: Plan
+    plan: FlatPlan | Plan
     certificate: Certificate
     references: dict[str, float]
     reference_motions: dict[str, JointPolynomials] = field(default_factory=dict)  # for the report's figure
@@ -43,10 +50,15 @@ class PostureResult:
             "positive_work": self.certificate.positive_work,
             "absolute_work": self.certificate.absolute_work,
             "duration": self.plan.duration,
+            "transcription": "flat" if isinstance(self.plan, FlatPlan) else "rk4",
+            "solver": self.plan.method if isinstance(self.plan, FlatPlan) else "ipopt",
             "solver_status": self.plan.status,
             "iterations": self.plan.iterations,
-            "primal_infeasibility": self.plan.primal_infeasibility,
-            "dual_infeasibility": self.plan.dual_infeasibility,
+            **(
+                {"controls": len(self.plan.controls), "degree": self.plan.degree}
+                if isinstance(self.plan, FlatPlan)
+                else {"intervals": self.plan.intervals, "substeps": self.plan.substeps}
+            ),
             "seconds": self.plan.seconds,
             "certificate": self.certificate.to_json(),
             "references": self.references,
@@ -70,6 +82,7 @@ def compare_postures(
     end_velocity: str = "rest",
     elbows: tuple[str, ...] = ELBOWS,
     workers: int | None = None,
+    transcription: str = "flat",
     **options: Any,
 ) -> dict[str, PostureResult]:
     """The optimal move from ``start`` to ``target`` (m) for each elbow, certified, with its references.
@@ -77,9 +90,13 @@ def compare_postures(
     ``end_velocity="paper"`` (the paper's own case only: its start and target) ends each posture with the state
     of the paper's polynomial for it at 1 s, starting from its state at 0 s; ``"rest"`` starts and ends at rest.
     The postures are solved in parallel, one local process each (``workers``: at most that many; default the
-    machine's cores; 1 solves them in this process). ``options`` go to ``plan_motion`` (``tau_max``, ``dq_max``,
-    ``intervals``, ...).
+    machine's cores; 1 solves them in this process). ``transcription``: ``"flat"`` (``plan_flat``; a plan
+    costlier than its reference motion is solved again from it, the cheaper kept) or ``"rk4"`` (``plan_motion``,
+    refined by ``certified_plan``; see ``TRANSCRIPTIONS``). ``options`` go to the planner (``tau_max``, ``dq_max``,
+    ``eta``, ``motor``, and ``controls``, ``degree`` or ``intervals``, ``substeps``).
     """
+    if transcription not in TRANSCRIPTIONS:
+        raise InvalidArgumentError(f"unknown transcription {transcription!r}; allowed: 'flat', 'rk4'")
     if end_velocity not in ("rest", "paper"):
         raise InvalidArgumentError(f"end_velocity must be 'rest' or 'paper', got {end_velocity!r}")
     for elbow in elbows:
@@ -95,7 +112,7 @@ def compare_postures(
     count = min(len(elbows), workers if workers is not None else (os.cpu_count() or 1))
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
         raise InvalidArgumentError(f"workers must be a positive integer, got {workers!r}")
-    jobs = [(arm, start, target, elbow, duration, objective, end_velocity, options) for elbow in elbows]
+    jobs = [(arm, start, target, elbow, duration, objective, end_velocity, transcription, options) for elbow in elbows]
     if count == 1:
         return {job[3]: _posture(*job) for job in jobs}
     with ProcessPoolExecutor(max_workers=count) as pool:
@@ -111,24 +128,40 @@ def _posture(
     duration: float | None,
     objective: str,
     end_velocity: str,
+    transcription: str,
     options: dict[str, Any],
 ) -> PostureResult:
     """One elbow of ``compare_postures``: its plan, certificate and references."""
-    references: dict[str, float] = {}
-    motions: dict[str, JointPolynomials] = {}
+    reference: JointPolynomials | None = None
     if end_velocity == "paper":
         poly = paper_trajectory("section_5_1", f"elbow_{elbow}")
         (q0, qf), (dq0, dqf), _ = poly.evaluate(np.array([0.0, poly.duration]))
-        plan, certificate = certified_plan(
-            arm, q0, qf, dq0=dq0, dqf=dqf, duration=duration, objective=objective, **options
-        )
-        if duration is None or abs(duration - poly.duration) < 1e-12:
-            references["paper_polynomial"] = reference_cost(arm, poly, objective, plan.eta, plan.motor)
-            motions["paper_polynomial"] = poly
+        if duration is None or abs(duration - poly.duration) < 1e-12:  # a motion of the same problem
+            reference, name = poly, "paper_polynomial"
     else:
         q0, qf = arm.ik(start, elbow), arm.ik(target, elbow)
-        plan, certificate = certified_plan(arm, q0, qf, duration=duration, objective=objective, **options)
-        quintic = quintic_rest_to_rest(q0, qf, plan.duration, f"quintic, elbow {elbow}")
-        references["quintic"] = reference_cost(arm, quintic, objective, plan.eta, plan.motor)
-        motions["quintic"] = quintic
+        dq0 = dqf = None
+    common = {"dq0": dq0, "dqf": dqf, "duration": duration, "objective": objective}
+    plan: FlatPlan | Plan
+    if transcription == "rk4":
+        plan, certificate = certified_plan(arm, q0, qf, **common, **options)
+    else:
+        plan = plan_flat(arm, q0, qf, **common, **options)
+    if end_velocity == "rest":
+        reference, name = quintic_rest_to_rest(q0, qf, plan.duration, f"quintic, elbow {elbow}"), "quintic"
+    references: dict[str, float] = {}
+    motions: dict[str, JointPolynomials] = {}
+    if reference is not None:
+        references[name] = reference_cost(arm, reference, objective, plan.eta, plan.motor)
+        motions[name] = reference
+        if transcription == "flat" and objective != "time" and plan.cost > references[name]:
+            # a local optimum costlier than a feasible motion: solved again from that motion, the cheaper kept
+            try:
+                again = plan_flat(arm, q0, qf, **common, **{**options, "initial": reference})
+            except ConvergenceError:
+                again = None
+            if again is not None and again.cost < plan.cost:
+                plan = again
+    if transcription == "flat":
+        certificate = certify(plan)
     return PostureResult(elbow, plan, certificate, references, motions)

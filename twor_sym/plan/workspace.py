@@ -2,14 +2,16 @@
 
 For every target of the grid, both elbows are moved from the start (the inverse kinematics at both ends) in the
 same duration, and costed twice with the same exact integrand on the same 1 ms grid: the quintic rest-to-rest
-move (``reference_cost``) and, unless ``optimal=False``, the optimal move (``plan_motion``), certified
-(``certified_plan``: re-simulated open loop, the grid refined until it holds, re-evaluated on the fine grid,
-positive work against the energy rise) and checked against the quintic, a feasible point of the same problem.
+move (``reference_cost``) and, unless ``optimal=False``, the optimal move (``plan_flat``), certified
+(``certify_flat``: re-simulated open loop, re-evaluated on the fine grid, positive work against the energy rise,
+the limits) and checked against the quintic, a feasible point of the same problem.
 
 The solves run in parallel through an existing engine: local processes (``concurrent.futures``) by default, or
-a Dask distributed cluster when ``scheduler`` gives its address. A task is one row of the grid, solved left to
-right, each target warm-started from its neighbour's solution (primal and dual). ``progress(done, total)`` is
-called as rows complete.
+a Dask distributed cluster when ``scheduler`` gives its address. A task is one row of the grid, its plans
+certified together. Each move is solved cold: least effort is not convex, and a neighbour's plan started Newton
+in a costlier local optimum (the 2-R from home to (-0.5, 1.4), elbow up: 511 520 from the plan of (1.2, 0.6), 270 498
+cold), for no gain in time (the 20 x 20 map: 2.5 s either way). ``progress(done, total)`` is called as rows
+complete.
 """
 
 from __future__ import annotations
@@ -27,10 +29,10 @@ import numpy as np
 from twor_sym.errors import ConvergenceError, InvalidArgumentError, UnreachableTargetError
 from twor_sym.motion import quintic_rest_to_rest
 from twor_sym.paper.data import HOME
-from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certified_plan
+from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certify_flat
+from twor_sym.plan.flat import FlatPlan, plan_flat
 from twor_sym.plan.objectives import OBJECTIVES
 from twor_sym.plan.postures import ELBOWS, reference_cost
-from twor_sym.plan.transcription import Plan
 from twor_sym.twor import TwoR
 
 
@@ -39,8 +41,9 @@ class PostureMap:
     """The costs of both elbows at every target (J, or the objective's unit); NaN where a move was not costed.
 
     ``quintic`` and ``optimal`` have shape (K, 2), columns ``ELBOWS`` (up, down); ``status`` holds, per target and
-    elbow, ``"ok"``, ``"unreachable"``, ``"start"`` (the target is the start), ``"failed: ..."`` (IPOPT) or
-    ``"uncertified: ..."`` (the certificate's check that failed; its cost is then NaN).
+    elbow, ``"ok"``, ``"unreachable"``, ``"start"`` (the target is the start), ``"failed: ..."`` or
+    ``"uncertified: ..."`` (the certificate's check that failed; its cost is then NaN); ``"failed: ..."`` is the
+    planner's error.
     """
 
     start: tuple[float, float]
@@ -101,7 +104,7 @@ def target_grid(arm: TwoR, points: int) -> np.ndarray:
     return np.array([(x, y) for y in axis[::-1] for x in axis])
 
 
-def _certified(plan: Plan, cert: Certificate, quintic: float) -> str:
+def _certified(plan: FlatPlan, cert: Certificate, quintic: float) -> str:
     """``"ok"``, or which of the certificate's checks failed (and the optimum against the quintic)."""
     failures = cert.failures()
     if failures:
@@ -120,24 +123,29 @@ def _move(
     objective: str,
     optimal: bool,
     options: dict[str, Any],
-    previous: Plan | None,
-) -> tuple[float, float, str, Plan | None]:
-    """One elbow's move: ``(quintic cost, optimal cost, status, plan)``; the plan warm-starts the next target."""
+) -> tuple[float, FlatPlan | None, str]:
+    """One elbow's move: ``(quintic cost, plan or None, status)``."""
     if np.hypot(*(np.asarray(target) - start)) < 1e-9:
-        return math.nan, math.nan, "start", previous
+        return math.nan, None, "start"
     try:
         q0, qf = arm.ik(start, elbow), arm.ik(target, elbow)
     except UnreachableTargetError:
-        return math.nan, math.nan, "unreachable", previous
-    quintic = reference_cost(arm, quintic_rest_to_rest(q0, qf, duration, f"quintic, elbow {elbow}"), objective)
+        return math.nan, None, "unreachable"
+    motion = quintic_rest_to_rest(q0, qf, duration, f"quintic, elbow {elbow}")
+    quintic = reference_cost(arm, motion, objective)
     if not optimal:
-        return quintic, math.nan, "ok", None
+        return quintic, None, "ok"
     try:
-        plan, cert = certified_plan(arm, q0, qf, duration=duration, objective=objective, initial=previous, **options)
+        plan = plan_flat(arm, q0, qf, duration=duration, objective=objective, **options)
     except ConvergenceError as exc:
-        return quintic, math.nan, f"failed: {exc}", None
-    state = _certified(plan, cert, quintic)
-    return quintic, plan.cost if state == "ok" else math.nan, state, plan
+        return quintic, None, f"failed: {exc}"
+    if plan.cost > quintic:  # a local optimum costlier than the quintic: solved again from it, the cheaper kept
+        try:
+            again = plan_flat(arm, q0, qf, duration=duration, objective=objective, initial=motion, **options)
+            plan = again if again.cost < plan.cost else plan
+        except ConvergenceError:
+            pass
+    return quintic, plan, "solved"
 
 
 def _row(
@@ -149,17 +157,24 @@ def _row(
     optimal: bool,
     options: dict[str, Any],
 ) -> list[tuple[list[float], list[float], list[str]]]:
-    """One row of the map, left to right, warm-starting each elbow from its previous target's plan."""
+    """One row of the map, its plans then certified together (one batched re-simulation: ``certify_flat``)."""
+    moves = [
+        [_move(arm, start, target, elbow, duration, objective, optimal, options) for elbow in ELBOWS]
+        for target in targets
+    ]
+    groups: dict[tuple[Any, ...], list[tuple[FlatPlan, float]]] = {}
+    for quintic, plan, _ in (move for row in moves for move in row):
+        if plan is not None:  # plans of the same knots re-simulate together
+            groups.setdefault((plan.duration, plan.degree, plan.knots.tobytes()), []).append((plan, quintic))
+    verdicts: dict[int, tuple[float, str]] = {}  # id(plan) -> (its cost, or NaN when uncertified; its status)
+    for group in groups.values():
+        for (plan, quintic), cert in zip(group, certify_flat([p for p, _ in group])):
+            state = _certified(plan, cert, quintic)
+            verdicts[id(plan)] = (plan.cost if state == "ok" else math.nan, state)
     out = []
-    previous: dict[str, Plan | None] = {e: None for e in ELBOWS}
-    for target in targets:
-        cells = []
-        for elbow in ELBOWS:
-            q_cost, o_cost, state, previous[elbow] = _move(
-                arm, start, target, elbow, duration, objective, optimal, options, previous[elbow]
-            )
-            cells.append((q_cost, o_cost, state))
-        out.append(([c[0] for c in cells], [c[1] for c in cells], [c[2] for c in cells]))
+    for row in moves:
+        cells = [verdicts[id(plan)] if plan is not None else (math.nan, state) for _, plan, state in row]
+        out.append(([m[0] for m in row], [c[0] for c in cells], [c[1] for c in cells]))
     return out
 
 
@@ -182,7 +197,7 @@ def posture_map(
     ``targets`` (shape (K, 2), m) replaces the ``points`` x ``points`` grid (``target_grid``); a row of tasks is
     then ``points`` targets long. ``workers`` local processes (default: the machine's cores; 1 runs in this
     process), or ``scheduler``, the address of a Dask distributed scheduler (``tcp://host:port``). ``options``
-    go to ``plan_motion`` (``intervals``, ``tau_max``, ...).
+    go to ``plan_flat`` (``controls``, ``degree``, ``tau_max``, ...).
     """
     begun = time.perf_counter()
     if objective not in OBJECTIVES or objective in ("time", "electrical"):
