@@ -21,6 +21,7 @@ ALL_DEPS    := $(VENV)/.extras-derive+paper+verify+identify+plan+test+dev+docs
 # is made from, so the C is compiled once per change): the 2-R's alone for make paper, every model's for the rest.
 EXT_TWOR := $(VENV)/.ext-twor
 EXT_ALL  := $(VENV)/.ext-all
+CROCODDYL := .venv-crocoddyl/.stamp
 
 .DEFAULT_GOAL := help
 .PHONY: help setup tools derive check-generated test lint mutate paper verify identify bench wheel docs clean
@@ -106,8 +107,17 @@ verify: $(VENV)/.extras-verify $(EXT_ALL) ## Check the model against Pinocchio a
 identify: $(VENV)/.extras-identify $(EXT_ALL) ## The synthetic identification benchmark (ARM=twor, or another shipped arm) into identify-out/.
 	$(VENV)/bin/twor-sym identify --synthetic --arm $(or $(ARM),twor) --out identify-out
 
-bench: $(BENCH_DEPS) $(EXT_ALL) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB, adam) into bench-out/.
+bench: $(BENCH_DEPS) $(EXT_ALL) $(CROCODDYL) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB, adam, Crocoddyl) into bench-out/.
 	$(PY) -m benchmarks.run
+
+# Crocoddyl (the planner's anchor) in a virtual environment of its own: its wheel pins example-robot-data 5, which
+# the test suite reads at 6, and the benchmark runs it as a separate process (benchmarks/crocoddyl_fddp.py).
+$(CROCODDYL): .ci/constraints.txt
+	@echo "== twor-sym: a virtual environment for Crocoddyl (make bench's planning anchor) in .venv-crocoddyl"
+	$(PYTHON) -m venv .venv-crocoddyl
+	PIP_CONSTRAINT= .venv-crocoddyl/bin/python -m pip install --disable-pip-version-check --quiet "crocoddyl==3.2.1" \
+	  "pin==4.1.0" "numpy>=1.24"
+	touch $@
 
 docs: $(DOCS_DEPS) ## Build the documentation site into site/ (MkDocs, strict: a warning fails); its examples run in make test.
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --clean

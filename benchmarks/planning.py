@@ -19,6 +19,7 @@ The issue's case: rest to rest from (1.2, 0.6) to (-0.5, 1.4), T = 1 s, 100 inte
 Every reported solve is certified (``twor_sym.plan.certify``; the row says when its certificate fails), so a
 fast wrong answer cannot pass as a figure. ``paper_case`` solves the paper's move in all its variants by
 ``compare_postures``, with each transcription (flat; rk4, whose grid is refined until its certificate holds).
+``crocoddyl_case``: the anchor, Crocoddyl's FDDP on the 2-R's least-effort move (its own process and environment).
 ``map_case``: the 20 x 20 least-effort workspace map (``posture_map``, flat, two local processes), beside the
 RK4 transcription's certified plans of one row of its targets in the same run (their median, times the map's
 moves: what the map took when it planned with them).
@@ -27,6 +28,7 @@ moves: what the map took when it planned with them).
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -90,7 +92,80 @@ def run(quick: bool = False) -> dict[str, Any]:
     out["paper_case"] = paper_case()
     out["puma560"] = puma_case(quick)
     out["map"] = map_case(quick)
+    out["crocoddyl"] = crocoddyl_case(quick)
     return out
+
+
+CROCODDYL_PYTHON = Path(__file__).resolve().parent.parent / ".venv-crocoddyl" / "bin" / "python"
+
+
+def crocoddyl_case(quick: bool = False) -> dict[str, Any]:
+    """Crocoddyl's FDDP (``crocoddyl_fddp.py``, in ``.venv-crocoddyl``) on the 2-R's least-effort move, beside ours.
+
+    The same move as ``flat_case`` (cold, and warm from the move to the goal moved by 1 cm), on the exported URDF;
+    Crocoddyl's Euler and RK4 steps of 10 ms (and Euler of 1 ms unless quick). Its controls, held over each step,
+    are re-simulated by ``simulate`` (Dormand-Prince, rtol 1e-12): how far its states are from the motion its
+    torques make, and how far that motion ends from the goal. ``TWOR_SYM_CROCODDYL_PYTHON`` names another
+    interpreter with Crocoddyl; without one the case says so.
+    """
+    import json
+    import os
+    import subprocess
+    import tempfile
+
+    from twor_sym import TwoR, simulate
+    from twor_sym.export import chain, export_urdf
+
+    python = Path(os.environ.get("TWOR_SYM_CROCODDYL_PYTHON", CROCODDYL_PYTHON))
+    if not python.exists():
+        return {"skipped": f"no Crocoddyl at {python}: make .venv-crocoddyl/.stamp (make bench makes it)"}
+    arm = TwoR()
+    q0, qf = arm.ik(np.array(START), elbow="down"), arm.ik(np.array(GOAL), elbow="down")
+    near = arm.ik(np.array(GOAL) + [0.01, 0.0], elbow="down")
+    ours = _flat_row(arm, q0, qf, near, 3 if quick else 7)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        urdf = Path(tmp) / "twor.urdf"
+        urdf.write_text(export_urdf(arm), encoding="utf-8")
+        for integrator, knots in [("euler", 100), ("rk4", 100)] + ([] if quick else [("euler", 1000)]):
+            spec = {
+                "urdf": str(urdf),
+                "gravity": chain(arm)["gravity"].tolist(),
+                "q0": q0.tolist(),
+                "qf": qf.tolist(),
+                "neighbour": near.tolist(),
+                "duration": 1.0,
+                "knots": knots,
+                "integrator": integrator,
+                "terminal_weight": 1e10,
+                "repeats": 3 if quick else 7,
+            }
+            script = Path(__file__).with_name("crocoddyl_fddp.py")
+            done = subprocess.run(
+                [str(python), str(script), json.dumps(spec)], capture_output=True, text=True, timeout=900, check=False
+            )
+            if done.returncode != 0:
+                rows.append({"integrator": integrator, "knots": knots, "error": done.stderr.strip()[-500:]})
+                continue
+            out = json.loads(done.stdout)
+            us, xs = np.array(out.pop("us")), np.array(out.pop("xs"))
+            q, dq, worst = q0.copy(), np.zeros(arm.n), 0.0
+            for k in range(knots):
+                run = simulate(arm, q, dq, out["dt"], torque=us[k], dt=out["dt"], rtol=1e-12, atol=1e-13)
+                q, dq = run.q[-1], run.dq[-1]
+                worst = max(worst, float(np.abs(q - xs[k + 1, : arm.n]).max()))
+            rows.append(
+                {
+                    "integrator": integrator,
+                    "knots": knots,
+                    **out,
+                    "resimulation_error_rad": worst,
+                    "resimulated_end_error_rad": float(np.abs(q - qf).max()),
+                    "ours_over_its_cold": ours["cold_s"] / out["cold_s"],
+                    "ours_over_its_warm": ours["warm_s"] / out["warm_s"],
+                }
+            )
+    return {"ours": ours, "crocoddyl": rows}
 
 
 def map_case(quick: bool = False) -> dict[str, Any]:
@@ -498,7 +573,9 @@ def solver_floor(quick: bool = False) -> dict[str, Any]:
             again = plan_motion(arm, q0, qf, objective="effort", initial=neighbour, ipopt_options=options)
             # the cached transcription, its initial values still those of that warm start: solved once more to
             # time the Opti solve alone (IPOPT's work and CasADi's evaluations)
-            problem = _problem(arm, "effort", 100, 4, False, 0.0, None, None, None, 10.0, freeze_options(options))
+            problem = _problem(
+                arm, "effort", 100, 4, False, 0.0, None, None, None, 10.0, freeze_options(options), True
+            )  # the warm-start problem (the duals' own, warm_start_init_point)
             t0 = time.perf_counter()
             problem.opti.solve()
             solves.append(time.perf_counter() - t0)

@@ -78,9 +78,21 @@ def test_the_plan_meets_its_boundary_states(arm, move):
     assert plan.duration == 0.8 and plan.controls.shape == (20, 2)
 
 
-@pytest.mark.parametrize("name", ["twor", "puma560"])
-def test_the_gradient_and_the_hessian_are_the_costs_derivatives(name):
+def _identified(name):
+    """An IdentifiedArm of a shipped arm with base parameters moved from its own (each by up to 20 %, and its drives'
+    viscous and Coulomb friction 0.5 and 2 in SI units), so that a parameter read wrongly or ignored shows."""
+    from twor_sym.identify import IdentifiedArm
+
     arm = getattr(models, name)()
+    pi = arm.base_parameters() * (1 + 0.2 * np.random.default_rng(3).uniform(-1, 1, len(arm.base_parameter_names)))
+    for k, p in enumerate(arm.base_parameter_names):
+        pi[k] += 0.5 if p.startswith("Fv") else 2.0 if p.startswith("Fc") else 0.0
+    return IdentifiedArm(arm, pi)
+
+
+@pytest.mark.parametrize("name", ["twor", "puma560", "identified puma560"])
+def test_the_gradient_and_the_hessian_are_the_costs_derivatives(name):
+    arm = _identified("puma560") if name.startswith("identified") else getattr(models, name)()
     n, rng = arm.n, np.random.default_rng(7)
     pr = flat_newton.build_problem(arm, 0.9, 11, 5, 5, False)
     z, fixed = 0.5 * rng.normal(size=(n, 7)), 0.3 * rng.normal(size=(n, 4))
@@ -406,3 +418,49 @@ def test_plans_certified_together_are_certified_as_alone(arm, move):
     assert not certify(plans[1], tau_max=0.9 * peak).within_limits
     with pytest.raises(InvalidArgumentError, match="one arm, duration, degree and knot vector"):
         certify_flat([plans[0], plan_flat(arm, q0, qf, controls=12)])
+
+
+def test_an_identified_arm_is_planned_flat_on_its_own_dynamics():
+    """The flat planner on an IdentifiedArm (its base parameters moved, friction added): least effort by Newton and
+    by IPOPT, each the optimum of the multiple-shooting transcription on the same identified dynamics (an
+    independent method), and unlike the nominal arm's; its torque is the identified model's own."""
+    ident = _identified("twor")
+    arm = ident.arm
+    q0, qf = arm.ik([1.2, 0.6], elbow="down"), arm.ik([-0.5, 1.4], elbow="down")
+    reference = plan_motion(ident, q0, qf, objective="effort", intervals=200)
+    nominal = plan_flat(arm, q0, qf)
+    for method in ("newton", "ipopt"):
+        plan = plan_flat(ident, q0, qf, method=method)
+        assert plan.method == method
+        assert plan.cost == pytest.approx(reference.cost, rel=2e-4), method
+        assert abs(plan.cost - nominal.cost) > 1e-2 * nominal.cost
+        t = np.linspace(0.05, 0.95, 7)
+        q, dq, ddq, tau = plan(t)
+        assert_allclose(tau, ident.inverse_dynamics(q, dq, ddq), rtol=1e-12)
+        # its cost under a model: its own, the nominal arm's (higher: the optimum is the identified model's), and
+        # another objective against the trapezoids of a dense sampling written here
+        assert plan.cost_under(ident) == pytest.approx(plan.cost, rel=1e-12)
+        assert plan.cost_under(arm) > nominal.cost * (1 + 1e-3)
+        dense = np.linspace(0.0, 1.0, 40001)
+        qd, dqd, _, taud = plan(dense)
+        work = np.trapezoid(np.abs(taud * dqd).sum(axis=1), dense)
+        # (Gauss-Legendre points across the kinks of |tau . dq|: 2e-5 of it)
+        assert plan.cost_under(ident, "absolute-work") == pytest.approx(work, rel=1e-4)
+    with pytest.raises(InvalidTypeError, match="needs a plan of a SerialArm"):
+        certify(plan)
+
+
+def test_the_rk4_transcription_stays_for_least_positive_work():
+    """The case the flat transcription does not serve yet, and why plan_motion stays (compare_postures and
+    twor-sym plan take it with transcription="rk4"): least positive work's optimum is a kick, a coast and a catch,
+    which held torques on 50 intervals reach (certified) and the quintic B-splines approach from above by 2 %
+    (the paper's move at rest, elbow up)."""
+    from twor_sym.plan.certify import certified_plan
+
+    arm = TwoR()
+    q0, qf = arm.ik([2.0, 0.0], "up"), arm.ik([3**0.5 / 2, 1.5], "up")
+    flat = plan_flat(arm, q0, qf, objective="positive-work")
+    plan, cert = certified_plan(arm, q0, qf, objective="positive-work", intervals=50)
+    assert not cert.failures() and not certify(flat).failures()
+    assert cert.positive_work < flat.cost * (1 - 0.02)
+    assert cert.positive_work >= cert.energy_change  # both above the rise of mechanical energy, 414.96 J

@@ -1,10 +1,11 @@
 """``IdentifiedArm``: the dynamics an identification gives, ``tau = Y_base(q, dq, ddq) pi_base``, drives included.
 
-It offers what the planner and the integrators need (``forward_dynamics``, ``inverse_dynamics``, ``gravity``,
-``casadi_forward_dynamics``) for an arm whose parameters are known only as base parameters: the mass matrix's
-columns are ``Y_base(q, 0, e_j) pi - G(q)`` and ``ddq = M^-1 (tau - Y_base(q, dq, 0) pi)``. In the CasADi
-function the Coulomb friction's ``sign(dq)`` is smoothed as ``tanh(dq / SMOOTH_VELOCITY)`` (an optimiser cannot
-cross the jump); the NumPy methods keep the exact sign.
+It offers what the planners and the integrators need (``forward_dynamics``, ``inverse_dynamics``, ``gravity``,
+``casadi_forward_dynamics``, ``casadi_inverse_dynamics``) for an arm whose parameters are known only as base
+parameters: the mass matrix's columns are ``Y_base(q, 0, e_j) pi - G(q)`` and
+``ddq = M^-1 (tau - Y_base(q, dq, 0) pi)``. In the CasADi functions the Coulomb friction's ``sign(dq)`` is
+smoothed as ``tanh(dq / SMOOTH_VELOCITY)`` (an optimiser cannot cross the jump); the NumPy methods keep the exact
+sign.
 """
 
 from __future__ import annotations
@@ -65,23 +66,38 @@ class IdentifiedArm:
         h = self.inverse_dynamics(q, dq, np.zeros_like(q))
         return np.linalg.solve(self.mass_matrix(q), (tau - h)[..., None])[..., 0]
 
-    def casadi_forward_dynamics(self) -> Any:
-        """The forward dynamics as a ``casadi.Function`` ``(q, dq, tau) -> ddq``."""
+    def casadi_inverse_dynamics(self) -> Any:
+        """The inverse dynamics as a ``casadi.Function`` ``(q, dq, ddq) -> tau`` (the flat planner's).
+
+        ``Y_base(q, dq, ddq) pi``, the Coulomb friction's ``sign(dq)`` smoothed as ``tanh(dq / SMOOTH_VELOCITY)``
+        (an optimiser cannot cross a jump in the dynamics; the difference is the friction torque within a few
+        ``SMOOTH_VELOCITY`` of rest).
+        """
         import casadi as ca
 
         yb = self.arm.model.casadi_function("base_regressor")
         params, pi = ca.DM(self.arm.params), ca.DM(self.base_parameters)
-        q, dq, tau = (ca.SX.sym(s, self.n) for s in ("q", "dq", "tau"))
-        zero = ca.SX.zeros(self.n)
-        g = ca.mtimes(yb(q, zero, zero, params), pi)
-        m = ca.horzcat(*[ca.mtimes(yb(q, zero, ca.DM(np.eye(self.n)[j]), params), pi) - g for j in range(self.n)])
-        h = ca.mtimes(yb(q, dq, zero, params), pi)
-        # Coulomb friction's sign(dq) as tanh(dq / SMOOTH_VELOCITY): an optimiser cannot cross a jump in the
-        # dynamics; the difference is the friction torque within a few SMOOTH_VELOCITY of rest
+        q, dq, ddq = (ca.SX.sym(s, self.n) for s in ("q", "dq", "ddq"))
+        tau = ca.mtimes(yb(q, dq, ddq, params), pi)
         names = self.arm.base_parameter_names
         for j in range(self.n):
             if f"Fc{j + 1}" in names:
                 fc = float(self.base_parameters[names.index(f"Fc{j + 1}")])
                 unit = ca.DM(np.eye(self.n)[j])
-                h = h + fc * (ca.tanh(dq[j] / SMOOTH_VELOCITY) - ca.sign(dq[j])) * unit
+                tau = tau + fc * (ca.tanh(dq[j] / SMOOTH_VELOCITY) - ca.sign(dq[j])) * unit
+        return ca.Function("inverse_dynamics", [q, dq, ddq], [tau], ["q", "dq", "ddq"], ["tau"])
+
+    def casadi_forward_dynamics(self) -> Any:
+        """The forward dynamics as a ``casadi.Function`` ``(q, dq, tau) -> ddq``, from ``casadi_inverse_dynamics``.
+
+        ``M`` by its columns ``ID(q, 0, e_j) - G(q)``, then ``ddq = M^-1 (tau - ID(q, dq, 0))``.
+        """
+        import casadi as ca
+
+        inverse = self.casadi_inverse_dynamics()
+        q, dq, tau = (ca.SX.sym(s, self.n) for s in ("q", "dq", "tau"))
+        zero = ca.SX.zeros(self.n)
+        g = inverse(q, zero, zero)
+        m = ca.horzcat(*[inverse(q, zero, ca.DM(np.eye(self.n)[j])) - g for j in range(self.n)])
+        h = inverse(q, dq, zero)
         return ca.Function("forward_dynamics", [q, dq, tau], [ca.solve(m, tau - h)], ["q", "dq", "tau"], ["ddq"])

@@ -82,6 +82,21 @@ class FlatPlan:
         """The torque at the times ``t`` (s), shape (len(t), n): exactly ``ID(q(t), dq(t), ddq(t))``."""
         return self(t)[3]
 
+    def cost_under(self, model: Any, objective: str | None = None) -> float:
+        """The objective of this motion with the torques of ``model`` (its ``inverse_dynamics``) on it.
+
+        The same quadrature as ``cost`` (``COST_POINTS`` Gauss-Legendre points a knot span): a plan of an
+        ``IdentifiedArm`` costed on the arm it stands for, or under another objective.
+        """
+        objective = self.objective if objective is None else objective
+        if objective not in OBJECTIVES:
+            raise InvalidArgumentError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
+        if objective == "time":
+            return self.duration
+        _, b, w = _grid(self.duration, len(self.controls), self.degree, "cost")
+        q, dq, ddq = (b[d] @ self.controls for d in range(3))
+        return float(w @ integrand(objective, model.inverse_dynamics(q, dq, ddq), dq, self.eta, self.motor))
+
 
 def plan_flat(
     arm: Any,
@@ -127,10 +142,10 @@ def plan_flat(
     start = time.perf_counter()
     from twor_sym.arm import SerialArm
 
-    if not isinstance(arm, SerialArm):
+    if not isinstance(arm, SerialArm) and not callable(getattr(arm, "casadi_inverse_dynamics", None)):
         raise InvalidTypeError(
-            f"plan_flat needs a SerialArm (its generated derivatives), got {type(arm).__name__}; plan_motion "
-            "plans for other models"
+            f"plan_flat needs a SerialArm (its generated derivatives) or a model with casadi_inverse_dynamics "
+            f"(IdentifiedArm), got {type(arm).__name__}"
         )
     if objective not in OBJECTIVES:
         raise InvalidArgumentError(f"unknown objective {objective!r}; allowed: {', '.join(OBJECTIVES)}")
@@ -257,7 +272,17 @@ def _ipopt(
     start_controls, duration = initial.controls, initial.duration if free else guess
     iterations = 0
     nlp = flat_ipopt.build_nlp(
-        arm, arm.compiled, *common, objective, float(eta), motor_key, free, vkey, tkey, max_duration, frozen
+        arm,
+        getattr(arm, "compiled", False),
+        *common,
+        objective,
+        float(eta),
+        motor_key,
+        free,
+        vkey,
+        tkey,
+        max_duration,
+        frozen,
     )
     lbg, ubg = nlp.lbg.copy(), nlp.ubg.copy()
     for _ in range(flat_ipopt.MAX_REFINEMENTS + 1):

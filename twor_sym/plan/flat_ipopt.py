@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from twor_sym.errors import ConvergenceError, InvalidArgumentError
+from twor_sym.plan.flat_newton import casadi_torque
 from twor_sym.plan.limits import joint_bounds
 from twor_sym.plan.objectives import POSITIVE_PART, parts
 from twor_sym.plan.options import Frozen, thaw_options
@@ -101,9 +102,7 @@ def build_nlp(
     s, w = gauss_legendre(knots, quadrature)
     k = len(s)
     b = basis(knots, degree, s)
-    inverse = arm.model.casadi_function("inverse_dynamics")
-    qs, dqs, ddqs = (ca.SX.sym(name, n) for name in ("q", "dq", "ddq"))
-    torque = ca.Function("id", [qs, dqs, ddqs], [inverse(qs, dqs, ddqs, ca.DM(arm.params))])
+    torque = casadi_torque(arm)
 
     z = ca.MX.sym("z", mz, n)  # column j: joint j's free control points (vec(z) is joint-major)
     p = ca.MX.sym("p", 4 * n + (0 if free else 1))  # q0, dq0, qf, dqf (and T when it is fixed)

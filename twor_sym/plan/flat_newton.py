@@ -49,25 +49,51 @@ BOUNDARY = 4  # control points per joint fixed by (q0, dq0, qf, dqf)
 LIMIT_MARGIN = 1e-7
 
 
-class _Kernels:
-    """The generated functions a solve evaluates at every quadrature point, without the checked path's overhead.
+def casadi_torque(arm: Any) -> Any:
+    """The arm's inverse dynamics as a ``casadi.Function`` ``(q, dq, ddq) -> tau``, its parameters built in.
 
-    The torque, its partials and the mass matrix call the generated code directly (compiled when built; the
-    inputs are the solver's own finite arrays, and a non-finite cost is a rejected trial step). The curvature
-    ``d^2 (lam . ID(x)) / d x^2`` (``x = (q, dq, ddq)``) is CasADi's automatic differentiation of the generated
-    CasADi inverse dynamics with this arm's parameters, mapped over the points and evaluated through CasADi's
-    buffer interface into NumPy arrays (CasADi's column-major ``(3n, K)`` is NumPy's row-major ``(K, 3n)``):
-    converting its output from a ``DM`` cost more than evaluating it on the 2-R.
+    A ``SerialArm``'s is its generated CasADi function; another model gives its own ``casadi_inverse_dynamics()``
+    (``IdentifiedArm``: the base regressor times the base parameters).
+    """
+    import casadi as ca
+
+    from twor_sym.arm import SerialArm
+
+    if not isinstance(arm, SerialArm):
+        return arm.casadi_inverse_dynamics()
+    inverse = arm.model.casadi_function("inverse_dynamics")
+    q, dq, ddq = (ca.SX.sym(name, arm.n) for name in ("q", "dq", "ddq"))
+    params = ca.DM(np.asarray(arm.params, dtype=float))
+    return ca.Function("inverse_dynamics", [q, dq, ddq], [inverse(q, dq, ddq, params)], ["q", "dq", "ddq"], ["tau"])
+
+
+class _Kernels:
+    """The functions a solve evaluates at every quadrature point, without the checked path's overhead.
+
+    For a ``SerialArm`` the torque, its partials and the mass matrix call the generated code directly (compiled
+    when built; the inputs are the solver's own finite arrays, and a non-finite cost is a rejected trial step);
+    for another model (``IdentifiedArm``) they are CasADi's automatic differentiation of its CasADi inverse
+    dynamics, mapped over the points. The curvature ``d^2 (lam . ID(x)) / d x^2`` (``x = (q, dq, ddq)``) is
+    CasADi's automatic differentiation of the CasADi inverse dynamics for every model, mapped over the points and
+    evaluated through CasADi's buffer interface into NumPy arrays (CasADi's column-major ``(3n, K)`` is NumPy's
+    row-major ``(K, 3n)``): converting its output from a ``DM`` cost more than evaluating it on the 2-R.
     """
 
     def __init__(self, arm: Any, points: int) -> None:
         import casadi as ca
 
+        from twor_sym.arm import SerialArm
+
         n = arm.n
-        self.n, self.params, self.model = n, np.ascontiguousarray(arm.params, dtype=float), arm.model
-        inverse = arm.model.casadi_function("inverse_dynamics")
+        self.n = n
+        self.generated = isinstance(arm, SerialArm)
+        if self.generated:
+            self.params, self.model = np.ascontiguousarray(arm.params, dtype=float), arm.model
+        inverse = casadi_torque(arm)
         x, lam = ca.SX.sym("x", 3 * n), ca.SX.sym("lam", n)
-        tau = inverse(x[:n], x[n : 2 * n], x[2 * n :], ca.DM(self.params))
+        tau = inverse(x[:n], x[n : 2 * n], x[2 * n :])
+        if not self.generated:  # the torque and d tau / d x, (n, K) and (n, 3n K)
+            self.first = ca.Function("first", [x], [tau, ca.densify(ca.jacobian(tau, x))]).map(points)
         hessian = ca.hessian(ca.dot(lam, tau), x)[0]
         # dense: the buffer interface writes the nonzeros only, and the ddq-ddq block is structurally zero
         self.function = ca.Function("curvature", [x, lam], [ca.densify(hessian)]).map(points)
@@ -80,7 +106,7 @@ class _Kernels:
         self.buffer.set_res(0, memoryview(self.out))  # type: ignore[call-arg, arg-type]
         self.lock = threading.Lock()
 
-    def call(self, name: str, *arrays: np.ndarray) -> np.ndarray:
+    def _call(self, name: str, *arrays: np.ndarray) -> np.ndarray:
         """The generated ``name`` at ``arrays`` (each (K, n)), compiled when it can be."""
         packed = [np.ascontiguousarray(a) for a in arrays]
         out = getattr(self.model.fast, name)(*packed, self.params)
@@ -88,6 +114,22 @@ class _Kernels:
             with np.errstate(all="ignore"):
                 out = getattr(self.model.numpy, name)(*packed, self.params)
         return np.asarray(out)
+
+    def torque(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """``ID(q, dq, ddq)`` at every point, (K, n)."""
+        if self.generated:
+            return self._call("inverse_dynamics", q, dq, ddq)
+        return np.asarray(self.first(np.hstack([q, dq, ddq]).T)[0]).T
+
+    def first_order(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(tau, d tau / d x)`` at every point: (K, n) and (K, n, 3n)."""
+        if self.generated:
+            d = self._call("inverse_dynamics_partials", q, dq, ddq)  # (K, 2, n, n)
+            tau = self._call("inverse_dynamics", q, dq, ddq)
+            return tau, np.concatenate([d[:, 0], d[:, 1], self._call("mass_matrix", q)], axis=2)
+        tau, jac = self.first(np.hstack([q, dq, ddq]).T)
+        k = len(q)
+        return np.asarray(tau).T, np.asarray(jac).reshape(self.n, k, 3 * self.n).transpose(1, 0, 2)
 
     def curvature(self, x: np.ndarray, lam: np.ndarray) -> np.ndarray:
         """``d^2 (lam_k . ID(x_k)) / d x^2`` for every point: ``x`` (K, 3n), ``lam`` (K, n) -> (K, 3n, 3n)."""
@@ -102,7 +144,8 @@ class _Kernels:
 def kernels(arm: Any, compiled: bool, points: int) -> _Kernels:
     """The kernels of ``arm`` on ``points`` quadrature points (built once per process: some 10-120 ms).
 
-    ``compiled`` is ``arm.compiled``, part of the key: an equal arm on the NumPy path has kernels of its own.
+    ``compiled`` is ``arm.compiled`` (False for a model without one), part of the key: an equal arm on the NumPy
+    path has kernels of its own.
     """
     return _Kernels(arm, points)
 
@@ -166,7 +209,7 @@ def build_problem(arm: Any, duration: float, controls: int, degree: int, quadrat
             len(t), 3 * arm.n, arm.n * (m - BOUNDARY)
         ),
         qp,
-        kernels(arm, arm.compiled, len(t)),
+        kernels(arm, getattr(arm, "compiled", False), len(t)),
     )
 
 
@@ -192,12 +235,14 @@ def evaluate(arm: Any, pr: Problem, z: np.ndarray, fixed: np.ndarray, order: int
     n, kern = pr.n, pr.kernels
     x = pr.free_basis @ z.T + pr.fixed_basis @ fixed.T  # (3, K, n)
     q, dq, ddq = x
-    tau = kern.call("inverse_dynamics", q, dq, ddq)
-    cost = float(pr.weights @ np.sum(tau * tau, axis=1))
-    if order == 0 or not np.isfinite(cost):
+    if order == 0:
+        tau = kern.torque(q, dq, ddq)
+        cost = float(pr.weights @ np.sum(tau * tau, axis=1))
         return cost if np.isfinite(cost) else np.inf, None, None, None
-    d = kern.call("inverse_dynamics_partials", q, dq, ddq)  # (K, 2, n, n)
-    g_k = np.concatenate([d[:, 0], d[:, 1], kern.call("mass_matrix", q)], axis=2)  # (K, n, 3n): d tau / d x
+    tau, g_k = kern.first_order(q, dq, ddq)  # (K, n), (K, n, 3n): d tau / d x
+    cost = float(pr.weights @ np.sum(tau * tau, axis=1))
+    if not np.isfinite(cost):
+        return np.inf, None, None, None
     lam = 2 * pr.weights[:, None] * tau  # d cost / d tau_k
     r = (lam[:, None, :] @ g_k)[:, 0, :]  # (K, 3n): d cost / d x_k
     k = len(pr.weights)
@@ -270,7 +315,7 @@ def least_effort(
     """
     lo, hi = (np.array(v, dtype=float) for v in zip(*arm.joint_limits))
     limited = vmax is not None or bool(np.isfinite(lo).any() or np.isfinite(hi).any())
-    pr = cached_problem(arm, arm.compiled, duration, controls, degree, quadrature, limited)
+    pr = cached_problem(arm, getattr(arm, "compiled", False), duration, controls, degree, quadrature, limited)
     lower, upper = _row_bounds(pr, ends, lo, hi, vmax)
     z = least_acceleration(pr, ends) if start is None else start[2:-2].T.copy()
     if pr.qp is not None:
