@@ -256,7 +256,7 @@ def test_the_plan_command_takes_either_transcription(tmp_path, capsys):
 def test_the_written_plan_is_a_faithful_sampling_of_it(tmp_path, capsys):
     """The issue's check of plan_elbow_<e>.csv, read the obvious way with a model of one's own: the trapezoids of
     its columns give the reported positive work within 0.1 %, never below the rise of mechanical energy; dq is the
-    derivative of q; and a cubic spline of its torques, applied open loop by SciPy's integrator to the paper's
+    derivative of q and ddq of dq; and a cubic spline of its torques, applied open loop by SciPy's integrator to the paper's
     point-mass model written in the tests, reproduces q within 1e-6 rad. The paper's move, rest to rest, where the
     RK4 plan's table gave 394.6 J for a plan reported as 426.1 J."""
     from scipy.integrate import solve_ivp
@@ -271,8 +271,12 @@ def test_the_written_plan_is_a_faithful_sampling_of_it(tmp_path, capsys):
         work = np.trapezoid(np.maximum(tau * dq, 0.0).sum(axis=1), t)
         assert work == pytest.approx(entry["cost"], rel=1e-3), posture
         assert work >= entry["certificate"]["energy_change"] * (1 - 1e-6)
-        # to the central differences' own error on the kick at the start (the RK4 plan's table: 2.5 % of the range)
-        assert np.abs(np.gradient(q, t, axis=0, edge_order=2) - dq).max() <= 1e-3 * np.ptp(dq, axis=0).max()
+        # dq the derivative of q, and ddq of dq: the trapezoids corrected by their Euler-Maclaurin term,
+        # q(t + h) - q(t) = h (dq(t) + dq(t + h)) / 2 + h^2 (ddq(t) - ddq(t + h)) / 12 + O(h^5) (the RK4 plan's
+        # table: dq off the central differences of q by 2.5 % of its range)
+        h, ddq = np.diff(t)[:, None], table[:, 5:7]
+        step = q[1:] - q[:-1] - h / 2 * (dq[1:] + dq[:-1]) - h**2 / 12 * (ddq[:-1] - ddq[1:])
+        assert np.abs(step).max() <= 1e-9, posture
         torque = CubicSpline(t, tau)
 
         def rhs(time, y, torque=torque):

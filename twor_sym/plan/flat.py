@@ -136,8 +136,8 @@ def plan_flat(
     plan of the same controls and degree (its control points, and for IPOPT its duals when it solved the same
     problem), or from a motion (``JointPolynomials``: the spline nearest to it; IPOPT then starts there).
     ``max_iterations`` bounds Newton's steps; ``ipopt_options`` are CasADi's IPOPT options, as ``plan_motion``
-    takes them. The first solve for an arm builds its kernels (Newton: 10-120 ms; IPOPT: its NLP,
-    0.1-1 s), once per process; no compiler runs.
+    takes them. The first solve for an arm builds its kernels (Newton: 10-120 ms; IPOPT: its NLP as one SX graph,
+    0.4 s for the 2-R, about 3 s for the PUMA 560), once per process and problem; no compiler runs.
     """
     start = time.perf_counter()
     from twor_sym.arm import SerialArm
@@ -309,7 +309,10 @@ def _ipopt(
                     rows = first + np.nonzero(np.abs(point_span - index) <= 1)[0]
                     ubg[rows] -= 2 * excess * tmax[joint]
                     lbg[rows] = -ubg[rows]
-        start_controls, duration, duals = c, t_end, solution[1:]
+        # re-solved from this solution; with its duals only where the warm solver is built already (building
+        # a second solver costs more than the iterations it saves: 0.4 s on the 2-R, 2.8 s on the PUMA 560)
+        start_controls, duration = c, t_end
+        duals = solution[1:] if True in nlp.solvers else None
     assert over is not None and tmax is not None
     j, value = over
     raise ConvergenceError(

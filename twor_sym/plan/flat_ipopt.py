@@ -180,6 +180,10 @@ def build_nlp(
             "ipopt.max_iter": 3000,
             "ipopt.tol": 1e-9,
             "ipopt.mu_strategy": "adaptive",
+            # the problem as one SX graph: a third to a quarter of the MX graph's time per iteration (the 2-R's
+            # least time 0.71 -> 0.20 s, the PUMA 560's least positive work 4.6 -> 1.3 s), for a longer build
+            # (0.04 -> 0.36 s on the 2-R, about 2.8 s on the PUMA 560)
+            "expand": True,
         }
         if warm:  # the primal and dual values given start IPOPT, its barrier small
             options.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6})
