@@ -464,3 +464,25 @@ def test_the_rk4_transcription_stays_for_least_positive_work():
     assert not cert.failures() and not certify(flat).failures()
     assert cert.positive_work < flat.cost * (1 - 0.02)
     assert cert.positive_work >= cert.energy_change  # both above the rise of mechanical energy, 414.96 J
+
+
+def test_a_motion_starts_a_solve_as_the_spline_nearest_to_it(arm, move):
+    """initial may be a JointPolynomials: its spline reproduces a quintic exactly (a clamped quintic spline holds
+    every quintic), IPOPT started there ends at the optimum the default start finds, and anything else is refused
+    by name."""
+    from twor_sym.motion import quintic_rest_to_rest
+    from twor_sym.plan.flat import _fitted
+
+    q0, qf = move
+    quintic = quintic_rest_to_rest(q0, qf, 1.0)
+    fitted = _fitted(arm, quintic, 20, 5, 5, 0.0)
+    t = np.linspace(0.0, 1.0, 101)
+    for ours, theirs in zip(fitted.states(t), quintic.evaluate(t)):
+        assert_allclose(ours, theirs, atol=1e-10 * max(1.0, np.abs(theirs).max()))
+    started = plan_flat(arm, q0, qf, objective="absolute-work", initial=quintic)
+    default = plan_flat(arm, q0, qf, objective="absolute-work")
+    assert started.cost == pytest.approx(default.cost, rel=1e-4)
+    with pytest.raises(InvalidArgumentError, match="initial must be a FlatPlan or a JointPolynomials motion of 2"):
+        plan_flat(arm, q0, qf, initial="the quintic")
+    with pytest.raises(InvalidArgumentError, match="initial must be a FlatPlan or a JointPolynomials motion of 2"):
+        plan_flat(arm, q0, qf, initial=quintic_rest_to_rest([0.0] * 3, [1.0] * 3, 1.0))

@@ -256,9 +256,9 @@ def test_the_plan_command_takes_either_transcription(tmp_path, capsys):
 def test_the_written_plan_is_a_faithful_sampling_of_it(tmp_path, capsys):
     """The issue's check of plan_elbow_<e>.csv, read the obvious way with a model of one's own: the trapezoids of
     its columns give the reported positive work within 0.1 %, never below the rise of mechanical energy; dq is the
-    derivative of q and ddq of dq; and a cubic spline of its torques, applied open loop by SciPy's integrator to the paper's
-    point-mass model written in the tests, reproduces q within 1e-6 rad. The paper's move, rest to rest, where the
-    RK4 plan's table gave 394.6 J for a plan reported as 426.1 J."""
+    derivative of q and ddq of dq; and a cubic spline of its torques, applied open loop by SciPy's integrator to
+    the paper's point-mass model written in the tests, reproduces q within 1e-6 rad. The paper's move, rest to
+    rest, where the RK4 plan's table gave 394.6 J for a plan reported as 426.1 J."""
     from scipy.integrate import solve_ivp
     from scipy.interpolate import CubicSpline
 

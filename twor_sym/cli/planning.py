@@ -51,7 +51,7 @@ def add_parsers(sub: Any) -> None:
         "--transcription",
         choices=("flat", "rk4"),
         default="flat",
-        help="flat: B-splines, exact torques (default; about a second for least positive work); rk4: multiple "
+        help="flat: B-splines, exact torques (default; under a second for least positive work); rk4: multiple "
         "shooting, closer to a kick-coast-catch optimum of the positive work (tens of seconds)",
     )
     plan.add_argument(

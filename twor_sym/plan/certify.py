@@ -183,6 +183,8 @@ def certify_flat(plans: Sequence[FlatPlan], tau_max: Any = None, dq_max: Any = N
     costs come from the re-simulated motion on that grid by Simpson's rule; the limits are checked on the plan
     itself, sampled ten times finer.
     """
+    if not plans:
+        return []
     first = plans[0]
     arm = first.arm
     for plan in plans[1:]:

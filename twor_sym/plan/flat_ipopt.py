@@ -70,7 +70,12 @@ class Nlp:
     solvers: dict[bool, Any]
 
     def solver(self, warm: bool) -> Any:
-        """The IPOPT solver, built on first use: ``warm`` starts from given primal and dual values."""
+        """The IPOPT solver, built on first use: ``warm`` starts from given primal and dual values.
+
+        Building one (its SX graph and derivatives) is most of a cold solve's time: 0.1-0.4 s on the 2-R, about
+        2.8 s on the PUMA 560. One solver for both, started warm with zero duals when none are given, lost the
+        optimum the paper's polynomial gives it (711.83 J, elbow down) for 716.04 J.
+        """
         if warm not in self.solvers:
             self.solvers[warm] = self.build(warm)
         return self.solvers[warm]
@@ -187,6 +192,7 @@ def build_nlp(
         }
         if warm:  # the primal and dual values given start IPOPT, its barrier small
             options.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6})
+
         options.update(thaw_options(ipopt))
         return ca.nlpsol("flat", "ipopt", nlp, options)
 
