@@ -28,7 +28,7 @@ ELBOWS = ("up", "down")
 # "flat": plan_flat (the default; milliseconds for least effort, about a second for least positive work);
 # "rk4": plan_motion's multiple shooting, refined by certified_plan until its certificate holds, kept for the
 # positive parts, whose kick-coast-catch optimum the B-splines approach from above (the paper's move, rest to rest,
-# elbow up: 438.1 J against 426.1 J, in 0.6 s against 20 s)
+# elbow up: 438.1 J against 426.1 J; both elbows in 1.4 s against 11 s)
 TRANSCRIPTIONS = ("flat", "rk4")
 
 
