@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from derive.codegen import REPO, compare_or_update_directory, render_package
+from derive.ik_axes import classify
 from derive.shipped import shipped_models
 
 
@@ -21,7 +22,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 with a diff if stale")
     args = parser.parse_args(argv)
     start = time.perf_counter()
-    files = render_package(shipped_models())
+    models = shipped_models()
+    for model in models:  # the family of each arm's geometry (derive.ik_axes); its closed form: the 2-R's so far
+        closed = "generated" if model.closed_form_ik else "not generated yet: ik_numerical"
+        geometry = classify(model)
+        print(
+            f"{model.name}: inverse kinematics {geometry.describe()}"
+            + ("" if geometry.family == "none" else f", {closed}")
+        )
+    files = render_package(models)
     diff = compare_or_update_directory(files, args.out, update=not args.check)
     elapsed = time.perf_counter() - start
     if args.check:

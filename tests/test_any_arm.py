@@ -445,7 +445,10 @@ def test_derive_command_end_to_end(tmp_path, capsys):
     description.write_text(USER_ARM)
     out = tmp_path / "mine"
     assert main(["derive", str(description), "--out", str(out)]) == 0
-    assert "compiled _fast_mine" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "compiled _fast_mine" in err
+    # its geometry's family said at derive time (three joints: position only; its closed form not generated yet)
+    assert "inverse kinematics: three joints (joints 1-2-3) (not generated yet: ik_numerical serves it)" in err
     arm = load(out, m2=2.5)
     assert arm.compiled and arm.n == 3 and arm.joint_types == ("revolute", "revolute", "prismatic")
     assert arm.named_params() == {"m2": 2.5}
