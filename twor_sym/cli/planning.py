@@ -99,7 +99,7 @@ def _add_spline_options(parser: Any) -> None:
         metavar="N",
         help="control points of each joint's B-spline (default 20; at least degree + 5, at most 500)",
     )
-    parser.add_argument("--degree", type=bounded_count, metavar="D", help="degree of the B-splines, 3 to 9 (default 5)")
+    parser.add_argument("--degree", type=bounded_count, metavar="N", help="degree of the B-splines, 3 to 9 (default 5)")
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
