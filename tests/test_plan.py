@@ -468,6 +468,15 @@ def test_map_command_writes_its_files_and_refuses_bad_options(tmp_path, capsys):
         err = capsys.readouterr().err
         assert code == 2 and message in err and "Traceback" not in err, (bad, err)
         assert not (tmp_path / "bad").exists()
+    # the spline's options, refused before any solve (and ignored by the quintic-only map, which solves none)
+    for bad, message in (
+        (["--controls", "9"], "controls must be an integer in [10, 500] for degree 5"),
+        (["--degree", "2"], "degree must be an integer in [3, 9], got 2"),
+    ):
+        code = main(["map", "--points", "2", "--workers", "2", "--out", str(tmp_path / "bad"), *bad])
+        err = capsys.readouterr().err
+        assert code == 2 and message in err and "Traceback" not in err and "rows of targets" not in err, (bad, err)
+        assert not (tmp_path / "bad").exists()
 
 
 def test_postures_solved_in_parallel_are_the_ones_solved_here(arm):

@@ -33,6 +33,7 @@ from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certify_flat
 from twor_sym.plan.flat import FlatPlan, plan_flat
 from twor_sym.plan.objectives import OBJECTIVES
 from twor_sym.plan.postures import ELBOWS, reference_cost
+from twor_sym.plan.spline import clamped_knots
 from twor_sym.twor import TwoR
 
 
@@ -214,6 +215,8 @@ def posture_map(
     duration = float(duration)
     if not math.isfinite(duration) or duration <= 0:
         raise InvalidArgumentError(f"duration must be a finite number > 0 s, got {duration!r}")
+    if optimal:  # the spline's options refused here, before any process starts
+        clamped_knots(duration, options.get("controls", 20), options.get("degree", 5))
     row = points if targets is None else max(1, int(math.sqrt(len(grid))))
     rows = [grid[i : i + row] for i in range(0, len(grid), row)]
     jobs = [(arm, start_xy, r, duration, objective, optimal, options) for r in rows]
