@@ -22,6 +22,7 @@ ALL_DEPS    := $(VENV)/.extras-derive+paper+verify+identify+plan+test+dev+docs
 EXT_TWOR := $(VENV)/.ext-twor
 EXT_ALL  := $(VENV)/.ext-all
 CROCODDYL := .venv-crocoddyl/.stamp
+EAIK      := .venv-eaik/.stamp
 
 .DEFAULT_GOAL := help
 .PHONY: help setup tools derive check-generated test lint mutate paper verify identify bench wheel docs clean
@@ -107,7 +108,7 @@ verify: $(VENV)/.extras-verify $(EXT_ALL) ## Check the model against Pinocchio a
 identify: $(VENV)/.extras-identify $(EXT_ALL) ## The synthetic identification benchmark (ARM=twor, or another shipped arm) into identify-out/.
 	$(VENV)/bin/twor-sym identify --synthetic --arm $(or $(ARM),twor) --out identify-out
 
-bench: $(BENCH_DEPS) $(EXT_ALL) $(CROCODDYL) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB, adam, Crocoddyl) into bench-out/.
+bench: $(BENCH_DEPS) $(EXT_ALL) $(CROCODDYL) $(EAIK) ## Benchmark twor-sym against its peers (Pinocchio, SymPy, CasADi, NumPy, RTB, adam, Crocoddyl, EAIK) into bench-out/.
 	$(PY) -m benchmarks.run
 
 # Crocoddyl (the planner's anchor) in a virtual environment of its own: its wheel pins example-robot-data 5, which
@@ -117,6 +118,13 @@ $(CROCODDYL): .ci/constraints.txt
 	$(PYTHON) -m venv .venv-crocoddyl
 	PIP_CONSTRAINT= .venv-crocoddyl/bin/python -m pip install --disable-pip-version-check --quiet "crocoddyl==3.2.1" \
 	  "pin==4.1.0" "numpy>=1.24"
+	touch $@
+
+# EAIK (the closed-form inverse kinematics' anchor) likewise: its wheel needs urchin and SciPy (benchmarks/eaik_ik.py).
+$(EAIK): .ci/constraints.txt
+	@echo "== twor-sym: a virtual environment for EAIK (make bench's inverse-kinematics anchor) in .venv-eaik"
+	$(PYTHON) -m venv .venv-eaik
+	PIP_CONSTRAINT= .venv-eaik/bin/python -m pip install --disable-pip-version-check --quiet "eaik==1.2.2" "numpy>=1.24"
 	touch $@
 
 docs: $(DOCS_DEPS) ## Build the documentation site into site/ (MkDocs, strict: a warning fails); its examples run in make test.

@@ -209,17 +209,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=REPO / "bench-out")
     parser.add_argument("--quick", action="store_true", help="fewer repeats, no 10^7 batch")
-    parts = ("twor", "serial-arms", "identification", "planning", "urdf")
+    parts = ("twor", "serial-arms", "identification", "planning", "urdf", "ik")
     parser.add_argument(
         "--part",
         action="append",
         choices=parts,
         help="run only this part (repeat for several; default: all): the 2-R's calls and batches, the serial "
-        "arms, identification, planning, the URDF arms",
+        "arms, identification, planning, the URDF arms, the closed-form inverse kinematics",
     )
     args = parser.parse_args(argv)
     chosen = args.part or list(parts)
-    from benchmarks import identification, planning, serial_arms, urdf
+    from benchmarks import identification, ik, planning, serial_arms, urdf
     from twor_sym._io import write_atomic
 
     results: dict[str, Any] = run(args.quick) if "twor" in chosen else {"machine": machine()}
@@ -227,8 +227,10 @@ def main(argv: list[str] | None = None) -> int:
     results["identification"] = identification.run(args.quick) if "identification" in chosen else None
     results["planning"] = planning.run(args.quick) if "planning" in chosen else None
     results["urdf"] = urdf.run(args.quick) if "urdf" in chosen else None
+    results["ik"] = ik.run(args.quick) if "ik" in chosen else None
     write_atomic(args.out / "bench.json", (json.dumps(results, indent=2) + "\n").encode())
     table = markdown(results) + ("\n" + urdf.markdown(results["urdf"]) if results["urdf"] else "")
+    table += ik.markdown(results["ik"]) if results["ik"] else ""
     write_atomic(args.out / "bench.md", table.encode())
     print(table)
     return 0

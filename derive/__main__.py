@@ -12,6 +12,7 @@ from pathlib import Path
 
 from derive.codegen import REPO, compare_or_update_directory, render_package
 from derive.ik_axes import classify
+from derive.ik_solve import closed_form
 from derive.shipped import shipped_models
 
 
@@ -23,13 +24,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     start = time.perf_counter()
     models = shipped_models()
-    for model in models:  # the family of each arm's geometry (derive.ik_axes); its closed form: the 2-R's so far
-        closed = "generated" if model.closed_form_ik else "not generated yet: ik_numerical"
-        geometry = classify(model)
-        print(
-            f"{model.name}: inverse kinematics {geometry.describe()}"
-            + ("" if geometry.family == "none" else f", {closed}")
-        )
+    if not args.check:  # the family of each arm's geometry (derive.ik_axes), and whether its closed form is generated
+        for model in models:
+            closed = "generated" if model.closed_form_ik or closed_form(model) else "not generated yet: ik_numerical"
+            family = classify(model)
+            line = f"{model.name}: inverse kinematics {family.describe()}"
+            print(line + ("" if family.family == "none" else f", {closed}"), file=sys.stderr)
     files = render_package(models)
     diff = compare_or_update_directory(files, args.out, update=not args.check)
     elapsed = time.perf_counter() - start

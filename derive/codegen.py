@@ -28,6 +28,7 @@ from derive.escaping import (
     tex_text,
 )
 from derive.functions import FunctionSpec, function_specs
+from derive.ik_solve import closed_form
 from derive.model import ArmModel, Placement, UserText
 from derive.printers import CasadiPrinter, CPrinter, NumpyPrinter
 from derive.program import prune
@@ -338,6 +339,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
 
     env = environment()
     specs = function_specs(arm)
+    solution = closed_form(arm)
     defaults = [v for _, v in arm.defaults]
     common: dict[str, Any] = {
         "arm": arm,
@@ -350,6 +352,7 @@ def render_model(arm: ArmModel) -> dict[str, str]:
         "effort_limits": _float_tuple(arm.effort_limits),
         "paragraph": _docstring_paragraph,
         "max_batch_dims": MAX_BATCH_DIMS,
+        "ik_branches": tuple(b.name for b in (solution.branches if solution is not None else ())),
     }
 
     common["table"] = _model_table(arm, NumpyPrinter())

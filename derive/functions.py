@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive import dynamics, ik, kinematics, newton_euler, regressor
+from derive import dynamics, ik, ik_solve, kinematics, newton_euler, regressor
 from derive.model import ArmModel
 
 
@@ -357,6 +357,45 @@ def function_specs(arm: ArmModel) -> tuple[FunctionSpec, ...]:
                     angles=True,
                 )
             )
+    solution = ik_solve.closed_form(arm)
+    if solution is not None:  # every branch of the family's closed form (derive.ik_solve), on a 4x4 pose
+        rotation, position = ik_solve.target_symbols()
+        pose = Argument(
+            "pose",
+            tuple(rotation) + tuple(position),
+            "target pose in the base frame: its rotation r11 .. r33 row by row, then its position px, py, pz (m)",
+        )
+        branches = solution.branches
+        specs.append(
+            FunctionSpec(
+                "ik_all",
+                "Every closed-form inverse-kinematics solution of the pose, one row per branch (IK_BRANCHES), "
+                "angles in (-pi, pi]; a row is a solution where ik_validity is >= 0.",
+                _doc_of(ik_solve.spherical_wrist_solution),
+                (pose, params),
+                "q",
+                "joint angles, rad",
+                (len(branches), n),
+                tuple(s for b in branches for s in b.q),
+                angles=True,
+                program=solution.steps,
+            )
+        )
+        specs.append(
+            FunctionSpec(
+                "ik_validity",
+                "The validity of each branch of ik_all: >= 0 where it reaches the pose (the smallest of its "
+                "subproblems' validities).",
+                _doc_of(ik_solve.spherical_wrist_solution),
+                (pose, params),
+                "validity",
+                "validity of each branch (its subproblems' discriminants)",
+                (len(branches),),
+                tuple(b.validity for b in branches),
+                exact=True,
+                program=solution.steps,
+            )
+        )
     for made in specs:
         if len(made.exprs) != made.size:
             raise AssertionError(f"{made.name}: {len(made.exprs)} expressions for shape {made.shape}")

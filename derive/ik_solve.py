@@ -30,6 +30,10 @@ from derive.kinematics import link_transforms
 from derive.model import ArmModel
 from twor_sym.errors import InvalidArgumentError
 
+# Every name of the program starts so: a name the generated code uses for itself, which no parameter of a user's
+# description may take (derive.names reserves w, w1, w_... as the printers' own).
+PREFIX = "w_"
+
 
 @dataclass(frozen=True)
 class Branch:
@@ -54,9 +58,9 @@ class Solution:
 
 
 def target_symbols() -> tuple[sp.Matrix, sp.Matrix]:
-    """The target pose: its rotation ``r11 .. r33`` (3x3) and position ``px, py, pz`` (3x1, m), in the base frame."""
-    rotation = sp.Matrix(3, 3, lambda i, j: sp.Symbol(f"r{i + 1}{j + 1}", real=True))
-    position = sp.Matrix([sp.Symbol(f"p{c}", real=True) for c in "xyz"])
+    """The target pose: its rotation ``w_r11 .. w_r33`` (3x3) and position ``w_px, w_py, w_pz`` (3x1, m), base frame."""
+    rotation = sp.Matrix(3, 3, lambda i, j: sp.Symbol(f"{PREFIX}r{i + 1}{j + 1}", real=True))
+    position = sp.Matrix([sp.Symbol(f"{PREFIX}p{c}", real=True) for c in "xyz"])
     return rotation, position
 
 
@@ -67,7 +71,7 @@ class _Program:
         self.steps: list[tuple[sp.Symbol, sp.Expr]] = []
 
     def let(self, name: str, expr: sp.Expr) -> sp.Symbol:
-        symbol = sp.Symbol(name, real=True)
+        symbol = sp.Symbol(PREFIX + name, real=True)
         self.steps.append((symbol, expr))
         return symbol
 
@@ -148,3 +152,19 @@ def spherical_wrist_solution(arm: ArmModel) -> Solution:
                     )
                 )
     return Solution(tuple(program.steps), tuple(branches))
+
+
+def closed_form(arm: ArmModel) -> Solution | None:
+    """The generated closed form of ``arm``: its family's program, or ``None`` where none is written yet.
+
+    So far the one family above (``spherical_wrist_solution``); the 2-R's own closed form is ``derive.ik``'s.
+    """
+    geometry = classify(arm)
+    if (
+        geometry.family == "spherical wrist"
+        and geometry.joints == (4, 5, 6)
+        and geometry.relations[0] == "intersecting"
+        and all(line.joint == "revolute" for line in joint_lines(arm))
+    ):
+        return spherical_wrist_solution(arm)
+    return None

@@ -6624,6 +6624,935 @@ def base_regressor():
     )
 
 
+def ik_all():
+    """Every closed-form inverse-kinematics solution of the pose, one row per branch (IK_BRANCHES), angles in (-pi, pi]; a row is a solution where ik_validity is >= 0.
+
+    Inputs: pose (12: target pose in the base frame: its rotation r11 .. r33 row by row, then its position px, py, pz (m)); params (0: physical parameters ).
+    Output: q (8, 6) (joint angles, rad).
+
+    Derivation: derive.ik_solve.spherical_wrist_solution: The eight branches of a 6R arm with a spherical wrist at the end and intersecting axes 1 and 2.
+    """
+    pose = ca.SX.sym("pose", 12)
+    params = ca.SX.sym("params", 0)
+    w_r11 = pose[0]
+    w_r13 = pose[2]
+    w_r21 = pose[3]
+    w_r23 = pose[5]
+    w_r31 = pose[6]
+    w_r33 = pose[8]
+    w_px = pose[9]
+    w_py = pose[10]
+    w_pz = pose[11]
+    w_wt_x = w_px
+    w_wt_y = w_py
+    w_wt_z = w_pz
+    w_dist = ca.sqrt(w_wt_x**2 + w_wt_y**2 + (-0.67183 + w_wt_z) ** 2)
+    w_q3a = ca.atan2(
+        0.14760582924259
+        + 0.01753108 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        + 0.37290248 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_va_x = 0.4318 + 0.0203 * ca.cos(w_q3a) - 0.4318 * ca.sin(w_q3a)
+    w_va_y = -0.150050000000000
+    w_va_z = 0.67183 + 0.0203 * ca.sin(w_q3a) + 0.4318 * ca.cos(w_q3a)
+    w_q1aa = -ca.atan2(
+        w_va_y * w_wt_x
+        - w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        + w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2aa = ca.atan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        + ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        w_va_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_maa_11 = ca.cos(w_q1aa) * ca.cos(w_q2aa) * ca.cos(w_q3a) - ca.cos(w_q1aa) * ca.sin(w_q2aa) * ca.sin(w_q3a)
+    w_maa_12 = -ca.sin(w_q1aa)
+    w_maa_13 = -ca.cos(w_q1aa) * ca.cos(w_q2aa) * ca.sin(w_q3a) - ca.cos(w_q1aa) * ca.cos(w_q3a) * ca.sin(w_q2aa)
+    w_maa_21 = ca.cos(w_q2aa) * ca.cos(w_q3a) * ca.sin(w_q1aa) - ca.sin(w_q1aa) * ca.sin(w_q2aa) * ca.sin(w_q3a)
+    w_maa_22 = ca.cos(w_q1aa)
+    w_maa_23 = -ca.cos(w_q2aa) * ca.sin(w_q1aa) * ca.sin(w_q3a) - ca.cos(w_q3a) * ca.sin(w_q1aa) * ca.sin(w_q2aa)
+    w_maa_31 = ca.cos(w_q2aa) * ca.sin(w_q3a) + ca.cos(w_q3a) * ca.sin(w_q2aa)
+    w_maa_32 = 0
+    w_maa_33 = ca.cos(w_q2aa) * ca.cos(w_q3a) - ca.sin(w_q2aa) * ca.sin(w_q3a)
+    w_waa_11 = w_maa_11 * w_r11 + w_maa_21 * w_r21 + w_maa_31 * w_r31
+    w_waa_13 = w_maa_11 * w_r13 + w_maa_21 * w_r23 + w_maa_31 * w_r33
+    w_waa_21 = w_maa_12 * w_r11 + w_maa_22 * w_r21 + w_maa_32 * w_r31
+    w_waa_23 = w_maa_12 * w_r13 + w_maa_22 * w_r23 + w_maa_32 * w_r33
+    w_waa_31 = w_maa_13 * w_r11 + w_maa_23 * w_r21 + w_maa_33 * w_r31
+    w_waa_33 = w_maa_13 * w_r13 + w_maa_23 * w_r23 + w_maa_33 * w_r33
+    w_q4aaa = -ca.atan2(
+        -w_waa_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+        w_waa_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+    )
+    w_q5aaa = ca.atan2(
+        -ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)), w_waa_33
+    )
+    w_xaaa_11 = (
+        w_waa_31 * ca.sin(w_q5aaa)
+        + w_waa_11 * ca.cos(w_q4aaa) * ca.cos(w_q5aaa)
+        + w_waa_21 * ca.cos(w_q5aaa) * ca.sin(w_q4aaa)
+    )
+    w_xaaa_21 = w_waa_21 * ca.cos(w_q4aaa) - w_waa_11 * ca.sin(w_q4aaa)
+    w_q6aaa = ca.atan2(w_xaaa_21, w_xaaa_11)
+    w_q4aab = -ca.atan2(
+        w_waa_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+        -w_waa_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+    )
+    w_q5aab = ca.atan2(
+        ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)), w_waa_33
+    )
+    w_xaab_11 = (
+        w_waa_31 * ca.sin(w_q5aab)
+        + w_waa_11 * ca.cos(w_q4aab) * ca.cos(w_q5aab)
+        + w_waa_21 * ca.cos(w_q5aab) * ca.sin(w_q4aab)
+    )
+    w_xaab_21 = w_waa_21 * ca.cos(w_q4aab) - w_waa_11 * ca.sin(w_q4aab)
+    w_q6aab = ca.atan2(w_xaab_21, w_xaab_11)
+    w_q1ba = -ca.atan2(
+        w_va_y * w_wt_x
+        + w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        - w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ba = ca.atan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        - ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        -w_va_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_mba_11 = ca.cos(w_q1ba) * ca.cos(w_q2ba) * ca.cos(w_q3a) - ca.cos(w_q1ba) * ca.sin(w_q2ba) * ca.sin(w_q3a)
+    w_mba_12 = -ca.sin(w_q1ba)
+    w_mba_13 = -ca.cos(w_q1ba) * ca.cos(w_q2ba) * ca.sin(w_q3a) - ca.cos(w_q1ba) * ca.cos(w_q3a) * ca.sin(w_q2ba)
+    w_mba_21 = ca.cos(w_q2ba) * ca.cos(w_q3a) * ca.sin(w_q1ba) - ca.sin(w_q1ba) * ca.sin(w_q2ba) * ca.sin(w_q3a)
+    w_mba_22 = ca.cos(w_q1ba)
+    w_mba_23 = -ca.cos(w_q2ba) * ca.sin(w_q1ba) * ca.sin(w_q3a) - ca.cos(w_q3a) * ca.sin(w_q1ba) * ca.sin(w_q2ba)
+    w_mba_31 = ca.cos(w_q2ba) * ca.sin(w_q3a) + ca.cos(w_q3a) * ca.sin(w_q2ba)
+    w_mba_32 = 0
+    w_mba_33 = ca.cos(w_q2ba) * ca.cos(w_q3a) - ca.sin(w_q2ba) * ca.sin(w_q3a)
+    w_wba_11 = w_mba_11 * w_r11 + w_mba_21 * w_r21 + w_mba_31 * w_r31
+    w_wba_13 = w_mba_11 * w_r13 + w_mba_21 * w_r23 + w_mba_31 * w_r33
+    w_wba_21 = w_mba_12 * w_r11 + w_mba_22 * w_r21 + w_mba_32 * w_r31
+    w_wba_23 = w_mba_12 * w_r13 + w_mba_22 * w_r23 + w_mba_32 * w_r33
+    w_wba_31 = w_mba_13 * w_r11 + w_mba_23 * w_r21 + w_mba_33 * w_r31
+    w_wba_33 = w_mba_13 * w_r13 + w_mba_23 * w_r23 + w_mba_33 * w_r33
+    w_q4baa = -ca.atan2(
+        -w_wba_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+        w_wba_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+    )
+    w_q5baa = ca.atan2(
+        -ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)), w_wba_33
+    )
+    w_xbaa_11 = (
+        w_wba_31 * ca.sin(w_q5baa)
+        + w_wba_11 * ca.cos(w_q4baa) * ca.cos(w_q5baa)
+        + w_wba_21 * ca.cos(w_q5baa) * ca.sin(w_q4baa)
+    )
+    w_xbaa_21 = w_wba_21 * ca.cos(w_q4baa) - w_wba_11 * ca.sin(w_q4baa)
+    w_q6baa = ca.atan2(w_xbaa_21, w_xbaa_11)
+    w_q4bab = -ca.atan2(
+        w_wba_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+        -w_wba_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+    )
+    w_q5bab = ca.atan2(
+        ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)), w_wba_33
+    )
+    w_xbab_11 = (
+        w_wba_31 * ca.sin(w_q5bab)
+        + w_wba_11 * ca.cos(w_q4bab) * ca.cos(w_q5bab)
+        + w_wba_21 * ca.cos(w_q5bab) * ca.sin(w_q4bab)
+    )
+    w_xbab_21 = w_wba_21 * ca.cos(w_q4bab) - w_wba_11 * ca.sin(w_q4bab)
+    w_q6bab = ca.atan2(w_xbab_21, w_xbab_11)
+    w_q3b = ca.atan2(
+        0.14760582924259
+        - 0.01753108 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        - 0.37290248 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_vb_x = 0.4318 + 0.0203 * ca.cos(w_q3b) - 0.4318 * ca.sin(w_q3b)
+    w_vb_y = -0.150050000000000
+    w_vb_z = 0.67183 + 0.0203 * ca.sin(w_q3b) + 0.4318 * ca.cos(w_q3b)
+    w_q1ab = -ca.atan2(
+        w_vb_y * w_wt_x
+        - w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        + w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ab = ca.atan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        + ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        w_vb_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_mab_11 = ca.cos(w_q1ab) * ca.cos(w_q2ab) * ca.cos(w_q3b) - ca.cos(w_q1ab) * ca.sin(w_q2ab) * ca.sin(w_q3b)
+    w_mab_12 = -ca.sin(w_q1ab)
+    w_mab_13 = -ca.cos(w_q1ab) * ca.cos(w_q2ab) * ca.sin(w_q3b) - ca.cos(w_q1ab) * ca.cos(w_q3b) * ca.sin(w_q2ab)
+    w_mab_21 = ca.cos(w_q2ab) * ca.cos(w_q3b) * ca.sin(w_q1ab) - ca.sin(w_q1ab) * ca.sin(w_q2ab) * ca.sin(w_q3b)
+    w_mab_22 = ca.cos(w_q1ab)
+    w_mab_23 = -ca.cos(w_q2ab) * ca.sin(w_q1ab) * ca.sin(w_q3b) - ca.cos(w_q3b) * ca.sin(w_q1ab) * ca.sin(w_q2ab)
+    w_mab_31 = ca.cos(w_q2ab) * ca.sin(w_q3b) + ca.cos(w_q3b) * ca.sin(w_q2ab)
+    w_mab_32 = 0
+    w_mab_33 = ca.cos(w_q2ab) * ca.cos(w_q3b) - ca.sin(w_q2ab) * ca.sin(w_q3b)
+    w_wab_11 = w_mab_11 * w_r11 + w_mab_21 * w_r21 + w_mab_31 * w_r31
+    w_wab_13 = w_mab_11 * w_r13 + w_mab_21 * w_r23 + w_mab_31 * w_r33
+    w_wab_21 = w_mab_12 * w_r11 + w_mab_22 * w_r21 + w_mab_32 * w_r31
+    w_wab_23 = w_mab_12 * w_r13 + w_mab_22 * w_r23 + w_mab_32 * w_r33
+    w_wab_31 = w_mab_13 * w_r11 + w_mab_23 * w_r21 + w_mab_33 * w_r31
+    w_wab_33 = w_mab_13 * w_r13 + w_mab_23 * w_r23 + w_mab_33 * w_r33
+    w_q4aba = -ca.atan2(
+        -w_wab_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+        w_wab_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+    )
+    w_q5aba = ca.atan2(
+        -ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)), w_wab_33
+    )
+    w_xaba_11 = (
+        w_wab_31 * ca.sin(w_q5aba)
+        + w_wab_11 * ca.cos(w_q4aba) * ca.cos(w_q5aba)
+        + w_wab_21 * ca.cos(w_q5aba) * ca.sin(w_q4aba)
+    )
+    w_xaba_21 = w_wab_21 * ca.cos(w_q4aba) - w_wab_11 * ca.sin(w_q4aba)
+    w_q6aba = ca.atan2(w_xaba_21, w_xaba_11)
+    w_q4abb = -ca.atan2(
+        w_wab_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+        -w_wab_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+    )
+    w_q5abb = ca.atan2(
+        ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)), w_wab_33
+    )
+    w_xabb_11 = (
+        w_wab_31 * ca.sin(w_q5abb)
+        + w_wab_11 * ca.cos(w_q4abb) * ca.cos(w_q5abb)
+        + w_wab_21 * ca.cos(w_q5abb) * ca.sin(w_q4abb)
+    )
+    w_xabb_21 = w_wab_21 * ca.cos(w_q4abb) - w_wab_11 * ca.sin(w_q4abb)
+    w_q6abb = ca.atan2(w_xabb_21, w_xabb_11)
+    w_q1bb = -ca.atan2(
+        w_vb_y * w_wt_x
+        + w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        - w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2bb = ca.atan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        - ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        -w_vb_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_mbb_11 = ca.cos(w_q1bb) * ca.cos(w_q2bb) * ca.cos(w_q3b) - ca.cos(w_q1bb) * ca.sin(w_q2bb) * ca.sin(w_q3b)
+    w_mbb_12 = -ca.sin(w_q1bb)
+    w_mbb_13 = -ca.cos(w_q1bb) * ca.cos(w_q2bb) * ca.sin(w_q3b) - ca.cos(w_q1bb) * ca.cos(w_q3b) * ca.sin(w_q2bb)
+    w_mbb_21 = ca.cos(w_q2bb) * ca.cos(w_q3b) * ca.sin(w_q1bb) - ca.sin(w_q1bb) * ca.sin(w_q2bb) * ca.sin(w_q3b)
+    w_mbb_22 = ca.cos(w_q1bb)
+    w_mbb_23 = -ca.cos(w_q2bb) * ca.sin(w_q1bb) * ca.sin(w_q3b) - ca.cos(w_q3b) * ca.sin(w_q1bb) * ca.sin(w_q2bb)
+    w_mbb_31 = ca.cos(w_q2bb) * ca.sin(w_q3b) + ca.cos(w_q3b) * ca.sin(w_q2bb)
+    w_mbb_32 = 0
+    w_mbb_33 = ca.cos(w_q2bb) * ca.cos(w_q3b) - ca.sin(w_q2bb) * ca.sin(w_q3b)
+    w_wbb_11 = w_mbb_11 * w_r11 + w_mbb_21 * w_r21 + w_mbb_31 * w_r31
+    w_wbb_13 = w_mbb_11 * w_r13 + w_mbb_21 * w_r23 + w_mbb_31 * w_r33
+    w_wbb_21 = w_mbb_12 * w_r11 + w_mbb_22 * w_r21 + w_mbb_32 * w_r31
+    w_wbb_23 = w_mbb_12 * w_r13 + w_mbb_22 * w_r23 + w_mbb_32 * w_r33
+    w_wbb_31 = w_mbb_13 * w_r11 + w_mbb_23 * w_r21 + w_mbb_33 * w_r31
+    w_wbb_33 = w_mbb_13 * w_r13 + w_mbb_23 * w_r23 + w_mbb_33 * w_r33
+    w_q4bba = -ca.atan2(
+        -w_wbb_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+        w_wbb_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+    )
+    w_q5bba = ca.atan2(
+        -ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)), w_wbb_33
+    )
+    w_xbba_11 = (
+        w_wbb_31 * ca.sin(w_q5bba)
+        + w_wbb_11 * ca.cos(w_q4bba) * ca.cos(w_q5bba)
+        + w_wbb_21 * ca.cos(w_q5bba) * ca.sin(w_q4bba)
+    )
+    w_xbba_21 = w_wbb_21 * ca.cos(w_q4bba) - w_wbb_11 * ca.sin(w_q4bba)
+    w_q6bba = ca.atan2(w_xbba_21, w_xbba_11)
+    w_q4bbb = -ca.atan2(
+        w_wbb_23 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+        -w_wbb_13 * ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+    )
+    w_q5bbb = ca.atan2(
+        ca.sqrt(ca.fmax(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)), w_wbb_33
+    )
+    w_xbbb_11 = (
+        w_wbb_31 * ca.sin(w_q5bbb)
+        + w_wbb_11 * ca.cos(w_q4bbb) * ca.cos(w_q5bbb)
+        + w_wbb_21 * ca.cos(w_q5bbb) * ca.sin(w_q4bbb)
+    )
+    w_xbbb_21 = w_wbb_21 * ca.cos(w_q4bbb) - w_wbb_11 * ca.sin(w_q4bbb)
+    w_q6bbb = ca.atan2(w_xbbb_21, w_xbbb_11)
+    out = ca.SX.zeros(8, 6)
+    angle = w_q1aa
+    out[0, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2aa
+    out[0, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3a
+    out[0, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4aaa
+    out[0, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5aaa
+    out[0, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6aaa
+    out[0, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q1aa
+    out[1, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2aa
+    out[1, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3a
+    out[1, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4aab
+    out[1, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5aab
+    out[1, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6aab
+    out[1, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q1ba
+    out[2, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2ba
+    out[2, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3a
+    out[2, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4baa
+    out[2, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5baa
+    out[2, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6baa
+    out[2, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q1ba
+    out[3, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2ba
+    out[3, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3a
+    out[3, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4bab
+    out[3, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5bab
+    out[3, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6bab
+    out[3, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q1ab
+    out[4, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2ab
+    out[4, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3b
+    out[4, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4aba
+    out[4, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5aba
+    out[4, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6aba
+    out[4, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q1ab
+    out[5, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2ab
+    out[5, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3b
+    out[5, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4abb
+    out[5, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5abb
+    out[5, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6abb
+    out[5, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q1bb
+    out[6, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2bb
+    out[6, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3b
+    out[6, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4bba
+    out[6, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5bba
+    out[6, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6bba
+    out[6, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q1bb
+    out[7, 0] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q2bb
+    out[7, 1] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q3b
+    out[7, 2] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q4bbb
+    out[7, 3] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q5bbb
+    out[7, 4] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    angle = w_q6bbb
+    out[7, 5] = ca.if_else(angle == -ca.pi, ca.pi, angle)  # in (-pi, pi]
+    return ca.Function(
+        "ik_all",
+        [pose, params],
+        [out],
+        ["pose", "params"],
+        ["q"],
+    )
+
+
+def ik_validity():
+    """The validity of each branch of ik_all: >= 0 where it reaches the pose (the smallest of its subproblems' validities).
+
+    Inputs: pose (12: target pose in the base frame: its rotation r11 .. r33 row by row, then its position px, py, pz (m)); params (0: physical parameters ).
+    Output: validity (8,) (validity of each branch (its subproblems' discriminants)).
+
+    Derivation: derive.ik_solve.spherical_wrist_solution: The eight branches of a 6R arm with a spherical wrist at the end and intersecting axes 1 and 2.
+    """
+    pose = ca.SX.sym("pose", 12)
+    params = ca.SX.sym("params", 0)
+    w_r13 = pose[2]
+    w_r23 = pose[5]
+    w_r33 = pose[8]
+    w_px = pose[9]
+    w_py = pose[10]
+    w_pz = pose[11]
+    w_wt_x = w_px
+    w_wt_y = w_py
+    w_wt_z = w_pz
+    w_dist = ca.sqrt(w_wt_x**2 + w_wt_y**2 + (-0.67183 + w_wt_z) ** 2)
+    w_q3a = ca.atan2(
+        0.14760582924259
+        + 0.01753108 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        + 0.37290248 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_v3a = 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2
+    w_va_x = 0.4318 + 0.0203 * ca.cos(w_q3a) - 0.4318 * ca.sin(w_q3a)
+    w_va_y = -0.150050000000000
+    w_va_z = 0.67183 + 0.0203 * ca.sin(w_q3a) + 0.4318 * ca.cos(w_q3a)
+    w_q1aa = -ca.atan2(
+        w_va_y * w_wt_x
+        - w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        + w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2aa = ca.atan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        + ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        w_va_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2aa = (
+        (1 / 2) * w_va_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_va_z) ** 2
+        - 1 / 2 * w_va_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_maa_11 = ca.cos(w_q1aa) * ca.cos(w_q2aa) * ca.cos(w_q3a) - ca.cos(w_q1aa) * ca.sin(w_q2aa) * ca.sin(w_q3a)
+    w_maa_12 = -ca.sin(w_q1aa)
+    w_maa_13 = -ca.cos(w_q1aa) * ca.cos(w_q2aa) * ca.sin(w_q3a) - ca.cos(w_q1aa) * ca.cos(w_q3a) * ca.sin(w_q2aa)
+    w_maa_21 = ca.cos(w_q2aa) * ca.cos(w_q3a) * ca.sin(w_q1aa) - ca.sin(w_q1aa) * ca.sin(w_q2aa) * ca.sin(w_q3a)
+    w_maa_22 = ca.cos(w_q1aa)
+    w_maa_23 = -ca.cos(w_q2aa) * ca.sin(w_q1aa) * ca.sin(w_q3a) - ca.cos(w_q3a) * ca.sin(w_q1aa) * ca.sin(w_q2aa)
+    w_maa_31 = ca.cos(w_q2aa) * ca.sin(w_q3a) + ca.cos(w_q3a) * ca.sin(w_q2aa)
+    w_maa_32 = 0
+    w_maa_33 = ca.cos(w_q2aa) * ca.cos(w_q3a) - ca.sin(w_q2aa) * ca.sin(w_q3a)
+    w_waa_13 = w_maa_11 * w_r13 + w_maa_21 * w_r23 + w_maa_31 * w_r33
+    w_waa_23 = w_maa_12 * w_r13 + w_maa_22 * w_r23 + w_maa_32 * w_r33
+    w_waa_33 = w_maa_13 * w_r13 + w_maa_23 * w_r23 + w_maa_33 * w_r33
+    w_v5aaa = 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2
+    w_validaaa = ca.fmin(ca.fmin(w_v2aa, w_v3a), w_v5aaa)
+    w_v5aab = 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2
+    w_validaab = ca.fmin(ca.fmin(w_v2aa, w_v3a), w_v5aab)
+    w_q1ba = -ca.atan2(
+        w_va_y * w_wt_x
+        + w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        - w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ba = ca.atan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        - ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        -w_va_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2ba = (
+        (1 / 2) * w_va_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_va_z) ** 2
+        - 1 / 2 * w_va_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_mba_11 = ca.cos(w_q1ba) * ca.cos(w_q2ba) * ca.cos(w_q3a) - ca.cos(w_q1ba) * ca.sin(w_q2ba) * ca.sin(w_q3a)
+    w_mba_12 = -ca.sin(w_q1ba)
+    w_mba_13 = -ca.cos(w_q1ba) * ca.cos(w_q2ba) * ca.sin(w_q3a) - ca.cos(w_q1ba) * ca.cos(w_q3a) * ca.sin(w_q2ba)
+    w_mba_21 = ca.cos(w_q2ba) * ca.cos(w_q3a) * ca.sin(w_q1ba) - ca.sin(w_q1ba) * ca.sin(w_q2ba) * ca.sin(w_q3a)
+    w_mba_22 = ca.cos(w_q1ba)
+    w_mba_23 = -ca.cos(w_q2ba) * ca.sin(w_q1ba) * ca.sin(w_q3a) - ca.cos(w_q3a) * ca.sin(w_q1ba) * ca.sin(w_q2ba)
+    w_mba_31 = ca.cos(w_q2ba) * ca.sin(w_q3a) + ca.cos(w_q3a) * ca.sin(w_q2ba)
+    w_mba_32 = 0
+    w_mba_33 = ca.cos(w_q2ba) * ca.cos(w_q3a) - ca.sin(w_q2ba) * ca.sin(w_q3a)
+    w_wba_13 = w_mba_11 * w_r13 + w_mba_21 * w_r23 + w_mba_31 * w_r33
+    w_wba_23 = w_mba_12 * w_r13 + w_mba_22 * w_r23 + w_mba_32 * w_r33
+    w_wba_33 = w_mba_13 * w_r13 + w_mba_23 * w_r23 + w_mba_33 * w_r33
+    w_v5baa = 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2
+    w_validbaa = ca.fmin(ca.fmin(w_v2ba, w_v3a), w_v5baa)
+    w_v5bab = 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2
+    w_validbab = ca.fmin(ca.fmin(w_v2ba, w_v3a), w_v5bab)
+    w_q3b = ca.atan2(
+        0.14760582924259
+        - 0.01753108 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        - 0.37290248 * ca.sqrt(ca.fmax(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_v3b = 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2
+    w_vb_x = 0.4318 + 0.0203 * ca.cos(w_q3b) - 0.4318 * ca.sin(w_q3b)
+    w_vb_y = -0.150050000000000
+    w_vb_z = 0.67183 + 0.0203 * ca.sin(w_q3b) + 0.4318 * ca.cos(w_q3b)
+    w_q1ab = -ca.atan2(
+        w_vb_y * w_wt_x
+        - w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        + w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ab = ca.atan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        + ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        w_vb_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2ab = (
+        (1 / 2) * w_vb_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+        - 1 / 2 * w_vb_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_mab_11 = ca.cos(w_q1ab) * ca.cos(w_q2ab) * ca.cos(w_q3b) - ca.cos(w_q1ab) * ca.sin(w_q2ab) * ca.sin(w_q3b)
+    w_mab_12 = -ca.sin(w_q1ab)
+    w_mab_13 = -ca.cos(w_q1ab) * ca.cos(w_q2ab) * ca.sin(w_q3b) - ca.cos(w_q1ab) * ca.cos(w_q3b) * ca.sin(w_q2ab)
+    w_mab_21 = ca.cos(w_q2ab) * ca.cos(w_q3b) * ca.sin(w_q1ab) - ca.sin(w_q1ab) * ca.sin(w_q2ab) * ca.sin(w_q3b)
+    w_mab_22 = ca.cos(w_q1ab)
+    w_mab_23 = -ca.cos(w_q2ab) * ca.sin(w_q1ab) * ca.sin(w_q3b) - ca.cos(w_q3b) * ca.sin(w_q1ab) * ca.sin(w_q2ab)
+    w_mab_31 = ca.cos(w_q2ab) * ca.sin(w_q3b) + ca.cos(w_q3b) * ca.sin(w_q2ab)
+    w_mab_32 = 0
+    w_mab_33 = ca.cos(w_q2ab) * ca.cos(w_q3b) - ca.sin(w_q2ab) * ca.sin(w_q3b)
+    w_wab_13 = w_mab_11 * w_r13 + w_mab_21 * w_r23 + w_mab_31 * w_r33
+    w_wab_23 = w_mab_12 * w_r13 + w_mab_22 * w_r23 + w_mab_32 * w_r33
+    w_wab_33 = w_mab_13 * w_r13 + w_mab_23 * w_r23 + w_mab_33 * w_r33
+    w_v5aba = 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2
+    w_validaba = ca.fmin(ca.fmin(w_v2ab, w_v3b), w_v5aba)
+    w_v5abb = 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2
+    w_validabb = ca.fmin(ca.fmin(w_v2ab, w_v3b), w_v5abb)
+    w_q1bb = -ca.atan2(
+        w_vb_y * w_wt_x
+        + w_wt_y
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        - w_wt_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2bb = ca.atan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        - ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        -w_vb_x
+        * ca.sqrt(
+            ca.fmax(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2bb = (
+        (1 / 2) * w_vb_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+        - 1 / 2 * w_vb_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_mbb_11 = ca.cos(w_q1bb) * ca.cos(w_q2bb) * ca.cos(w_q3b) - ca.cos(w_q1bb) * ca.sin(w_q2bb) * ca.sin(w_q3b)
+    w_mbb_12 = -ca.sin(w_q1bb)
+    w_mbb_13 = -ca.cos(w_q1bb) * ca.cos(w_q2bb) * ca.sin(w_q3b) - ca.cos(w_q1bb) * ca.cos(w_q3b) * ca.sin(w_q2bb)
+    w_mbb_21 = ca.cos(w_q2bb) * ca.cos(w_q3b) * ca.sin(w_q1bb) - ca.sin(w_q1bb) * ca.sin(w_q2bb) * ca.sin(w_q3b)
+    w_mbb_22 = ca.cos(w_q1bb)
+    w_mbb_23 = -ca.cos(w_q2bb) * ca.sin(w_q1bb) * ca.sin(w_q3b) - ca.cos(w_q3b) * ca.sin(w_q1bb) * ca.sin(w_q2bb)
+    w_mbb_31 = ca.cos(w_q2bb) * ca.sin(w_q3b) + ca.cos(w_q3b) * ca.sin(w_q2bb)
+    w_mbb_32 = 0
+    w_mbb_33 = ca.cos(w_q2bb) * ca.cos(w_q3b) - ca.sin(w_q2bb) * ca.sin(w_q3b)
+    w_wbb_13 = w_mbb_11 * w_r13 + w_mbb_21 * w_r23 + w_mbb_31 * w_r33
+    w_wbb_23 = w_mbb_12 * w_r13 + w_mbb_22 * w_r23 + w_mbb_32 * w_r33
+    w_wbb_33 = w_mbb_13 * w_r13 + w_mbb_23 * w_r23 + w_mbb_33 * w_r33
+    w_v5bba = 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2
+    w_validbba = ca.fmin(ca.fmin(w_v2bb, w_v3b), w_v5bba)
+    w_v5bbb = 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2
+    w_validbbb = ca.fmin(ca.fmin(w_v2bb, w_v3b), w_v5bbb)
+    out = ca.SX.zeros(8, 1)
+    out[0, 0] = w_validaaa
+    out[1, 0] = w_validaab
+    out[2, 0] = w_validbaa
+    out[3, 0] = w_validbab
+    out[4, 0] = w_validaba
+    out[5, 0] = w_validabb
+    out[6, 0] = w_validbba
+    out[7, 0] = w_validbbb
+    return ca.Function(
+        "ik_validity",
+        [pose, params],
+        [out],
+        ["pose", "params"],
+        ["validity"],
+    )
+
+
 BUILDERS = {
     "pose": pose,
     "link_poses": link_poses,
@@ -6642,6 +7571,8 @@ BUILDERS = {
     "potential_energy": potential_energy,
     "regressor": regressor,
     "base_regressor": base_regressor,
+    "ik_all": ik_all,
+    "ik_validity": ik_validity,
 }
 
 

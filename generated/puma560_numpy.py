@@ -49,6 +49,8 @@ FUNCTIONS = (
     "potential_energy",
     "regressor",
     "base_regressor",
+    "ik_all",
+    "ik_validity",
 )
 FUNCTION_INPUTS = {
     "pose": ("q", "params"),
@@ -68,6 +70,8 @@ FUNCTION_INPUTS = {
     "potential_energy": ("q", "params"),
     "regressor": ("q", "dq", "ddq", "params"),
     "base_regressor": ("q", "dq", "ddq", "params"),
+    "ik_all": ("pose", "params"),
+    "ik_validity": ("pose", "params"),
 }
 OUTPUT_SHAPES = {
     "pose": (4, 4),
@@ -87,6 +91,8 @@ OUTPUT_SHAPES = {
     "potential_energy": (),
     "regressor": (6, 78),
     "base_regressor": (6, 52),
+    "ik_all": (8, 6),
+    "ik_validity": (8,),
 }
 
 
@@ -403,6 +409,17 @@ BASE_COLUMNS = (
     75,
     76,
     77,
+)
+# The branches of ik_all, one per row of its output (empty: no closed form generated for this arm).
+IK_BRANCHES = (
+    "shoulder a, elbow a, wrist a",
+    "shoulder a, elbow a, wrist b",
+    "shoulder b, elbow a, wrist a",
+    "shoulder b, elbow a, wrist b",
+    "shoulder a, elbow b, wrist a",
+    "shoulder a, elbow b, wrist b",
+    "shoulder b, elbow b, wrist a",
+    "shoulder b, elbow b, wrist b",
 )
 
 
@@ -7254,4 +7271,888 @@ def base_regressor(q, dq, ddq, params):
     out[..., 5, 49] = ddq6
     out[..., 5, 50] = dq6
     out[..., 5, 51] = t2878
+    return out
+
+
+def ik_all(pose, params):
+    """Every closed-form inverse-kinematics solution of the pose, one row per branch (IK_BRANCHES), angles in (-pi, pi]; a row is a solution where ik_validity is >= 0.
+
+    Parameters
+    ----------
+    pose : ndarray, shape (..., 12)
+        target pose in the base frame: its rotation r11 .. r33 row by row, then its position px, py, pz (m)
+    params : ndarray, shape (..., 0)
+        physical parameters
+
+    Returns
+    -------
+    q : ndarray, shape (..., 8, 6)
+        joint angles, rad
+
+    Derivation: derive.ik_solve.spherical_wrist_solution: The eight branches of a 6R arm with a spherical wrist at the end and intersecting axes 1 and 2.
+    """
+    w_r11 = pose[..., 0]
+    w_r13 = pose[..., 2]
+    w_r21 = pose[..., 3]
+    w_r23 = pose[..., 5]
+    w_r31 = pose[..., 6]
+    w_r33 = pose[..., 8]
+    w_px = pose[..., 9]
+    w_py = pose[..., 10]
+    w_pz = pose[..., 11]
+    w_wt_x = w_px
+    w_wt_y = w_py
+    w_wt_z = w_pz
+    w_dist = np.sqrt(w_wt_x**2 + w_wt_y**2 + (-0.67183 + w_wt_z) ** 2)
+    w_q3a = np.arctan2(
+        0.14760582924259
+        + 0.01753108 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        + 0.37290248 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_va_x = 0.4318 + 0.0203 * np.cos(w_q3a) - 0.4318 * np.sin(w_q3a)
+    w_va_y = -0.150050000000000
+    w_va_z = 0.67183 + 0.0203 * np.sin(w_q3a) + 0.4318 * np.cos(w_q3a)
+    w_q1aa = -np.arctan2(
+        w_va_y * w_wt_x
+        - w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        + w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2aa = np.arctan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        + np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        w_va_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_maa_11 = np.cos(w_q1aa) * np.cos(w_q2aa) * np.cos(w_q3a) - np.cos(w_q1aa) * np.sin(w_q2aa) * np.sin(w_q3a)
+    w_maa_12 = -np.sin(w_q1aa)
+    w_maa_13 = -np.cos(w_q1aa) * np.cos(w_q2aa) * np.sin(w_q3a) - np.cos(w_q1aa) * np.cos(w_q3a) * np.sin(w_q2aa)
+    w_maa_21 = np.cos(w_q2aa) * np.cos(w_q3a) * np.sin(w_q1aa) - np.sin(w_q1aa) * np.sin(w_q2aa) * np.sin(w_q3a)
+    w_maa_22 = np.cos(w_q1aa)
+    w_maa_23 = -np.cos(w_q2aa) * np.sin(w_q1aa) * np.sin(w_q3a) - np.cos(w_q3a) * np.sin(w_q1aa) * np.sin(w_q2aa)
+    w_maa_31 = np.cos(w_q2aa) * np.sin(w_q3a) + np.cos(w_q3a) * np.sin(w_q2aa)
+    w_maa_32 = 0
+    w_maa_33 = np.cos(w_q2aa) * np.cos(w_q3a) - np.sin(w_q2aa) * np.sin(w_q3a)
+    w_waa_11 = w_maa_11 * w_r11 + w_maa_21 * w_r21 + w_maa_31 * w_r31
+    w_waa_13 = w_maa_11 * w_r13 + w_maa_21 * w_r23 + w_maa_31 * w_r33
+    w_waa_21 = w_maa_12 * w_r11 + w_maa_22 * w_r21 + w_maa_32 * w_r31
+    w_waa_23 = w_maa_12 * w_r13 + w_maa_22 * w_r23 + w_maa_32 * w_r33
+    w_waa_31 = w_maa_13 * w_r11 + w_maa_23 * w_r21 + w_maa_33 * w_r31
+    w_waa_33 = w_maa_13 * w_r13 + w_maa_23 * w_r23 + w_maa_33 * w_r33
+    w_q4aaa = -np.arctan2(
+        -w_waa_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+        w_waa_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+    )
+    w_q5aaa = np.arctan2(
+        -np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)), w_waa_33
+    )
+    w_xaaa_11 = (
+        w_waa_31 * np.sin(w_q5aaa)
+        + w_waa_11 * np.cos(w_q4aaa) * np.cos(w_q5aaa)
+        + w_waa_21 * np.cos(w_q5aaa) * np.sin(w_q4aaa)
+    )
+    w_xaaa_21 = w_waa_21 * np.cos(w_q4aaa) - w_waa_11 * np.sin(w_q4aaa)
+    w_q6aaa = np.arctan2(w_xaaa_21, w_xaaa_11)
+    w_q4aab = -np.arctan2(
+        w_waa_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+        -w_waa_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)),
+    )
+    w_q5aab = np.arctan2(
+        np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2)), w_waa_33
+    )
+    w_xaab_11 = (
+        w_waa_31 * np.sin(w_q5aab)
+        + w_waa_11 * np.cos(w_q4aab) * np.cos(w_q5aab)
+        + w_waa_21 * np.cos(w_q5aab) * np.sin(w_q4aab)
+    )
+    w_xaab_21 = w_waa_21 * np.cos(w_q4aab) - w_waa_11 * np.sin(w_q4aab)
+    w_q6aab = np.arctan2(w_xaab_21, w_xaab_11)
+    w_q1ba = -np.arctan2(
+        w_va_y * w_wt_x
+        + w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        - w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ba = np.arctan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        - np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        -w_va_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_mba_11 = np.cos(w_q1ba) * np.cos(w_q2ba) * np.cos(w_q3a) - np.cos(w_q1ba) * np.sin(w_q2ba) * np.sin(w_q3a)
+    w_mba_12 = -np.sin(w_q1ba)
+    w_mba_13 = -np.cos(w_q1ba) * np.cos(w_q2ba) * np.sin(w_q3a) - np.cos(w_q1ba) * np.cos(w_q3a) * np.sin(w_q2ba)
+    w_mba_21 = np.cos(w_q2ba) * np.cos(w_q3a) * np.sin(w_q1ba) - np.sin(w_q1ba) * np.sin(w_q2ba) * np.sin(w_q3a)
+    w_mba_22 = np.cos(w_q1ba)
+    w_mba_23 = -np.cos(w_q2ba) * np.sin(w_q1ba) * np.sin(w_q3a) - np.cos(w_q3a) * np.sin(w_q1ba) * np.sin(w_q2ba)
+    w_mba_31 = np.cos(w_q2ba) * np.sin(w_q3a) + np.cos(w_q3a) * np.sin(w_q2ba)
+    w_mba_32 = 0
+    w_mba_33 = np.cos(w_q2ba) * np.cos(w_q3a) - np.sin(w_q2ba) * np.sin(w_q3a)
+    w_wba_11 = w_mba_11 * w_r11 + w_mba_21 * w_r21 + w_mba_31 * w_r31
+    w_wba_13 = w_mba_11 * w_r13 + w_mba_21 * w_r23 + w_mba_31 * w_r33
+    w_wba_21 = w_mba_12 * w_r11 + w_mba_22 * w_r21 + w_mba_32 * w_r31
+    w_wba_23 = w_mba_12 * w_r13 + w_mba_22 * w_r23 + w_mba_32 * w_r33
+    w_wba_31 = w_mba_13 * w_r11 + w_mba_23 * w_r21 + w_mba_33 * w_r31
+    w_wba_33 = w_mba_13 * w_r13 + w_mba_23 * w_r23 + w_mba_33 * w_r33
+    w_q4baa = -np.arctan2(
+        -w_wba_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+        w_wba_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+    )
+    w_q5baa = np.arctan2(
+        -np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)), w_wba_33
+    )
+    w_xbaa_11 = (
+        w_wba_31 * np.sin(w_q5baa)
+        + w_wba_11 * np.cos(w_q4baa) * np.cos(w_q5baa)
+        + w_wba_21 * np.cos(w_q5baa) * np.sin(w_q4baa)
+    )
+    w_xbaa_21 = w_wba_21 * np.cos(w_q4baa) - w_wba_11 * np.sin(w_q4baa)
+    w_q6baa = np.arctan2(w_xbaa_21, w_xbaa_11)
+    w_q4bab = -np.arctan2(
+        w_wba_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+        -w_wba_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)),
+    )
+    w_q5bab = np.arctan2(
+        np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2)), w_wba_33
+    )
+    w_xbab_11 = (
+        w_wba_31 * np.sin(w_q5bab)
+        + w_wba_11 * np.cos(w_q4bab) * np.cos(w_q5bab)
+        + w_wba_21 * np.cos(w_q5bab) * np.sin(w_q4bab)
+    )
+    w_xbab_21 = w_wba_21 * np.cos(w_q4bab) - w_wba_11 * np.sin(w_q4bab)
+    w_q6bab = np.arctan2(w_xbab_21, w_xbab_11)
+    w_q3b = np.arctan2(
+        0.14760582924259
+        - 0.01753108 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        - 0.37290248 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_vb_x = 0.4318 + 0.0203 * np.cos(w_q3b) - 0.4318 * np.sin(w_q3b)
+    w_vb_y = -0.150050000000000
+    w_vb_z = 0.67183 + 0.0203 * np.sin(w_q3b) + 0.4318 * np.cos(w_q3b)
+    w_q1ab = -np.arctan2(
+        w_vb_y * w_wt_x
+        - w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        + w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ab = np.arctan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        + np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        w_vb_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_mab_11 = np.cos(w_q1ab) * np.cos(w_q2ab) * np.cos(w_q3b) - np.cos(w_q1ab) * np.sin(w_q2ab) * np.sin(w_q3b)
+    w_mab_12 = -np.sin(w_q1ab)
+    w_mab_13 = -np.cos(w_q1ab) * np.cos(w_q2ab) * np.sin(w_q3b) - np.cos(w_q1ab) * np.cos(w_q3b) * np.sin(w_q2ab)
+    w_mab_21 = np.cos(w_q2ab) * np.cos(w_q3b) * np.sin(w_q1ab) - np.sin(w_q1ab) * np.sin(w_q2ab) * np.sin(w_q3b)
+    w_mab_22 = np.cos(w_q1ab)
+    w_mab_23 = -np.cos(w_q2ab) * np.sin(w_q1ab) * np.sin(w_q3b) - np.cos(w_q3b) * np.sin(w_q1ab) * np.sin(w_q2ab)
+    w_mab_31 = np.cos(w_q2ab) * np.sin(w_q3b) + np.cos(w_q3b) * np.sin(w_q2ab)
+    w_mab_32 = 0
+    w_mab_33 = np.cos(w_q2ab) * np.cos(w_q3b) - np.sin(w_q2ab) * np.sin(w_q3b)
+    w_wab_11 = w_mab_11 * w_r11 + w_mab_21 * w_r21 + w_mab_31 * w_r31
+    w_wab_13 = w_mab_11 * w_r13 + w_mab_21 * w_r23 + w_mab_31 * w_r33
+    w_wab_21 = w_mab_12 * w_r11 + w_mab_22 * w_r21 + w_mab_32 * w_r31
+    w_wab_23 = w_mab_12 * w_r13 + w_mab_22 * w_r23 + w_mab_32 * w_r33
+    w_wab_31 = w_mab_13 * w_r11 + w_mab_23 * w_r21 + w_mab_33 * w_r31
+    w_wab_33 = w_mab_13 * w_r13 + w_mab_23 * w_r23 + w_mab_33 * w_r33
+    w_q4aba = -np.arctan2(
+        -w_wab_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+        w_wab_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+    )
+    w_q5aba = np.arctan2(
+        -np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)), w_wab_33
+    )
+    w_xaba_11 = (
+        w_wab_31 * np.sin(w_q5aba)
+        + w_wab_11 * np.cos(w_q4aba) * np.cos(w_q5aba)
+        + w_wab_21 * np.cos(w_q5aba) * np.sin(w_q4aba)
+    )
+    w_xaba_21 = w_wab_21 * np.cos(w_q4aba) - w_wab_11 * np.sin(w_q4aba)
+    w_q6aba = np.arctan2(w_xaba_21, w_xaba_11)
+    w_q4abb = -np.arctan2(
+        w_wab_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+        -w_wab_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)),
+    )
+    w_q5abb = np.arctan2(
+        np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2)), w_wab_33
+    )
+    w_xabb_11 = (
+        w_wab_31 * np.sin(w_q5abb)
+        + w_wab_11 * np.cos(w_q4abb) * np.cos(w_q5abb)
+        + w_wab_21 * np.cos(w_q5abb) * np.sin(w_q4abb)
+    )
+    w_xabb_21 = w_wab_21 * np.cos(w_q4abb) - w_wab_11 * np.sin(w_q4abb)
+    w_q6abb = np.arctan2(w_xabb_21, w_xabb_11)
+    w_q1bb = -np.arctan2(
+        w_vb_y * w_wt_x
+        + w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        - w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2bb = np.arctan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        - np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        -w_vb_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_mbb_11 = np.cos(w_q1bb) * np.cos(w_q2bb) * np.cos(w_q3b) - np.cos(w_q1bb) * np.sin(w_q2bb) * np.sin(w_q3b)
+    w_mbb_12 = -np.sin(w_q1bb)
+    w_mbb_13 = -np.cos(w_q1bb) * np.cos(w_q2bb) * np.sin(w_q3b) - np.cos(w_q1bb) * np.cos(w_q3b) * np.sin(w_q2bb)
+    w_mbb_21 = np.cos(w_q2bb) * np.cos(w_q3b) * np.sin(w_q1bb) - np.sin(w_q1bb) * np.sin(w_q2bb) * np.sin(w_q3b)
+    w_mbb_22 = np.cos(w_q1bb)
+    w_mbb_23 = -np.cos(w_q2bb) * np.sin(w_q1bb) * np.sin(w_q3b) - np.cos(w_q3b) * np.sin(w_q1bb) * np.sin(w_q2bb)
+    w_mbb_31 = np.cos(w_q2bb) * np.sin(w_q3b) + np.cos(w_q3b) * np.sin(w_q2bb)
+    w_mbb_32 = 0
+    w_mbb_33 = np.cos(w_q2bb) * np.cos(w_q3b) - np.sin(w_q2bb) * np.sin(w_q3b)
+    w_wbb_11 = w_mbb_11 * w_r11 + w_mbb_21 * w_r21 + w_mbb_31 * w_r31
+    w_wbb_13 = w_mbb_11 * w_r13 + w_mbb_21 * w_r23 + w_mbb_31 * w_r33
+    w_wbb_21 = w_mbb_12 * w_r11 + w_mbb_22 * w_r21 + w_mbb_32 * w_r31
+    w_wbb_23 = w_mbb_12 * w_r13 + w_mbb_22 * w_r23 + w_mbb_32 * w_r33
+    w_wbb_31 = w_mbb_13 * w_r11 + w_mbb_23 * w_r21 + w_mbb_33 * w_r31
+    w_wbb_33 = w_mbb_13 * w_r13 + w_mbb_23 * w_r23 + w_mbb_33 * w_r33
+    w_q4bba = -np.arctan2(
+        -w_wbb_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+        w_wbb_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+    )
+    w_q5bba = np.arctan2(
+        -np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)), w_wbb_33
+    )
+    w_xbba_11 = (
+        w_wbb_31 * np.sin(w_q5bba)
+        + w_wbb_11 * np.cos(w_q4bba) * np.cos(w_q5bba)
+        + w_wbb_21 * np.cos(w_q5bba) * np.sin(w_q4bba)
+    )
+    w_xbba_21 = w_wbb_21 * np.cos(w_q4bba) - w_wbb_11 * np.sin(w_q4bba)
+    w_q6bba = np.arctan2(w_xbba_21, w_xbba_11)
+    w_q4bbb = -np.arctan2(
+        w_wbb_23 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+        -w_wbb_13 * np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)),
+    )
+    w_q5bbb = np.arctan2(
+        np.sqrt(np.maximum(0, 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2)), w_wbb_33
+    )
+    w_xbbb_11 = (
+        w_wbb_31 * np.sin(w_q5bbb)
+        + w_wbb_11 * np.cos(w_q4bbb) * np.cos(w_q5bbb)
+        + w_wbb_21 * np.cos(w_q5bbb) * np.sin(w_q4bbb)
+    )
+    w_xbbb_21 = w_wbb_21 * np.cos(w_q4bbb) - w_wbb_11 * np.sin(w_q4bbb)
+    w_q6bbb = np.arctan2(w_xbbb_21, w_xbbb_11)
+    out = np.empty(np.broadcast_shapes(pose.shape[:-1], params.shape[:-1]) + (8, 6))
+    out[..., 0, 0] = w_q1aa
+    out[..., 0, 1] = w_q2aa
+    out[..., 0, 2] = w_q3a
+    out[..., 0, 3] = w_q4aaa
+    out[..., 0, 4] = w_q5aaa
+    out[..., 0, 5] = w_q6aaa
+    out[..., 1, 0] = w_q1aa
+    out[..., 1, 1] = w_q2aa
+    out[..., 1, 2] = w_q3a
+    out[..., 1, 3] = w_q4aab
+    out[..., 1, 4] = w_q5aab
+    out[..., 1, 5] = w_q6aab
+    out[..., 2, 0] = w_q1ba
+    out[..., 2, 1] = w_q2ba
+    out[..., 2, 2] = w_q3a
+    out[..., 2, 3] = w_q4baa
+    out[..., 2, 4] = w_q5baa
+    out[..., 2, 5] = w_q6baa
+    out[..., 3, 0] = w_q1ba
+    out[..., 3, 1] = w_q2ba
+    out[..., 3, 2] = w_q3a
+    out[..., 3, 3] = w_q4bab
+    out[..., 3, 4] = w_q5bab
+    out[..., 3, 5] = w_q6bab
+    out[..., 4, 0] = w_q1ab
+    out[..., 4, 1] = w_q2ab
+    out[..., 4, 2] = w_q3b
+    out[..., 4, 3] = w_q4aba
+    out[..., 4, 4] = w_q5aba
+    out[..., 4, 5] = w_q6aba
+    out[..., 5, 0] = w_q1ab
+    out[..., 5, 1] = w_q2ab
+    out[..., 5, 2] = w_q3b
+    out[..., 5, 3] = w_q4abb
+    out[..., 5, 4] = w_q5abb
+    out[..., 5, 5] = w_q6abb
+    out[..., 6, 0] = w_q1bb
+    out[..., 6, 1] = w_q2bb
+    out[..., 6, 2] = w_q3b
+    out[..., 6, 3] = w_q4bba
+    out[..., 6, 4] = w_q5bba
+    out[..., 6, 5] = w_q6bba
+    out[..., 7, 0] = w_q1bb
+    out[..., 7, 1] = w_q2bb
+    out[..., 7, 2] = w_q3b
+    out[..., 7, 3] = w_q4bbb
+    out[..., 7, 4] = w_q5bbb
+    out[..., 7, 5] = w_q6bbb
+    out[out == -np.pi] = np.pi  # angles in (-pi, pi]: atan2's -pi (a zero of negative sign) is pi
+    return out
+
+
+def ik_validity(pose, params):
+    """The validity of each branch of ik_all: >= 0 where it reaches the pose (the smallest of its subproblems' validities).
+
+    Parameters
+    ----------
+    pose : ndarray, shape (..., 12)
+        target pose in the base frame: its rotation r11 .. r33 row by row, then its position px, py, pz (m)
+    params : ndarray, shape (..., 0)
+        physical parameters
+
+    Returns
+    -------
+    validity : ndarray, shape (..., 8)
+        validity of each branch (its subproblems' discriminants)
+
+    Derivation: derive.ik_solve.spherical_wrist_solution: The eight branches of a 6R arm with a spherical wrist at the end and intersecting axes 1 and 2.
+    """
+    w_r13 = pose[..., 2]
+    w_r23 = pose[..., 5]
+    w_r33 = pose[..., 8]
+    w_px = pose[..., 9]
+    w_py = pose[..., 10]
+    w_pz = pose[..., 11]
+    w_wt_x = w_px
+    w_wt_y = w_py
+    w_wt_z = w_pz
+    w_dist = np.sqrt(w_wt_x**2 + w_wt_y**2 + (-0.67183 + w_wt_z) ** 2)
+    w_q3a = np.arctan2(
+        0.14760582924259
+        + 0.01753108 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        + 0.37290248 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_v3a = 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2
+    w_va_x = 0.4318 + 0.0203 * np.cos(w_q3a) - 0.4318 * np.sin(w_q3a)
+    w_va_y = -0.150050000000000
+    w_va_z = 0.67183 + 0.0203 * np.sin(w_q3a) + 0.4318 * np.cos(w_q3a)
+    w_q1aa = -np.arctan2(
+        w_va_y * w_wt_x
+        - w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        + w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2aa = np.arctan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        + np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        w_va_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2aa = (
+        (1 / 2) * w_va_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_va_z) ** 2
+        - 1 / 2 * w_va_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_maa_11 = np.cos(w_q1aa) * np.cos(w_q2aa) * np.cos(w_q3a) - np.cos(w_q1aa) * np.sin(w_q2aa) * np.sin(w_q3a)
+    w_maa_12 = -np.sin(w_q1aa)
+    w_maa_13 = -np.cos(w_q1aa) * np.cos(w_q2aa) * np.sin(w_q3a) - np.cos(w_q1aa) * np.cos(w_q3a) * np.sin(w_q2aa)
+    w_maa_21 = np.cos(w_q2aa) * np.cos(w_q3a) * np.sin(w_q1aa) - np.sin(w_q1aa) * np.sin(w_q2aa) * np.sin(w_q3a)
+    w_maa_22 = np.cos(w_q1aa)
+    w_maa_23 = -np.cos(w_q2aa) * np.sin(w_q1aa) * np.sin(w_q3a) - np.cos(w_q3a) * np.sin(w_q1aa) * np.sin(w_q2aa)
+    w_maa_31 = np.cos(w_q2aa) * np.sin(w_q3a) + np.cos(w_q3a) * np.sin(w_q2aa)
+    w_maa_32 = 0
+    w_maa_33 = np.cos(w_q2aa) * np.cos(w_q3a) - np.sin(w_q2aa) * np.sin(w_q3a)
+    w_waa_13 = w_maa_11 * w_r13 + w_maa_21 * w_r23 + w_maa_31 * w_r33
+    w_waa_23 = w_maa_12 * w_r13 + w_maa_22 * w_r23 + w_maa_32 * w_r33
+    w_waa_33 = w_maa_13 * w_r13 + w_maa_23 * w_r23 + w_maa_33 * w_r33
+    w_v5aaa = 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2
+    w_validaaa = np.minimum(np.minimum(w_v2aa, w_v3a), w_v5aaa)
+    w_v5aab = 1 / 2 + (1 / 2) * w_waa_13**2 + (1 / 2) * w_waa_23**2 - 1 / 2 * w_waa_33**2
+    w_validaab = np.minimum(np.minimum(w_v2aa, w_v3a), w_v5aab)
+    w_q1ba = -np.arctan2(
+        w_va_y * w_wt_x
+        + w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_va_y * w_wt_y
+        - w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ba = np.arctan2(
+        w_va_x * (-0.67183 + w_wt_z)
+        - np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_va_z),
+        -w_va_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_va_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_va_z) ** 2
+                - 1 / 2 * w_va_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_va_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2ba = (
+        (1 / 2) * w_va_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_va_z) ** 2
+        - 1 / 2 * w_va_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_mba_11 = np.cos(w_q1ba) * np.cos(w_q2ba) * np.cos(w_q3a) - np.cos(w_q1ba) * np.sin(w_q2ba) * np.sin(w_q3a)
+    w_mba_12 = -np.sin(w_q1ba)
+    w_mba_13 = -np.cos(w_q1ba) * np.cos(w_q2ba) * np.sin(w_q3a) - np.cos(w_q1ba) * np.cos(w_q3a) * np.sin(w_q2ba)
+    w_mba_21 = np.cos(w_q2ba) * np.cos(w_q3a) * np.sin(w_q1ba) - np.sin(w_q1ba) * np.sin(w_q2ba) * np.sin(w_q3a)
+    w_mba_22 = np.cos(w_q1ba)
+    w_mba_23 = -np.cos(w_q2ba) * np.sin(w_q1ba) * np.sin(w_q3a) - np.cos(w_q3a) * np.sin(w_q1ba) * np.sin(w_q2ba)
+    w_mba_31 = np.cos(w_q2ba) * np.sin(w_q3a) + np.cos(w_q3a) * np.sin(w_q2ba)
+    w_mba_32 = 0
+    w_mba_33 = np.cos(w_q2ba) * np.cos(w_q3a) - np.sin(w_q2ba) * np.sin(w_q3a)
+    w_wba_13 = w_mba_11 * w_r13 + w_mba_21 * w_r23 + w_mba_31 * w_r33
+    w_wba_23 = w_mba_12 * w_r13 + w_mba_22 * w_r23 + w_mba_32 * w_r33
+    w_wba_33 = w_mba_13 * w_r13 + w_mba_23 * w_r23 + w_mba_33 * w_r33
+    w_v5baa = 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2
+    w_validbaa = np.minimum(np.minimum(w_v2ba, w_v3a), w_v5baa)
+    w_v5bab = 1 / 2 + (1 / 2) * w_wba_13**2 + (1 / 2) * w_wba_23**2 - 1 / 2 * w_wba_33**2
+    w_validbab = np.minimum(np.minimum(w_v2ba, w_v3a), w_v5bab)
+    w_q3b = np.arctan2(
+        0.14760582924259
+        - 0.01753108 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2))
+        - 0.37290248 * w_dist**2,
+        -0.0069393199018633
+        + 0.01753108 * w_dist**2
+        - 0.37290248 * np.sqrt(np.maximum(0, 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2)),
+    )
+    w_v3b = 0.139363598356117 - (-0.3958295725 + w_dist**2) ** 2
+    w_vb_x = 0.4318 + 0.0203 * np.cos(w_q3b) - 0.4318 * np.sin(w_q3b)
+    w_vb_y = -0.150050000000000
+    w_vb_z = 0.67183 + 0.0203 * np.sin(w_q3b) + 0.4318 * np.cos(w_q3b)
+    w_q1ab = -np.arctan2(
+        w_vb_y * w_wt_x
+        - w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        + w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2ab = np.arctan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        + np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        w_vb_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2ab = (
+        (1 / 2) * w_vb_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+        - 1 / 2 * w_vb_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_mab_11 = np.cos(w_q1ab) * np.cos(w_q2ab) * np.cos(w_q3b) - np.cos(w_q1ab) * np.sin(w_q2ab) * np.sin(w_q3b)
+    w_mab_12 = -np.sin(w_q1ab)
+    w_mab_13 = -np.cos(w_q1ab) * np.cos(w_q2ab) * np.sin(w_q3b) - np.cos(w_q1ab) * np.cos(w_q3b) * np.sin(w_q2ab)
+    w_mab_21 = np.cos(w_q2ab) * np.cos(w_q3b) * np.sin(w_q1ab) - np.sin(w_q1ab) * np.sin(w_q2ab) * np.sin(w_q3b)
+    w_mab_22 = np.cos(w_q1ab)
+    w_mab_23 = -np.cos(w_q2ab) * np.sin(w_q1ab) * np.sin(w_q3b) - np.cos(w_q3b) * np.sin(w_q1ab) * np.sin(w_q2ab)
+    w_mab_31 = np.cos(w_q2ab) * np.sin(w_q3b) + np.cos(w_q3b) * np.sin(w_q2ab)
+    w_mab_32 = 0
+    w_mab_33 = np.cos(w_q2ab) * np.cos(w_q3b) - np.sin(w_q2ab) * np.sin(w_q3b)
+    w_wab_13 = w_mab_11 * w_r13 + w_mab_21 * w_r23 + w_mab_31 * w_r33
+    w_wab_23 = w_mab_12 * w_r13 + w_mab_22 * w_r23 + w_mab_32 * w_r33
+    w_wab_33 = w_mab_13 * w_r13 + w_mab_23 * w_r23 + w_mab_33 * w_r33
+    w_v5aba = 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2
+    w_validaba = np.minimum(np.minimum(w_v2ab, w_v3b), w_v5aba)
+    w_v5abb = 1 / 2 + (1 / 2) * w_wab_13**2 + (1 / 2) * w_wab_23**2 - 1 / 2 * w_wab_33**2
+    w_validabb = np.minimum(np.minimum(w_v2ab, w_v3b), w_v5abb)
+    w_q1bb = -np.arctan2(
+        w_vb_y * w_wt_x
+        + w_wt_y
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+        w_vb_y * w_wt_y
+        - w_wt_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        ),
+    )
+    w_q2bb = np.arctan2(
+        w_vb_x * (-0.67183 + w_wt_z)
+        - np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        * (0.67183 - w_vb_z),
+        -w_vb_x
+        * np.sqrt(
+            np.maximum(
+                0,
+                (1 / 2) * w_vb_x**2
+                + (1 / 2) * w_wt_x**2
+                + (1 / 2) * w_wt_y**2
+                + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+                - 1 / 2 * w_vb_y**2
+                - 1 / 2 * (-0.67183 + w_wt_z) ** 2,
+            )
+        )
+        - (0.67183 - w_vb_z) * (-0.67183 + w_wt_z),
+    )
+    w_v2bb = (
+        (1 / 2) * w_vb_x**2
+        + (1 / 2) * w_wt_x**2
+        + (1 / 2) * w_wt_y**2
+        + (1 / 2) * (-0.67183 + w_vb_z) ** 2
+        - 1 / 2 * w_vb_y**2
+        - 1 / 2 * (-0.67183 + w_wt_z) ** 2
+    )
+    w_mbb_11 = np.cos(w_q1bb) * np.cos(w_q2bb) * np.cos(w_q3b) - np.cos(w_q1bb) * np.sin(w_q2bb) * np.sin(w_q3b)
+    w_mbb_12 = -np.sin(w_q1bb)
+    w_mbb_13 = -np.cos(w_q1bb) * np.cos(w_q2bb) * np.sin(w_q3b) - np.cos(w_q1bb) * np.cos(w_q3b) * np.sin(w_q2bb)
+    w_mbb_21 = np.cos(w_q2bb) * np.cos(w_q3b) * np.sin(w_q1bb) - np.sin(w_q1bb) * np.sin(w_q2bb) * np.sin(w_q3b)
+    w_mbb_22 = np.cos(w_q1bb)
+    w_mbb_23 = -np.cos(w_q2bb) * np.sin(w_q1bb) * np.sin(w_q3b) - np.cos(w_q3b) * np.sin(w_q1bb) * np.sin(w_q2bb)
+    w_mbb_31 = np.cos(w_q2bb) * np.sin(w_q3b) + np.cos(w_q3b) * np.sin(w_q2bb)
+    w_mbb_32 = 0
+    w_mbb_33 = np.cos(w_q2bb) * np.cos(w_q3b) - np.sin(w_q2bb) * np.sin(w_q3b)
+    w_wbb_13 = w_mbb_11 * w_r13 + w_mbb_21 * w_r23 + w_mbb_31 * w_r33
+    w_wbb_23 = w_mbb_12 * w_r13 + w_mbb_22 * w_r23 + w_mbb_32 * w_r33
+    w_wbb_33 = w_mbb_13 * w_r13 + w_mbb_23 * w_r23 + w_mbb_33 * w_r33
+    w_v5bba = 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2
+    w_validbba = np.minimum(np.minimum(w_v2bb, w_v3b), w_v5bba)
+    w_v5bbb = 1 / 2 + (1 / 2) * w_wbb_13**2 + (1 / 2) * w_wbb_23**2 - 1 / 2 * w_wbb_33**2
+    w_validbbb = np.minimum(np.minimum(w_v2bb, w_v3b), w_v5bbb)
+    out = np.empty(np.broadcast_shapes(pose.shape[:-1], params.shape[:-1]) + (8,))
+    out[..., 0] = w_validaaa
+    out[..., 1] = w_validaab
+    out[..., 2] = w_validbaa
+    out[..., 3] = w_validbab
+    out[..., 4] = w_validaba
+    out[..., 5] = w_validabb
+    out[..., 6] = w_validbba
+    out[..., 7] = w_validbbb
     return out

@@ -405,6 +405,8 @@ BASE_COLUMNS = (
     76,
     77,
 )
+# The branches of ik_all, one per row of its output (empty: no closed form generated for this arm).
+IK_BRANCHES = ()
 
 
 def inertial_parameters(params):

@@ -266,6 +266,8 @@ BASE_PARAMETER_NAMES = (
     "Fc3",
 )
 BASE_COLUMNS = (5, 6, 7, 11, 12, 18, 19, 20, 23, 24, 25, 31, 32, 33, 36, 37, 38)
+# The branches of ik_all, one per row of its output (empty: no closed form generated for this arm).
+IK_BRANCHES = ()
 
 
 def inertial_parameters(params):

@@ -215,6 +215,8 @@ INERTIAL_PARAMETER_UNITS = (
 # The base parameters: pi_base = base_grouping(params) @ pi, and Y_base = Y[..., BASE_COLUMNS].
 BASE_PARAMETER_NAMES = ("ZZ1R", "MX1R", "MY1", "Fv1", "Fc1", "ZZ2R", "MX2R", "MY2", "Ia2", "Fv2", "Fc2")
 BASE_COLUMNS = (5, 6, 7, 11, 12, 18, 19, 20, 23, 24, 25)
+# The branches of ik_all, one per row of its output (empty: no closed form generated for this arm).
+IK_BRANCHES = ()
 
 
 def inertial_parameters(params):

@@ -122,3 +122,16 @@ def check_rigid_transform(name: str, pose: np.ndarray, tol: float = RIGID_TOLERA
             f"{err:.3g}, det {np.linalg.det(rotation):.6g}; allowed within {tol:g}): a scaled or reflected frame "
             "cannot be reached"
         )
+
+
+def check_rigid_transforms(name: str, poses: np.ndarray, tol: float = RIGID_TOLERANCE) -> None:
+    """``check_rigid_transform`` over a batch ``poses`` of shape (..., 4, 4), vectorised; the first failure named."""
+    flat = poses.reshape(-1, 4, 4)
+    rotation = flat[:, :3, :3]
+    orthonormal = np.abs(np.einsum("kji,kjl->kil", rotation, rotation) - np.eye(3)).max(axis=(1, 2))
+    bottom = np.abs(flat[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1)
+    bad = (orthonormal > tol) | (bottom > tol) | (np.linalg.det(rotation) < 0)
+    if bad.any():
+        first = int(np.argmax(bad))
+        where = "" if poses.ndim == 2 else f"[{', '.join(map(str, np.unravel_index(first, poses.shape[:-2])))}]"
+        check_rigid_transform(f"{name}{where}", flat[first], tol)

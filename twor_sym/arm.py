@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from twor_sym._ik_numerical import damped_least_squares
-from twor_sym._validate import as_array, batch_shape, check_parameter, check_rigid_transform
+from twor_sym._validate import as_array, batch_shape, check_parameter, check_rigid_transform, check_rigid_transforms
 from twor_sym.backends import GeneratedModel
 from twor_sym.errors import (
     ConvergenceError,
@@ -52,6 +52,9 @@ METHODS = (
 )
 # Configurations sampled when a model is built, to refuse one whose mass matrix is not positive definite.
 _MODEL_CHECK_SAMPLES = 16
+# A branch of ik_all is valid where its subproblems' validity (their discriminants, in m^2 or m^4: rounding is
+# about 1e-16 of their scale) is at least minus this: a pose on a boundary of the workspace keeps its solutions.
+IK_VALIDITY_TOLERANCE = 1e-12
 
 
 class SerialArm:
@@ -407,6 +410,48 @@ class SerialArm:
             return numpy_forward(q, dq, tau, params) if out is NotImplemented else out
 
         return forward
+
+    # ----------------------------------------------------------------- closed-form inverse kinematics
+    @property
+    def ik_branches(self) -> tuple[str, ...]:
+        """The names of the closed form's branches, one per row of ``ik_all`` (empty: the arm has none generated)."""
+        return tuple(getattr(self._model.numpy, "IK_BRANCHES", ()))
+
+    def ik_all(self, pose: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Every closed-form inverse-kinematics solution of ``pose``: ``(q, valid)``.
+
+        ``pose``: rigid transforms of the end effector in the base frame, shape (..., 4, 4) (m). ``q`` has shape
+        (..., S, n), one row per branch (``ik_branches``), rad in (-pi, pi]; ``valid`` (..., S) says which rows
+        reach the pose (their subproblems' validity >= -``IK_VALIDITY_TOLERANCE``); where a row does not, it holds
+        the nearest the branch comes. Generated for the families ``derive.ik_solve`` writes out (so far a 6R arm
+        with a spherical wrist at the end and its first two axes meeting: the PUMA 560); another arm raises
+        ``InvalidTypeError`` and is served by ``ik_numerical``.
+        """
+        if "ik_all" not in self._model.functions:
+            raise InvalidTypeError(
+                f"{self.name} has no generated closed-form inverse kinematics (python -m derive prints its "
+                "geometry's family); ik_numerical solves it"
+            )
+        poses = as_array("pose", pose, None)
+        if poses.ndim < 2 or poses.shape[-2:] != (4, 4):
+            raise InputShapeError(f"pose must have shape (..., 4, 4) (rigid transforms), got {poses.shape}")
+        check_rigid_transforms("pose", poses)
+        batch = poses.shape[:-2]
+        packed = np.concatenate([poses[..., :3, :3].reshape(*batch, 9), poses[..., :3, 3]], axis=-1)
+        packed = np.ascontiguousarray(packed)
+        q = self._call_packed("ik_all", packed)
+        valid = self._call_packed("ik_validity", packed) >= -IK_VALIDITY_TOLERANCE
+        return q, valid
+
+    def _call_packed(self, name: str, packed: np.ndarray) -> np.ndarray:
+        """A generated function of one validated input array (..., width): compiled when it can be."""
+        out: Any = NotImplemented
+        if self._model.compiled:
+            out = getattr(self._model.fast, name)(packed, self._params)
+        if out is NotImplemented:
+            with np.errstate(all="ignore"):
+                out = getattr(self._model.numpy, name)(packed, self._params)
+        return np.asarray(out)
 
     # ----------------------------------------------------------------- numerical inverse kinematics
     def ik_numerical(

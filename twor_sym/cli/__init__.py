@@ -98,11 +98,13 @@ def _cmd_derive(args: argparse.Namespace) -> int:
         claim_output(args.out, frozenset({extension_path(args.out, arm.name).name}))
     progress.step(f"deriving {arm.name} ({arm.n} joints, {arm.method.replace('_', '-')}) and rendering its code")
     from derive.ik_axes import classify
+    from derive.ik_solve import closed_form
 
-    # the family its geometry admits; its closed form is generated for the 2-R only so far (the others keep
-    # ik_numerical), and the line says so
+    # the family its geometry admits, and whether its closed form is generated (derive.ik_solve writes one family
+    # so far; the others keep ik_numerical, and the line says so)
     geometry = classify(arm)
-    closed = "generated" if arm.closed_form_ik else "not generated yet: ik_numerical serves it"
+    generated = arm.closed_form_ik or closed_form(arm) is not None
+    closed = "generated" if generated else "not generated yet: ik_numerical serves it"
     progress.step(f"inverse kinematics: {geometry.describe()}" + ("" if geometry.family == "none" else f" ({closed})"))
     files = render_model(arm)
     progress.step(f"rendered {len(files)} files")

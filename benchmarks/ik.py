@@ -1,0 +1,122 @@
+"""``make bench`` (planning's neighbour): the generated closed-form inverse kinematics, against its peers.
+
+The PUMA 560's ``ik_all`` (eight branches) on 10^4 random poses within its joint limits, medians of 5, beside
+``ik_numerical`` for one solution (damped least squares from the default start, median of 200 poses, times 10^4)
+and EAIK's ``IK_batched`` on the same poses (``eaik_ik.py`` in ``.venv-eaik``, its own process): the ratios of
+the issue's targets, and the count of solutions each finds for every pose.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+EAIK_PYTHON = Path(__file__).resolve().parent.parent / ".venv-eaik" / "bin" / "python"
+POSES = 10_000
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """The figures of the module docstring."""
+    from twor_sym import models
+
+    puma = models.puma560()
+    rng = np.random.default_rng(560)
+    lo, hi = (np.clip(v, -np.pi, np.pi) for v in np.array(puma.joint_limits).T)
+    q = rng.uniform(lo, hi, (POSES, 6))
+    poses = puma.pose(q)
+    seconds = []
+    for _ in range(3 if quick else 5):
+        begun = time.perf_counter()
+        solutions, valid = puma.ik_all(poses)
+        seconds.append(time.perf_counter() - begun)
+    error = np.abs(puma.pose(solutions) - poses[:, None]).max(axis=(-1, -2))
+    ours = {
+        "seconds": float(np.median(seconds)),
+        "compiled": puma.compiled,
+        "valid_fk_error": float(error[valid].max()),
+        "counts": np.bincount(valid.sum(axis=1), minlength=9).tolist(),
+    }
+    from twor_sym.errors import ConvergenceError
+
+    one, failed = [], 0
+    for pose in poses[: 50 if quick else 200]:
+        begun = time.perf_counter()
+        try:
+            puma.ik_numerical(pose)
+        except ConvergenceError:  # a pose the closed form solves: its starts all ended in local minima
+            failed += 1
+        one.append(time.perf_counter() - begun)
+    numerical = float(np.median(one))
+    out: dict[str, Any] = {
+        "poses": POSES,
+        "ours": ours,
+        "ik_numerical_one_s": numerical,
+        "ik_numerical_failed": failed,
+        "ik_numerical_tried": len(one),
+        "ours_over_ik_numerical": ours["seconds"] / (numerical * POSES),
+        "eaik": _eaik(poses, valid, quick),
+    }
+    if "seconds" in out["eaik"]:
+        out["ours_over_eaik"] = ours["seconds"] / out["eaik"]["seconds"]
+    return out
+
+
+def _eaik(poses: np.ndarray, valid: np.ndarray, quick: bool) -> dict[str, Any]:
+    """EAIK on the same poses in its own environment, or why not."""
+    python = Path(os.environ.get("TWOR_SYM_EAIK_PYTHON", EAIK_PYTHON))
+    if not python.exists():
+        return {"skipped": f"no EAIK at {python}: make .venv-eaik/.stamp (make bench makes it)"}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "poses.npy"
+        np.save(path, poses)
+        spec = {  # the PUMA 560's standard D-H table (derive/library/puma560.toml)
+            "alpha": [np.pi / 2, 0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, 0.0],
+            "a": [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0],
+            "d": [0.67183, 0.0, 0.15005, 0.4318, 0.0, 0.0],
+            "poses": str(path),
+            "repeats": 3 if quick else 5,
+        }
+        script = Path(__file__).with_name("eaik_ik.py")
+        done = subprocess.run(
+            [str(python), str(script), json.dumps(spec)], capture_output=True, text=True, timeout=900, check=False
+        )
+    if done.returncode != 0:
+        return {"error": done.stderr.strip()[-500:]}
+    result = json.loads(done.stdout)
+    counts = np.array(result.pop("counts"))
+    result["counts"] = np.bincount(counts, minlength=9).tolist()
+    result["poses_with_the_same_count"] = int((counts == valid.sum(axis=1)).sum())
+    return result
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """The IK table of ``bench.md``."""
+    ours, eaik = result["ours"], result["eaik"]
+    lines = [
+        "",
+        f"Closed-form inverse kinematics (`benchmarks/ik.py`): the PUMA 560, {result['poses']} random poses within "
+        "its joint limits, every solution.",
+        "",
+        "| method | seconds | solutions per pose (count of poses with 0..8) | notes |",
+        "| --- | ---: | --- | --- |",
+        f"| `ik_all` (generated, {'compiled' if ours['compiled'] else 'NumPy'}) | {ours['seconds']:.4f} | "
+        f"{ours['counts']} | FK error of the valid branches {ours['valid_fk_error']:.1e} |",
+        f"| `ik_numerical`, one solution per pose | {result['ik_numerical_one_s'] * result['poses']:.2f} (from "
+        f"{result['ik_numerical_one_s'] * 1e3:.2f} ms a pose) | 1 | ours / it: {result['ours_over_ik_numerical']:.4f}; "
+        f"no solution at {result['ik_numerical_failed']} of {result['ik_numerical_tried']} poses |",
+    ]
+    if "seconds" in eaik:
+        lines.append(
+            f"| EAIK `IK_batched` ({eaik['family']}) | {eaik['seconds']:.4f} | {eaik['counts']} | ours / it: "
+            f"{result['ours_over_eaik']:.2f}; the same count at {eaik['poses_with_the_same_count']} poses |"
+        )
+    else:
+        lines.append(f"| EAIK | not run | | {eaik.get('skipped') or eaik.get('error')} |")
+    return "\n".join(lines) + "\n"
