@@ -1,7 +1,8 @@
 """``make bench`` (planning's neighbour): the generated closed-form inverse kinematics, against its peers.
 
 The PUMA 560's ``ik_all`` (eight branches) on 10^4 random poses within its joint limits, medians of 5, beside
-``ik_numerical`` for one solution (damped least squares from the default start, median of 200 poses, times 10^4)
+``ik_numerical`` for one solution (damped least squares alone, ``closed_form=False``, from its starts, median of
+200 poses, times 10^4)
 and EAIK's ``IK_batched`` on the same poses (``eaik_ik.py`` in ``.venv-eaik``, its own process): the ratios of
 the issue's targets, and the count of solutions each finds for every pose.
 """
@@ -49,7 +50,7 @@ def run(quick: bool = False) -> dict[str, Any]:
     for pose in poses[: 50 if quick else 200]:
         begun = time.perf_counter()
         try:
-            puma.ik_numerical(pose)
+            puma.ik_numerical(pose, closed_form=False)  # damped least squares alone, from its starts
         except ConvergenceError:  # a pose the closed form solves: its starts all ended in local minima
             failed += 1
         one.append(time.perf_counter() - begun)

@@ -14,8 +14,9 @@ space-frame product of exponentials, ``T(q) = exp(xi_1 q_1) ... exp(xi_6 q_6) T(
    only (two solutions, ``wrist``), then ``q_6`` by a vector at right angles to ``k_6``.
 
 Eight branches; each has its joint angles and its validity (the smallest of its subproblems', ``>= 0`` where the
-branch reaches the target), written as a straight-line program (``Solution``). The generated ``ik_all`` will be
-this program; this module is derivation-time only (SymPy).
+branch reaches the target), written as a straight-line program (``Solution``). The generated ``ik_all`` and
+``ik_validity`` are this program (``derive.functions``; ``closed_form`` says which arms get them); this module is
+derivation-time only (SymPy).
 """
 
 from __future__ import annotations

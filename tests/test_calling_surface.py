@@ -133,6 +133,8 @@ METAVARS = {
     "kg",
     "kg m^2",
     "m/s^2",
+    "rad",
+    "deg",
 }
 
 

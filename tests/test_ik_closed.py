@@ -94,3 +94,56 @@ def test_bad_poses_and_arms_without_a_closed_form_are_refused_by_name(puma):
         assert arm.ik_branches == ()
         with pytest.raises(InvalidTypeError, match="has no generated closed-form inverse kinematics"):
             arm.ik_all(np.eye(4))
+
+
+def test_ik_numerical_starts_from_the_closed_form(puma):
+    """On the PUMA 560 the random starts alone miss some poses within its limits (local minima); started from the
+    closed form, every pose is solved, inside the joint limits, and the solution nearest to q0 is returned."""
+    q, poses = _poses(puma, 60, 71)
+    lo, hi = np.array(puma.joint_limits).T
+    missed = 0
+    for target, q_true in zip(poses, q):
+        solved = puma.ik_numerical(target)
+        assert np.abs(puma.pose(solved) - target).max() <= 1e-9
+        assert ((solved >= lo - 1e-12) & (solved <= hi + 1e-12)).all()
+        near = puma.ik_numerical(target, q0=q_true)
+        assert np.abs(near - q_true).max() <= 1e-9  # the generating joints: the nearest solution to them
+        try:
+            puma.ik_numerical(target, closed_form=False, seeds=2)
+        except Exception:  # noqa: BLE001 - ConvergenceError: the local minima the closed form avoids
+            missed += 1
+    assert missed > 0  # without the closed form, two starts do not solve them all
+    with pytest.raises(InvalidArgumentError, match="closed_form = 1 must be True or False"):
+        puma.ik_numerical(poses[0], closed_form=1)
+
+
+def test_the_ik_command_prints_every_branch_with_its_fk_error(capsys):
+    from twor_sym.cli import main
+
+    joints = ["0.3", "0.5", "-0.4", "0.6", "0.7", "-0.2"]
+    assert main(["ik", "puma560", "--joints", *joints]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("puma560: 8 of 8 branches reach the pose at")
+    puma = models.puma560()
+    for name, line in zip(puma.ik_branches, lines[1:]):
+        assert line.strip().startswith(name) and float(line.rsplit("FK error ", 1)[1]) <= 1e-12
+    assert any("q = [0.3, 0.5, -0.4, 0.6, 0.7, -0.2] rad" in line for line in lines[1:])  # the generating joints
+    # a position and an orientation (roll, pitch, yaw in degrees) out of reach: every branch says so
+    assert main(["ik", "puma560", "--position", "3", "0", "0", "--rpy", "0", "90", "0"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("puma560: 0 of 8 branches reach") and out.count("does not reach it") == 8
+    # an arm without a generated closed form: ik_numerical's one solution, said to be one
+    assert main(["ik", "stanford", "--joints", "0.1", "0.2", "0.5", "0.3", "0.4", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert "stanford: no closed form is generated" in out and "FK error" in out
+    for bad, message in (
+        ([], "give the pose by --position X Y Z [--rpy ROLL PITCH YAW], or by --joints"),
+        (["--joints", "0.1", "0.2"], "--joints takes 6 values for puma560, got 2"),
+        (["--joints", *joints, "--rpy", "0", "0", "0"], "--rpy goes with --position"),
+        (["--position", "nan", "0", "0"], "must be finite"),
+        (["twor", "--position", "1", "1", "0"], "twor is planar"),
+    ):
+        args = bad if bad[:1] == ["twor"] else ["puma560", *bad]
+        assert main(["ik", *args]) == 2, bad
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err, (bad, err)

@@ -463,6 +463,7 @@ class SerialArm:
         tol: float = 1e-10,
         max_iter: int = 200,
         seed: int = 0,
+        closed_form: bool = True,
     ) -> np.ndarray:
         """Joint positions reaching ``target`` by damped least squares on the generated Jacobian.
 
@@ -470,7 +471,11 @@ class SerialArm:
         orientation of frame n). The search starts from ``q0`` (default: the middle of the joint ranges) and then
         from ``seeds - 1`` random configurations within the joint limits, which every iterate respects. Returns
         ``q`` (n,) with the position error below ``tol`` m (and the orientation error below ``tol`` rad); raises
-        ``ConvergenceError`` with the smallest error reached when no start converges.
+        ``ConvergenceError`` with the smallest error reached when no start converges. For a pose and an arm with a
+        generated closed form (``ik_all``), its solutions within the joint limits come first, nearest to ``q0``
+        (or the middle of the ranges) first: the answer is then the nearest exact solution (on the PUMA 560 the
+        random starts alone found none at 16 of 200 poses within its limits). ``closed_form=False`` searches from
+        the starts alone.
         """
         k = 2 if self._model.planar else 3
         raw = np.asarray(target, dtype=np.float64) if not isinstance(target, str) else None
@@ -493,6 +498,10 @@ class SerialArm:
         rng = np.random.default_rng(seed)
         starts = [np.clip(as_array("q0", q0, self.n), lo, hi)] if q0 is not None else [(box_lo + box_hi) / 2]
         starts += [rng.uniform(box_lo, box_hi) for _ in range(seeds - 1)]
+        if not isinstance(closed_form, bool):
+            raise InvalidArgumentError(f"closed_form = {closed_form!r} must be True or False")
+        if closed_form and goal.shape == (4, 4) and "ik_all" in self._model.functions:
+            starts = self._closed_form_starts(goal, starts[0], lo, hi) + starts
         best = (np.inf, starts[0])
         for start in starts:
             q, err = damped_least_squares(self._model, self._params, goal, start, lo, hi, tol, max_iter)
@@ -505,6 +514,20 @@ class SerialArm:
             f"reached from {len(starts)} starts is {best[0]:.3g} (tolerance {tol:g}) at q = "
             f"{np.round(best[1], 6).tolist()}; the target may be out of reach or outside the joint limits"
         )
+
+    def _closed_form_starts(self, goal: np.ndarray, near: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[Any]:
+        """The valid closed-form solutions of ``goal`` moved into the joint limits by whole turns, nearest first."""
+        solutions, valid = self.ik_all(goal)
+        turns = 2 * np.pi * np.array([-1.0, 0.0, 1.0])
+        out = []
+        for q in solutions[valid]:
+            shifted = q[:, None] + turns[None, :]  # (n, 3): each joint a whole turn either way
+            inside = (shifted >= lo[:, None]) & (shifted <= hi[:, None])
+            if not inside.any(axis=1).all():
+                continue
+            gap = np.where(inside, np.abs(shifted - near[:, None]), np.inf)
+            out.append(shifted[np.arange(self.n), np.argmin(gap, axis=1)])
+        return sorted(out, key=lambda q: float(np.abs(q - near).max()))
 
     # ----------------------------------------------------------------- simulation
     def simulate(self, *args: Any, **kwargs: Any) -> Any:

@@ -26,7 +26,7 @@ from twor_sym._io import claim_file, write_atomic
 from twor_sym._progress import Progress
 from twor_sym._validate import positive_number
 from twor_sym.arm import SerialArm
-from twor_sym.cli import planning, view
+from twor_sym.cli import ik, planning, view
 from twor_sym.cli.options import add_arm_options, arm_of, bounded_count, claim_output, paper_arm
 from twor_sym.errors import InvalidArgumentError, TworSymError
 from twor_sym.models import SHIPPED, by_name, load
@@ -513,6 +513,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     planning.add_parsers(sub)
     view.add_parser(sub)
+    ik.add_parser(sub)
 
     ident = sub.add_parser("identify", help="estimate an arm's inertial parameters from measured motion")
     ident.add_argument("data", nargs="?", type=Path, help="measurements, CSV: t,q1..qn,tau1..taun (see the README)")
