@@ -106,3 +106,13 @@ def pinocchio_planar_model(lengths, masses, lcs, inertias, g):
         placement = pin.SE3(np.eye(3), np.array([lengths[i], 0.0, 0.0]))
     model.gravity.linear = np.array([0.0, -g, 0.0])
     return model
+
+
+def dh_link(a: float, alpha: float, d: float, theta: float, modified: bool) -> np.ndarray:
+    """One D-H link transform written out (m, rad): standard ``Rz Tz Tx Rx``, or modified ``Rx Tx Rz Tz``."""
+    ca, sa, ct, st = np.cos(alpha), np.sin(alpha), np.cos(theta), np.sin(theta)
+    if modified:
+        return np.array(
+            [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]]
+        )
+    return np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])

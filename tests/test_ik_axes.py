@@ -9,6 +9,7 @@ transforms, closest points of lines): what the family claims must hold at every 
 import numpy as np
 import pytest
 import sympy as sp
+from reference import dh_link
 
 from derive.description import parse_description
 from derive.ik_axes import classify, is_zero
@@ -107,20 +108,11 @@ def test_floats_are_compared_on_their_scale():
     assert is_zero(sp.cos(sp.pi / 2)) and not is_zero(sp.cos(sp.Float(1.5708)))
 
 
-def _dh(a, alpha, d, theta, modified):
-    ca, sa, ct, st = np.cos(alpha), np.sin(alpha), np.cos(theta), np.sin(theta)
-    if modified:
-        return np.array(
-            [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]]
-        )
-    return np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])
-
-
 def _axes(rows, q, modified):
     """Each joint's axis (point, direction) at the joint values ``q``, by this test's own D-H product."""
     frames, current = [np.eye(4)], np.eye(4)
     for (a, alpha, d), theta in zip(rows, q):
-        current = current @ _dh(a, np.radians(alpha), d, theta, modified)
+        current = current @ dh_link(a, np.radians(alpha), d, theta, modified)
         frames.append(current)
     chosen = frames[1:] if modified else frames[:-1]
     return [(f[:3, 3], f[:3, 2]) for f in chosen]

@@ -9,6 +9,7 @@ the pose are one of the branches; a generic pose has eight distinct solutions; a
 import numpy as np
 import pytest
 import sympy as sp
+from reference import dh_link
 
 from derive.description import parse_description
 from derive.ik_solve import spherical_wrist_solution, target_symbols
@@ -68,15 +69,6 @@ def test_the_puma_560_reaches_every_pose_on_eight_branches():
     assert all(validity < 0 for _, _, validity in run(far))
 
 
-def _dh(a, alpha, d, theta, modified):
-    ca, sa, ct, st = np.cos(alpha), np.sin(alpha), np.cos(theta), np.sin(theta)
-    if modified:
-        return np.array(
-            [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]]
-        )
-    return np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])
-
-
 @pytest.mark.parametrize("modified", [False, True])
 def test_random_arms_of_the_family(modified):
     rng = np.random.default_rng(7 + modified)
@@ -110,7 +102,7 @@ def test_random_arms_of_the_family(modified):
         def fk(q, rows=rows):
             pose = np.eye(4)
             for (a, alpha, d), theta in zip(rows, q):
-                pose = pose @ _dh(a, np.radians(alpha), d, theta, modified)
+                pose = pose @ dh_link(a, np.radians(alpha), d, theta, modified)
             return pose
 
         run = _runner(spherical_wrist_solution(model))
