@@ -16,8 +16,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from twor_sym._ik_closed import closed_form_solutions, within_limits
 from twor_sym._ik_numerical import damped_least_squares
-from twor_sym._validate import as_array, batch_shape, check_parameter, check_rigid_transform, check_rigid_transforms
+from twor_sym._validate import as_array, batch_shape, check_parameter, check_rigid_transform
 from twor_sym.backends import GeneratedModel
 from twor_sym.errors import (
     ConvergenceError,
@@ -52,9 +53,6 @@ METHODS = (
 )
 # Configurations sampled when a model is built, to refuse one whose mass matrix is not positive definite.
 _MODEL_CHECK_SAMPLES = 16
-# A branch of ik_all is valid where its subproblems' validity (their discriminants, in m^2 or m^4: rounding is
-# about 1e-16 of their scale) is at least minus this: a pose on a boundary of the workspace keeps its solutions.
-IK_VALIDITY_TOLERANCE = 1e-12
 
 
 class SerialArm:
@@ -420,38 +418,13 @@ class SerialArm:
     def ik_all(self, pose: Any) -> tuple[np.ndarray, np.ndarray]:
         """Every closed-form inverse-kinematics solution of ``pose``: ``(q, valid)``.
 
-        ``pose``: rigid transforms of the end effector in the base frame, shape (..., 4, 4) (m). ``q`` has shape
-        (..., S, n), one row per branch (``ik_branches``), rad in (-pi, pi]; ``valid`` (..., S) says which rows
-        reach the pose (their subproblems' validity >= -``IK_VALIDITY_TOLERANCE``); where a row does not, it holds
-        the nearest the branch comes. Generated for the families ``derive.ik_solve`` writes out (so far a 6R arm
-        with a spherical wrist at the end and its first two axes meeting: the PUMA 560); another arm raises
-        ``InvalidTypeError`` and is served by ``ik_numerical``.
+        ``pose``: rigid transforms of the end effector in the base frame, (..., 4, 4), m. ``q`` (..., S, n): one
+        row per branch (``ik_branches``), rad in (-pi, pi]; ``valid`` (..., S): the rows that reach the pose (a row
+        that does not holds the nearest its branch comes). Generated for the families ``derive.ik_solve`` writes
+        (so far: a spherical wrist at the end and the first two axes meeting, the PUMA 560); another arm raises
+        ``InvalidTypeError`` (``ik_numerical`` serves it).
         """
-        if "ik_all" not in self._model.functions:
-            raise InvalidTypeError(
-                f"{self.name} has no generated closed-form inverse kinematics (python -m derive prints its "
-                "geometry's family); ik_numerical solves it"
-            )
-        poses = as_array("pose", pose, None)
-        if poses.ndim < 2 or poses.shape[-2:] != (4, 4):
-            raise InputShapeError(f"pose must have shape (..., 4, 4) (rigid transforms), got {poses.shape}")
-        check_rigid_transforms("pose", poses)
-        batch = poses.shape[:-2]
-        packed = np.concatenate([poses[..., :3, :3].reshape(*batch, 9), poses[..., :3, 3]], axis=-1)
-        packed = np.ascontiguousarray(packed)
-        q = self._call_packed("ik_all", packed)
-        valid = self._call_packed("ik_validity", packed) >= -IK_VALIDITY_TOLERANCE
-        return q, valid
-
-    def _call_packed(self, name: str, packed: np.ndarray) -> np.ndarray:
-        """A generated function of one validated input array (..., width): compiled when it can be."""
-        out: Any = NotImplemented
-        if self._model.compiled:
-            out = getattr(self._model.fast, name)(packed, self._params)
-        if out is NotImplemented:
-            with np.errstate(all="ignore"):
-                out = getattr(self._model.numpy, name)(packed, self._params)
-        return np.asarray(out)
+        return closed_form_solutions(self._model, self._params, self.name, pose)
 
     # ----------------------------------------------------------------- numerical inverse kinematics
     def ik_numerical(
@@ -501,7 +474,8 @@ class SerialArm:
         if not isinstance(closed_form, bool):
             raise InvalidArgumentError(f"closed_form = {closed_form!r} must be True or False")
         if closed_form and goal.shape == (4, 4) and "ik_all" in self._model.functions:
-            starts = self._closed_form_starts(goal, starts[0], lo, hi) + starts
+            solutions, valid = self.ik_all(goal)
+            starts = within_limits(solutions[valid], starts[0], lo, hi) + starts
         best = (np.inf, starts[0])
         for start in starts:
             q, err = damped_least_squares(self._model, self._params, goal, start, lo, hi, tol, max_iter)
@@ -514,20 +488,6 @@ class SerialArm:
             f"reached from {len(starts)} starts is {best[0]:.3g} (tolerance {tol:g}) at q = "
             f"{np.round(best[1], 6).tolist()}; the target may be out of reach or outside the joint limits"
         )
-
-    def _closed_form_starts(self, goal: np.ndarray, near: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[Any]:
-        """The valid closed-form solutions of ``goal`` moved into the joint limits by whole turns, nearest first."""
-        solutions, valid = self.ik_all(goal)
-        turns = 2 * np.pi * np.array([-1.0, 0.0, 1.0])
-        out = []
-        for q in solutions[valid]:
-            shifted = q[:, None] + turns[None, :]  # (n, 3): each joint a whole turn either way
-            inside = (shifted >= lo[:, None]) & (shifted <= hi[:, None])
-            if not inside.any(axis=1).all():
-                continue
-            gap = np.where(inside, np.abs(shifted - near[:, None]), np.inf)
-            out.append(shifted[np.arange(self.n), np.argmin(gap, axis=1)])
-        return sorted(out, key=lambda q: float(np.abs(q - near).max()))
 
     # ----------------------------------------------------------------- simulation
     def simulate(self, *args: Any, **kwargs: Any) -> Any:
