@@ -77,10 +77,14 @@ def _eaik(poses: np.ndarray, valid: np.ndarray, quick: bool) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "poses.npy"
         np.save(path, poses)
-        spec = {  # the PUMA 560's standard D-H table (derive/library/puma560.toml)
-            "alpha": [np.pi / 2, 0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, 0.0],
-            "a": [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0],
-            "d": [0.67183, 0.0, 0.15005, 0.4318, 0.0, 0.0],
+        from derive.description import load_description
+        from derive.shipped import LIBRARY
+
+        rows = load_description(LIBRARY / "puma560.toml").dh  # the table the shipped arm is derived from
+        spec = {
+            "alpha": [float(r.alpha) for r in rows],
+            "a": [float(r.a) for r in rows],
+            "d": [float(r.d) for r in rows],
             "poses": str(path),
             "repeats": 3 if quick else 5,
         }

@@ -11,8 +11,7 @@ import time
 from pathlib import Path
 
 from derive.codegen import REPO, compare_or_update_directory, render_package
-from derive.ik_axes import classify
-from derive.ik_solve import closed_form
+from derive.ik_solve import summary as ik_summary
 from derive.shipped import shipped_models
 
 
@@ -24,12 +23,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     start = time.perf_counter()
     models = shipped_models()
-    if not args.check:  # the family of each arm's geometry (derive.ik_axes), and whether its closed form is generated
+    if not args.check:  # the family of each arm's geometry, and whether its closed form is generated
         for model in models:
-            closed = "generated" if model.closed_form_ik or closed_form(model) else "not generated yet: ik_numerical"
-            family = classify(model)
-            line = f"{model.name}: inverse kinematics {family.describe()}"
-            print(line + ("" if family.family == "none" else f", {closed}"), file=sys.stderr)
+            print(f"{model.name}: {ik_summary(model)}", file=sys.stderr)
     files = render_package(models)
     diff = compare_or_update_directory(files, args.out, update=not args.check)
     elapsed = time.perf_counter() - start

@@ -73,15 +73,24 @@ class Geometry:
         return f"{self.family}{where}{held}"
 
 
+def frames_at_zero(arm: ArmModel) -> list[sp.Matrix]:
+    """The base frame and every link frame at ``q = 0``, in the world frame (``arm.base`` first), exact.
+
+    Each link at ``q = 0`` first: products of numbers, not of trigonometry in ``q``.
+    """
+    zero = dict.fromkeys(arm.q, 0)
+    frames = [sp.Matrix(arm.base)]
+    for link in link_transforms(arm):
+        frames.append(sp.Matrix(sp.simplify(frames[-1] * link.subs(zero))))
+    return frames
+
+
 def joint_lines(arm: ArmModel) -> tuple[Line, ...]:
     """Every joint's axis at ``q = 0`` in the base frame.
 
     The frame the joint moves about: ``z_{i-1}`` for standard D-H, ``z_i`` otherwise.
     """
-    zero = dict.fromkeys(arm.q, 0)
-    frames = [sp.Matrix(arm.base)]
-    for link in link_transforms(arm):  # each link at q = 0 first: products of numbers, not of trigonometry in q
-        frames.append(sp.Matrix(sp.simplify(frames[-1] * link.subs(zero))))
+    frames = frames_at_zero(arm)
     chosen = frames[:-1] if arm.convention == "standard" else frames[1:]
     return tuple(
         Line(sp.ImmutableMatrix(f[:3, 3]), sp.ImmutableMatrix(f[:3, 2]), row.joint) for f, row in zip(chosen, arm.dh)

@@ -25,9 +25,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from derive.ik_axes import classify, joint_lines
+from derive.ik_axes import Geometry, Line, classify, frames_at_zero, joint_lines
 from derive.ik_subproblems import rotate, sp1, sp2, sp3
-from derive.kinematics import link_transforms
 from derive.model import ArmModel
 from twor_sym.errors import InvalidArgumentError
 
@@ -87,34 +86,30 @@ def _rotation(k: sp.MatrixBase, t: sp.Expr) -> sp.Matrix:
     return sp.Matrix.hstack(*(rotate(k, t, sp.Matrix(sp.eye(3)[:, j])) for j in range(3)))
 
 
-def _tool_at_zero(arm: ArmModel) -> sp.Matrix:
-    zero = dict.fromkeys(arm.q, 0)
-    pose = sp.Matrix(arm.base)
-    for link in link_transforms(arm):
-        pose = sp.Matrix(sp.simplify(pose * link.subs(zero)))
-    return sp.Matrix(sp.simplify(pose * arm.tool))
+def _is_spherical_wrist_family(geometry: Geometry, lines: tuple[Line, ...]) -> bool:
+    """Six revolute joints, a spherical wrist at the end, axes 1 and 2 meeting (``spherical_wrist_solution``'s)."""
+    return (
+        geometry.family == "spherical wrist"
+        and geometry.joints == (4, 5, 6)
+        and geometry.relations[0] == "intersecting"
+        and all(line.joint == "revolute" for line in lines)
+    )
 
 
 def spherical_wrist_solution(arm: ArmModel) -> Solution:
     """The eight branches of a 6R arm with a spherical wrist at the end and intersecting axes 1 and 2."""
     geometry = classify(arm)
     lines = joint_lines(arm)
-    shoulder_point = geometry.meeting[0] if geometry.relations else None
-    if (
-        geometry.family != "spherical wrist"
-        or geometry.joints != (4, 5, 6)
-        or shoulder_point is None
-        or any(line.joint != "revolute" for line in lines)
-    ):
+    if not _is_spherical_wrist_family(geometry, lines):
         raise InvalidArgumentError(
             f"invalid model: {arm.name} is not a 6R arm with a spherical wrist at the end and its first two axes "
             f"meeting ({geometry.describe()}); its closed form is not this family's"
         )
     k = [sp.Matrix(line.direction) for line in lines]
     points = [sp.Matrix(line.point) for line in lines]
-    s = sp.Matrix(shoulder_point)
+    s = sp.Matrix(geometry.meeting[0])
     wrist = sp.Matrix(geometry.meeting[3])
-    zero = _tool_at_zero(arm)
+    zero = sp.Matrix(sp.simplify(frames_at_zero(arm)[-1] * arm.tool))
     r0, p0 = zero[:3, :3], zero[:3, 3]
     in_tool = sp.Matrix(sp.simplify(r0.T * (wrist - p0)))
     rotation, position = target_symbols()
@@ -160,12 +155,16 @@ def closed_form(arm: ArmModel) -> Solution | None:
 
     So far the one family above (``spherical_wrist_solution``); the 2-R's own closed form is ``derive.ik``'s.
     """
-    geometry = classify(arm)
-    if (
-        geometry.family == "spherical wrist"
-        and geometry.joints == (4, 5, 6)
-        and geometry.relations[0] == "intersecting"
-        and all(line.joint == "revolute" for line in joint_lines(arm))
-    ):
+    if _is_spherical_wrist_family(classify(arm), joint_lines(arm)):
         return spherical_wrist_solution(arm)
     return None
+
+
+def summary(arm: ArmModel) -> str:
+    """The derivation's line on ``arm``'s inverse kinematics: its family, and whether its closed form is generated."""
+    geometry = classify(arm)
+    if geometry.family == "none":
+        return f"inverse kinematics: {geometry.describe()}"
+    generated = arm.closed_form_ik or closed_form(arm) is not None
+    closed = "generated" if generated else "not generated yet: ik_numerical serves it"
+    return f"inverse kinematics: {geometry.describe()} ({closed})"

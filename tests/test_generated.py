@@ -171,7 +171,7 @@ def test_python_m_derive_writes_checks_and_names_a_stale_tree(tmp_path, monkeypa
     written = [p for p in out.rglob("*.*") if p.name != "twor-sym-manifest.json"]
     captured = capsys.readouterr()
     assert captured.out.startswith(f"wrote {len(written)} files and their manifest to {out} in ")
-    assert captured.err == "twor: inverse kinematics planar (joints 1-2), generated\n"  # its family, on stderr
+    assert captured.err == "twor: inverse kinematics: planar (joints 1-2) (generated)\n"  # its family, on stderr
     assert (out / "twor-sym-manifest.json").is_file()
     assert derive_main.main(["--check", "--out", str(out)]) == 0
     assert capsys.readouterr().out.startswith(f"{out} is up to date (")

@@ -97,15 +97,9 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     if not args.check:
         claim_output(args.out, frozenset({extension_path(args.out, arm.name).name}))
     progress.step(f"deriving {arm.name} ({arm.n} joints, {arm.method.replace('_', '-')}) and rendering its code")
-    from derive.ik_axes import classify
-    from derive.ik_solve import closed_form
+    from derive.ik_solve import summary as ik_summary
 
-    # the family its geometry admits, and whether its closed form is generated (derive.ik_solve writes one family
-    # so far; the others keep ik_numerical, and the line says so)
-    geometry = classify(arm)
-    generated = arm.closed_form_ik or closed_form(arm) is not None
-    closed = "generated" if generated else "not generated yet: ik_numerical serves it"
-    progress.step(f"inverse kinematics: {geometry.describe()}" + ("" if geometry.family == "none" else f" ({closed})"))
+    progress.step(ik_summary(arm))  # its geometry's family, and whether its closed form is generated
     files = render_model(arm)
     progress.step(f"rendered {len(files)} files")
     extension = extension_path(args.out, arm.name)

@@ -102,6 +102,14 @@ def _add_spline_options(parser: Any) -> None:
     parser.add_argument("--degree", type=bounded_count, metavar="N", help="degree of the B-splines, 3 to 9 (default 5)")
 
 
+def _spline_options(args: argparse.Namespace) -> dict[str, Any]:
+    """``--controls`` and ``--degree``, the flat planner's defaults where not given."""
+    from twor_sym.plan.flat import DEFAULT_CONTROLS, DEFAULT_DEGREE
+
+    controls = DEFAULT_CONTROLS if args.controls is None else args.controls
+    return {"controls": controls, "degree": DEFAULT_DEGREE if args.degree is None else args.degree}
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
     from twor_sym.paper.data import HOME
     from twor_sym.plan import OBJECTIVES
@@ -141,7 +149,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     else:
         if args.intervals is not None:
             raise InvalidArgumentError("--intervals applies to --transcription rk4 (the flat one takes --controls)")
-        options = {"controls": 20 if args.controls is None else args.controls, "degree": args.degree or 5}
+        options = _spline_options(args)
         shape = f"B-splines of degree {options['degree']}, {options['controls']} control points a joint"
     if args.tau_max is not None:
         options["tau_max"] = [positive_number("--tau-max", v) for v in args.tau_max]
@@ -217,7 +225,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
     def progress(done: int, total: int) -> None:
         lines.advance(done, total, "rows of targets")
 
-    options: dict[str, Any] = {"controls": args.controls or 20, "degree": args.degree or 5}
+    options: dict[str, Any] = _spline_options(args)
     if args.tau_max is not None:
         options["tau_max"] = tuple(args.tau_max)
     result = posture_map(

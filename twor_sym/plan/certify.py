@@ -262,8 +262,7 @@ def _sampled_cost(objective: str, plan: FlatPlan, t: np.ndarray, tau: np.ndarray
     elsewhere two orders smaller (a positive work of 711.83 J in 0.354 s: 711.397 J by the trapezoids of the 1 ms
     grid, below the energy rise the certificate checks it against).
     """
-    f = np.sum(tau * dq, axis=-1) if objective == "net" else integrand(objective, tau, dq, plan.eta, plan.motor)
-    return _simpson(f, float(t[1] - t[0]))
+    return _simpson(_rate(objective, tau, dq, plan), float(t[1] - t[0]))
 
 
 def _simpson(f: np.ndarray, h: float) -> float:
@@ -301,7 +300,7 @@ def certified_plan(arm: Any, q0: Any, qf: Any, **options: Any) -> tuple[Plan, Ce
     return plan, cert
 
 
-def _rate(objective: str, tau: np.ndarray, dq: np.ndarray, plan: Plan) -> np.ndarray:
+def _rate(objective: str, tau: np.ndarray, dq: np.ndarray, plan: Plan | FlatPlan) -> np.ndarray:
     if objective == "net":
         return np.sum(tau * dq, axis=-1)
     return integrand(objective, tau, dq, plan.eta, plan.motor)

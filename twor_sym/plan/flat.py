@@ -33,6 +33,8 @@ from twor_sym.plan.options import freeze_options
 from twor_sym.plan.spline import basis, clamped_knots, gauss_legendre
 
 METHODS = ("newton", "ipopt")
+# The spline of each joint unless a caller says otherwise (plan_flat, the map, the command line).
+DEFAULT_CONTROLS, DEFAULT_DEGREE = 20, 5
 # The torque limits are checked every CHECK_STEP (and at the knots), twice as densely as the certificate samples the
 # plan (0.1 ms): a smooth torque cannot overshoot between samples by more than its curvature times 3e-10 s^2.
 CHECK_STEP = 5e-5
@@ -111,8 +113,8 @@ def plan_flat(
     tau_max: Any = None,
     eta: float = 0.0,
     motor: tuple[Any, Any] | None = None,
-    controls: int = 20,
-    degree: int = 5,
+    controls: int = DEFAULT_CONTROLS,
+    degree: int = DEFAULT_DEGREE,
     quadrature: int | None = None,
     initial: Any = None,
     max_duration: float = 10.0,

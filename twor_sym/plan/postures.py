@@ -120,6 +120,21 @@ def compare_postures(
         return {job[3]: f.result() for job, f in zip(jobs, futures)}
 
 
+def no_costlier_than(plan: FlatPlan, motion: JointPolynomials, cost: float, *args: Any, **options: Any) -> FlatPlan:
+    """``plan``, or the cheaper of it and the plan solved again from ``motion`` where it costs more than ``cost``.
+
+    ``cost`` is that of ``motion``, a feasible point of the same problem: a plan costlier than it is a local
+    optimum, solved again by ``plan_flat(*args, initial=motion, **options)``.
+    """
+    if plan.cost <= cost:
+        return plan
+    try:
+        again = plan_flat(*args, **{**options, "initial": motion})
+    except ConvergenceError:
+        return plan
+    return again if again.cost < plan.cost else plan
+
+
 def _posture(
     arm: TwoR,
     start: Any,
@@ -154,14 +169,8 @@ def _posture(
     if reference is not None:
         references[name] = reference_cost(arm, reference, objective, plan.eta, plan.motor)
         motions[name] = reference
-        if transcription == "flat" and objective != "time" and plan.cost > references[name]:
-            # a local optimum costlier than a feasible motion: solved again from that motion, the cheaper kept
-            try:
-                again = plan_flat(arm, q0, qf, **common, **{**options, "initial": reference})
-            except ConvergenceError:
-                again = None
-            if again is not None and again.cost < plan.cost:
-                plan = again
+        if isinstance(plan, FlatPlan) and objective != "time":
+            plan = no_costlier_than(plan, reference, references[name], arm, q0, qf, **common, **options)
     if transcription == "flat":
         certificate = certify(plan)
     return PostureResult(elbow, plan, certificate, references, motions)

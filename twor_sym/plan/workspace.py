@@ -30,9 +30,9 @@ from twor_sym.errors import ConvergenceError, InvalidArgumentError, UnreachableT
 from twor_sym.motion import quintic_rest_to_rest
 from twor_sym.paper.data import HOME
 from twor_sym.plan.certify import COST_GAP_TOLERANCE, Certificate, certify_flat
-from twor_sym.plan.flat import FlatPlan, plan_flat
+from twor_sym.plan.flat import DEFAULT_CONTROLS, DEFAULT_DEGREE, FlatPlan, plan_flat
 from twor_sym.plan.objectives import OBJECTIVES
-from twor_sym.plan.postures import ELBOWS, reference_cost
+from twor_sym.plan.postures import ELBOWS, no_costlier_than, reference_cost
 from twor_sym.plan.spline import clamped_knots
 from twor_sym.twor import TwoR
 
@@ -140,12 +140,7 @@ def _move(
         plan = plan_flat(arm, q0, qf, duration=duration, objective=objective, **options)
     except ConvergenceError as exc:
         return quintic, None, f"failed: {exc}"
-    if plan.cost > quintic:  # a local optimum costlier than the quintic: solved again from it, the cheaper kept
-        try:
-            again = plan_flat(arm, q0, qf, duration=duration, objective=objective, initial=motion, **options)
-            plan = again if again.cost < plan.cost else plan
-        except ConvergenceError:
-            pass
+    plan = no_costlier_than(plan, motion, quintic, arm, q0, qf, duration=duration, objective=objective, **options)
     return quintic, plan, "solved"
 
 
@@ -216,7 +211,7 @@ def posture_map(
     if not math.isfinite(duration) or duration <= 0:
         raise InvalidArgumentError(f"duration must be a finite number > 0 s, got {duration!r}")
     if optimal:  # the spline's options refused here, before any process starts
-        clamped_knots(duration, options.get("controls", 20), options.get("degree", 5))
+        clamped_knots(duration, options.get("controls", DEFAULT_CONTROLS), options.get("degree", DEFAULT_DEGREE))
     row = points if targets is None else max(1, int(math.sqrt(len(grid))))
     rows = [grid[i : i + row] for i in range(0, len(grid), row)]
     jobs = [(arm, start_xy, r, duration, objective, optimal, options) for r in rows]
